@@ -10,9 +10,12 @@ meets each patch at its own position, axle by axle (thesis §4.3.2).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import lru_cache
 
-from .params import ModelParams
+import numpy as np
+
+from .params import CONDITIONS, ContactCondition, ModelParams
 from .simulator import Simulator
 from .track import FrictionMap
 
@@ -52,3 +55,68 @@ def thesis_low_speed(params: ModelParams | None = None, duration: float = 10.0) 
     params = params or ModelParams()
     fmap = speed_triggered_map(params, 10 * KMH, 8, [(11 * KMH, "wet"), (12.5 * KMH, "dry")])
     return CoreScenario("thesis_low_speed", 10 * KMH, 8, duration, fmap)
+
+
+# Thesis cases: (initial speed km/h, notch, [(switch speed km/h, condition), ...]).
+# Speeds: §4.2 / Papers C, D (dry → wet); Paper E / §4.3.2 (dry → FM).  Initial speeds
+# of the medium and high cases are not printed; 50 and 119 km/h reach the first switch
+# after ≈ 6–7 s (docs/model.md, interpretation list).
+THESIS_CASES: dict[str, tuple[float, int, tuple[tuple[float, str], ...]]] = {
+    "thesis_low_speed": (10.0, 8, ((11.0, "wet"), (12.5, "dry"))),
+    "thesis_medium_speed": (50.0, 8, ((51.0, "wet"), (52.5, "dry"))),
+    "thesis_high_speed": (119.0, 8, ((119.5, "wet"), (120.0, "dry"))),
+    "thesis_wear_low_speed": (10.0, 8, ((11.0, "fm"), (12.5, "dry"))),
+    "thesis_wear_high_speed": (119.0, 8, ((119.5, "fm"), (120.0, "dry"))),
+}
+SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + ("random",)
+
+
+def check_scenario_name(name: str) -> str:
+    if name not in SCENARIO_NAMES:
+        raise ValueError(f"unknown scenario {name!r}; valid: {list(SCENARIO_NAMES)}")
+    return name
+
+
+@lru_cache(maxsize=32)
+def thesis_scenario(name: str, params: ModelParams | None = None, duration: float = 20.0) -> CoreScenario:
+    """A named thesis case, its patches placed by ``speed_triggered_map`` (cached per params)."""
+    if name not in THESIS_CASES:
+        raise ValueError(f"unknown thesis scenario {name!r}; valid: {list(THESIS_CASES)}")
+    params = params or ModelParams()
+    v0, notch, switches = THESIS_CASES[name]
+    fmap = speed_triggered_map(params, v0 * KMH, notch, [(v * KMH, c) for v, c in switches])
+    return CoreScenario(name, v0 * KMH, notch, duration, fmap)
+
+
+# Random scenario generator (env default): ranges of issue #3 §5.
+RANDOM_SPEED_KMH = (5.0, 110.0)
+RANDOM_NOTCHES = (5, 6, 7, 8)
+RANDOM_PATCH_LENGTH_M = (5.0, 300.0)
+RANDOM_MAX_PATCHES = 3
+RANDOM_DRY_MU0_SPREAD = 0.2
+RANDOM_LEAF_MU0 = (0.05, 0.12)
+RANDOM_PATCH_KINDS = ("wet", "fm", "oil", "leaf")
+
+
+def random_scenario(rng: np.random.Generator, duration: float = 20.0) -> CoreScenario:
+    """Initial speed 5–110 km/h, notch 5–8, dry rail with μ0 × U(0.8, 1.2) and 1–3
+    low-adhesion patches (wet, FM, oil or leaf-like μ0 0.05–0.12) of 5–300 m, starting
+    where the locomotive will be within the first 80 % of the episode."""
+    v0 = rng.uniform(*RANDOM_SPEED_KMH) * KMH
+    notch = int(rng.choice(RANDOM_NOTCHES))
+    dry = CONDITIONS["dry"]
+    base = replace(dry, mu0=dry.mu0 * rng.uniform(1 - RANDOM_DRY_MU0_SPREAD, 1 + RANDOM_DRY_MU0_SPREAD))
+    reach = max(v0 * duration * 0.8, 20.0)
+    n_patch = int(rng.integers(1, RANDOM_MAX_PATCHES + 1))
+    starts = np.sort(rng.uniform(1.0, reach, n_patch))
+    items: list[tuple[float, ContactCondition]] = []
+    end = -np.inf
+    for start in starts:
+        start = max(start, end + 1.0)
+        kind = RANDOM_PATCH_KINDS[int(rng.integers(len(RANDOM_PATCH_KINDS)))]
+        cond = (ContactCondition.from_mu0(round(float(rng.uniform(*RANDOM_LEAF_MU0)), 4)) if kind == "leaf"
+                else CONDITIONS[kind])
+        length = rng.uniform(*RANDOM_PATCH_LENGTH_M)
+        items += [(float(start), cond), (float(start + length), base)]
+        end = start + length
+    return CoreScenario("random", v0, notch, duration, FrictionMap.from_list(items, before=base))

@@ -1,0 +1,195 @@
+"""LocoTraction-v0: traction and rail-wear control of a heavy-haul Co-Co locomotive."""
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .params import ModelParams
+from .reward import DEFAULT_WEAR_WEIGHT
+from .sensors import SensorParams
+from .task import TaskConfig, TractionTask
+
+DEFAULT_CONTROL_PERIOD = 0.01
+DEFAULT_EPISODE_STEPS = 2000
+SCALAR_INFO = ("total_mass_loss", "total_tractive_force", "speed", "position", "time", "notch", "scenario",
+               "reward_traction", "reward_wear", "wear", "cost", "envelope_force")
+
+
+def single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:
+    """Copy i of a batched info dict: per-axle arrays stay arrays, scalars become Python scalars."""
+    out: dict[str, Any] = {}
+    for k, v in info.items():
+        x = v[i]
+        if k == "condition":
+            out[k] = list(x)
+        elif k in SCALAR_INFO:
+            out[k] = x if isinstance(x, str) else x.item()
+        else:
+            out[k] = x
+    return out
+
+
+def reward_space(mode: str) -> spaces.Box | None:
+    if mode != "vector":
+        return None
+    return spaces.Box(np.array([-np.inf, -np.inf]), np.array([np.inf, 0.0]), dtype=np.float64)
+
+
+class LocoTractionEnv(gym.Env):
+    """
+    ## Description
+    A GE GT46C-ACe-like Co-Co heavy-haul locomotive (21-DOF longitudinal–vertical–pitch
+    model: car body, two bogies, six wheelsets; Polach creep forces; AC drive following
+    the notch tractive-effort curve) hauls a 4500 t train over rail whose friction
+    changes along the track (Tian 2015, "Locomotive Traction and Rail Wear Control").
+    The driver's notch sets each axle's torque command; the agent adds a per-axle torque
+    compensation, as the thesis' creep and wear controllers do (§3.3, §3.4), and is
+    rewarded for tractive force and penalised for frictional power density (rail wear).
+    Physics: ``loco_env/physics`` (equations in docs/model.md).
+
+    ## Action Space
+    ``Box(-1, 1, (6,), float32)``: compensation of axle j = a_j × T_max with
+    T_max = F0 r_w / 6 = 600 kN × 0.508 m / 6 = 50.8 kN·m (the notch-8 starting torque of
+    one axle).  The drive clips envelope + compensation to [0, envelope], so a < 0 cuts
+    torque, a = −1 always reaches zero torque, and a > 0 restores torque up to the
+    envelope (never beyond).  Values outside [−1, 1] are clipped; NaN/inf or a wrong
+    shape raise ``ValueError``.
+
+    ## Observation Space
+    ``Box(-5, 5, (n,), float32)``, n = 45 (51 with ``privileged=True``, 39 without the
+    power-density estimate): entry = clip(physical value / scale, ±5).  Names in
+    ``env.unwrapped.observation_names``; physical values from
+    ``env.unwrapped.decode_observation(obs)``.  Per axle j = 1…6 (in this order):
+
+    | name | quantity (unit) | scale |
+    |---|---|---|
+    | creep_j | measured creep (radar + tachometer), - | 0.1 |
+    | creep_rate_j | its change per control period / dt, 1/s | 1 |
+    | adhesion_j | observer estimate μ̂ = F̂/Q_static (eq. 3.24), - | 0.5 |
+    | adhesion_rate_j | change of μ̂ / dt, 1/s | 1 |
+    | torque_ratio_j | applied axle torque / T_max, - | 1 |
+    | previous_action_j | last action, - | 1 |
+    | power_density_j | estimated P/A = F̂/2 · slip / A, W/mm² | 34 |
+    | true_mu0_j | (privileged only) true μ0 under the axle, - | 0.5 |
+
+    then ``speed`` (radar, m/s, scale 35.56 = 128 km/h), ``envelope_ratio`` (mean
+    envelope torque / T_max) and ``notch`` (/8).  The true friction condition is not
+    observed unless ``privileged``.  Sensors (``loco_env/sensors.py``, ``sensors=``):
+    radar noise 0.1 % + 5 mm/s, bias ±0.2 % per episode, tachometer resolution 1 mm/s,
+    wheel-diameter error ±0.1 % per axle per episode, latency 0 periods, observer filter
+    20 ms; ``sensors=False`` gives exact measurements.
+
+    ## Rewards
+    ``reward = traction − wear_weight · wear`` (``loco_env/reward.py``): traction = total
+    creep force / notch envelope at the current speed; wear = mean over axles of
+    p + 3 max(0, p − 1), p = (P/A)/34 W/mm² (Type II/III boundary, §3.4).  ``info`` holds
+    ``reward_traction``, ``reward_wear`` (their sum is the reward), ``wear``, and ``cost``
+    (fraction of axles above 34 W/mm², for constrained RL).  ``reward_mode="vector"``
+    returns ``[traction, −wear]`` with ``env.unwrapped.reward_space`` (MO-Gymnasium).
+
+    ## Starting State
+    Static equilibrium at the scenario's initial speed, wheels rolling without creep,
+    drive torque at the notch envelope from the first substep.  ``reset(options=...)``:
+    ``{"scenario": NAME}`` with NAME in ``thesis_low_speed``, ``thesis_medium_speed``,
+    ``thesis_high_speed``, ``thesis_wear_low_speed``, ``thesis_wear_high_speed``,
+    ``random``; or a custom case ``{"friction": [(position_m, condition), ...],
+    "initial_speed": m_per_s, "notch": n}`` (positions from the leading axle at reset,
+    dry before the first; ``"transition_length"`` optional).  ``initial_speed`` and
+    ``notch`` also override a named scenario.  Default: a random scenario from
+    ``self.np_random`` (``loco_env/scenarios.py``: 5–110 km/h, notch 5–8, dry μ0 ±20 %,
+    1–3 patches of wet/FM/oil/leaf-like rail of 5–300 m).
+
+    ## Episode End
+    Never terminates (slips and wear are penalised, not terminal); ``TimeLimit``
+    truncates after ``max_episode_steps`` = 2000 steps = 20 s at the default 10 ms
+    period: long enough for the thesis cases to meet both friction changes (after ≈ 1–14 s)
+    and to recover.
+
+    ## Arguments
+    ``gymnasium.make("LocoTraction-v0", control_period=0.01, wear_weight=0.2,
+    reward_mode="scalar", scenario="random", sensors=None, privileged=False,
+    power_density_estimate=True, params=None, episode_duration=20.0, render_mode=None)``
+    — ``scenario``: default when reset gives none; ``params``: a ``ModelParams``;
+    ``episode_duration``: seconds over which random patches are placed.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+
+    def __init__(self, render_mode: str | None = None, control_period: float = DEFAULT_CONTROL_PERIOD,
+                 wear_weight: float = DEFAULT_WEAR_WEIGHT, reward_mode: str = "scalar", scenario: str = "random",
+                 sensors: SensorParams | dict | bool | None = None, privileged: bool = False,
+                 power_density_estimate: bool = True, params: ModelParams | None = None,
+                 episode_duration: float = 20.0) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.config = TaskConfig(params or ModelParams(), float(control_period), float(wear_weight), reward_mode,
+                                 SensorParams.coerce(sensors), bool(privileged), bool(power_density_estimate),
+                                 scenario, float(episode_duration))
+        self.task = TractionTask(1, self.config)
+        self.observation_space = self.task.observation_space
+        self.action_space = self.task.action_space
+        self.observation_names = self.task.names
+        self.reward_space = reward_space(reward_mode)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / control_period))}
+        self._renderer = None
+        self._info: dict[str, Any] | None = None
+
+    @property
+    def max_torque(self) -> float:
+        """Compensation of a unit action, N·m per axle."""
+        return self.task.max_torque
+
+    def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
+        return self.task.decode(obs)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.task.reset([0], [self.np_random], [options])
+        self._info = single_info(self.task.info(), 0)
+        if self.render_mode is not None:
+            if self._renderer is None:
+                from .render import Renderer
+                self._renderer = Renderer(self.render_mode, self.config.control_period)
+            self._renderer.clear_history()
+            self._renderer.record(self._info)
+        return self.task.observation()[0], dict(self._info)
+
+    def step(self, action):
+        if self._info is None:
+            raise RuntimeError("LocoTractionEnv.step() called before reset()")
+        a = self.task.check_actions(action)
+        self.task.step(a, [self.np_random])
+        terms = self.task.reward_terms()
+        reward = self.task.rewards(terms)[0]
+        self._info = single_info(self.task.info(terms), 0)
+        if self._renderer is not None:
+            self._renderer.record(self._info)
+        if self.render_mode == "human":
+            self.render()
+        reward = reward.astype(np.float64) if self.config.reward_mode == "vector" else float(reward)
+        return self.task.observation()[0], reward, False, False, dict(self._info)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._info is None:
+            raise RuntimeError("render() called before reset()")
+        return self._renderer.draw(self._info, self.task.maps[0])
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state

@@ -1,0 +1,330 @@
+"""LocoTraction-v0: API conformance, determinism, vector ≡ single, reward, scenarios, bad input."""
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import loco_env  # noqa: F401  (registers the env)
+from loco_env.scenarios import KMH, THESIS_CASES
+from loco_env.vector import LocoTractionVectorEnv
+
+SCENARIOS = list(THESIS_CASES) + ["random"]
+
+
+def rollout(env, actions, seed, options=None):
+    obs, _ = env.reset(seed=seed, options=options)
+    out = [obs]
+    rewards = []
+    for a in actions:
+        obs, r, *_ = env.step(a)
+        out.append(obs)
+        rewards.append(r)
+    return np.array(out), np.array(rewards)
+
+
+def test_registration():
+    spec = gym.spec("LocoTraction-v0")
+    assert spec.entry_point == "loco_env.env:LocoTractionEnv"
+    assert spec.vector_entry_point == "loco_env.vector:LocoTractionVectorEnv"
+    assert spec.max_episode_steps == 2000
+    env = gym.make("LocoTraction-v0")
+    assert env.unwrapped.metadata["render_fps"] == 100
+    assert gym.make("LocoTraction-v0", control_period=0.02).unwrapped.metadata["render_fps"] == 50
+
+
+def test_gymnasium_and_sb3_checkers_pass_without_warnings():
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+    env = gym.make("LocoTraction-v0").unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # whitelist: none
+        check_env(env)
+        sb3_check_env(env)
+
+
+def test_seed_determinism_bit_for_bit():
+    env = gym.make("LocoTraction-v0")
+    acts = np.random.default_rng(0).uniform(-1, 1, (150, 6)).astype(np.float32)
+    o1, r1 = rollout(env, acts, seed=7)
+    o2, r2 = rollout(env, acts, seed=7)
+    o3, _ = rollout(env, acts, seed=8)
+    assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
+    assert not np.array_equal(o1, o3)
+
+
+def test_vector_copy_matches_single_env_across_autoreset():
+    n, steps, horizon, seed = 3, 110, 40, 11
+    venv = gym.make_vec("LocoTraction-v0", num_envs=n, max_episode_steps=horizon)
+    assert isinstance(venv.unwrapped, LocoTractionVectorEnv)
+    singles = [gym.make("LocoTraction-v0", max_episode_steps=horizon) for _ in range(n)]
+    vo, _ = venv.reset(seed=seed)
+    so = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
+    assert all(np.array_equal(vo[i], so[i]) for i in range(n))
+    rng = np.random.default_rng(1)
+    pending = [False] * n
+    n_resets = 0
+    for _ in range(steps):
+        a = rng.uniform(-1, 1, (n, 6)).astype(np.float32)
+        vo, vr, vterm, vtrunc, _ = venv.step(a)
+        for i, e in enumerate(singles):
+            if pending[i]:  # NEXT_STEP: this step resets copy i
+                o, r, term, trunc = e.reset()[0], 0.0, False, False
+                pending[i] = False
+                n_resets += 1
+            else:
+                o, r, term, trunc, _ = e.step(a[i])
+                pending[i] = term or trunc
+            assert np.array_equal(vo[i], o) and vr[i] == r
+            assert bool(vtrunc[i]) == trunc and bool(vterm[i]) == term
+    assert n_resets >= n * 2
+
+
+def test_reward_is_sum_of_terms_and_vector_mode():
+    env = gym.make("LocoTraction-v0")
+    env.reset(seed=3, options={"scenario": "thesis_low_speed"})
+    rewards = []
+    for _ in range(200):
+        _, r, term, trunc, info = env.step(np.full(6, -0.3, np.float32))
+        assert isinstance(r, float) and type(term) is bool and type(trunc) is bool
+        assert r == pytest.approx(info["reward_traction"] + info["reward_wear"], rel=0, abs=1e-12)
+        assert 0.0 <= info["cost"] <= 1.0
+        assert info["reward_wear"] == pytest.approx(-0.2 * info["wear"])
+        rewards.append(r)
+    assert np.ptp(rewards) > 0
+    venv = gym.make("LocoTraction-v0", reward_mode="vector", disable_env_checker=True)
+    venv.reset(seed=3, options={"scenario": "thesis_low_speed"})
+    _, r, *_, info = venv.step(np.zeros(6, np.float32))
+    assert r.shape == (2,) and venv.unwrapped.reward_space.contains(r)
+    assert r[0] == pytest.approx(info["reward_traction"]) and r[1] == pytest.approx(-info["wear"])
+
+
+def test_traction_term_is_force_over_envelope():
+    from loco_env.physics.drive import tractive_envelope_numpy
+    env = gym.make("LocoTraction-v0")
+    env.reset(seed=0, options={"scenario": "thesis_medium_speed"})
+    _, _, _, _, info = env.step(np.zeros(6, np.float32))
+    f_env = float(tractive_envelope_numpy(info["speed"], 8))
+    assert info["envelope_force"] == pytest.approx(f_env)
+    assert info["reward_traction"] == pytest.approx(info["tractive_force"].sum() / f_env)
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_observations_stay_in_space_under_extreme_actions(scenario):
+    env = gym.make("LocoTraction-v0", privileged=True)
+    rng = np.random.default_rng(5)
+    patterns = {"random": lambda k: rng.uniform(-1, 1, 6), "all_max": lambda k: np.ones(6),
+                "all_min": lambda k: -np.ones(6), "bang_bang": lambda k: np.full(6, 1.0 if (k // 25) % 2 else -1.0),
+                "alternating": lambda k: np.array([1, -1, 1, -1, 1, -1]) * (-1) ** k * 3.0}
+    for name, pattern in patterns.items():
+        obs, info = env.reset(seed=2, options={"scenario": scenario})
+        assert env.observation_space.contains(obs)
+        for k in range(120):
+            obs, r, _, _, info = env.step(pattern(k).astype(np.float32))
+            assert env.observation_space.contains(obs), (scenario, name, k)
+            assert np.isfinite(r)
+            assert all(np.all(np.isfinite(v)) for v in info.values() if isinstance(v, (float, np.ndarray)))
+
+
+def test_action_scale_and_clipping():
+    env = gym.make("LocoTraction-v0", sensors=False)
+    u = env.unwrapped
+    assert u.max_torque == pytest.approx(600e3 * 0.508 / 6)
+    env.reset(seed=0, options={"scenario": "thesis_low_speed"})
+    _, _, _, _, info = env.step(-np.ones(6, np.float32))
+    assert np.all(info["axle_torque"] == 0.0)
+    o1, r1 = rollout(env, [np.full(6, 1.0)] * 20, seed=4)
+    o2, r2 = rollout(env, [np.full(6, 7.0)] * 20, seed=4)
+    o3, r3 = rollout(env, [np.zeros(6)] * 20, seed=4)
+    assert np.array_equal(r1, r2)
+    assert np.array_equal(o1[:, :-3][:, 6 * 6:], o2[:, :-3][:, 6 * 6:])
+    # positive compensation never raises torque above the envelope: same physics as zero action
+    assert np.array_equal(r1, r3)
+    env.reset(seed=0, options={"scenario": "thesis_low_speed"})
+    _, _, _, _, info = env.step(np.full(6, -0.5, np.float32))
+    env_torque = info["envelope_force"] * 0.508 / 6
+    assert np.allclose(info["axle_torque"], np.maximum(env_torque - 0.5 * u.max_torque, 0), rtol=0.02)
+
+
+@pytest.mark.parametrize("bad", [np.full(6, np.nan), np.array([0, 0, 0, np.inf, 0, 0]), np.zeros(5),
+                                 np.zeros((2, 6))])
+def test_bad_actions_raise(bad):
+    env = gym.make("LocoTraction-v0").unwrapped
+    env.reset(seed=0)
+    state = env.task.X.copy()
+    with pytest.raises(ValueError, match="action"):
+        env.step(bad)
+    assert np.array_equal(state, env.task.X)
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"scenario": "thesis_everything"}, "thesis_low_speed"),
+    ({"bogus": 1}, "unknown reset options"),
+    ({"initial_speed": -3.0}, "initial_speed"),
+    ({"notch": 9}, "notch"),
+    ({"friction": [(5.0, "treacle")]}, "treacle"),
+    ({"friction": [(5.0, "wet"), (1.0, "dry")]}, "increase"),
+])
+def test_bad_reset_options_raise(options, match):
+    env = gym.make("LocoTraction-v0").unwrapped
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options=options)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"wear_weight": -1.0}, "wear_weight"), ({"wear_weight": float("nan")}, "wear_weight"),
+    ({"reward_mode": "both"}, "reward_mode"), ({"scenario": "nope"}, "scenario"),
+    ({"control_period": 0.0107}, "control_period"), ({"sensors": {"radar_noise_rel": -1}}, "radar_noise_rel"),
+    ({"sensors": {"colour": 1}}, "colour"), ({"render_mode": "ascii"}, "render_mode"),
+])
+def test_bad_constructor_arguments_raise(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        loco_env.env.LocoTractionEnv(**kwargs)
+    with pytest.raises(ValueError, match=match):
+        LocoTractionVectorEnv(num_envs=2, **kwargs)
+
+
+def test_step_before_reset_raises():
+    with pytest.raises(RuntimeError):
+        loco_env.env.LocoTractionEnv().step(np.zeros(6))
+
+
+def test_info_contents():
+    env = gym.make("LocoTraction-v0")
+    _, info = env.reset(seed=1)
+    per_axle = ("tractive_force", "creep", "normal_force", "power_density", "wear_index", "mass_loss_rate")
+    for k in per_axle:
+        assert info[k].shape == (6,)
+    assert len(info["condition"]) == 6 and all(isinstance(c, str) for c in info["condition"])
+    for k in ("speed", "position", "time", "total_tractive_force", "total_mass_loss"):
+        assert isinstance(info[k], float)
+    assert sum(info["normal_force"]) == pytest.approx(env.unwrapped.config.params.loco.weight, rel=1e-9)
+    for _ in range(50):
+        *_, info = env.step(np.zeros(6, np.float32))
+    assert info["total_tractive_force"] == pytest.approx(info["tractive_force"].sum())
+    assert info["total_mass_loss"] > 0 and info["time"] == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("name", list(THESIS_CASES))
+def test_thesis_scenarios_meet_patches_at_thesis_speeds(name):
+    v0, _, switches = THESIS_CASES[name]
+    env = gym.make("LocoTraction-v0")
+    _, info = env.reset(seed=0, options={"scenario": name})
+    assert info["speed"] == pytest.approx(v0 * KMH)
+    seen = {}
+    for _ in range(2000):
+        *_, info = env.step(np.zeros(6, np.float32))
+        for j in (0, 5):
+            key = (j, info["condition"][j])
+            if key not in seen:
+                seen[key] = info["speed"]
+    (v1, c1), (v2, c2) = switches
+    assert seen[(0, c1)] == pytest.approx(v1 * KMH, abs=0.02 * KMH)
+    assert (5, c1) in seen  # the last axle meets the patch too, later
+    # back to dry at the second speed (the leading axle's first dry after the patch)
+    assert info["condition"] == ["dry"] * 6
+
+
+def test_custom_friction_option():
+    env = gym.make("LocoTraction-v0")
+    _, info = env.reset(seed=0, options={"friction": [(2.0, "oil"), (30.0, "dry")], "initial_speed": 5.0,
+                                         "notch": 6})
+    assert info["scenario"] == "custom" and info["notch"] == 6 and info["speed"] == 5.0
+    conds = set()
+    for _ in range(300):
+        *_, info = env.step(np.zeros(6, np.float32))
+        conds.add(info["condition"][0])
+    assert {"dry", "oil"} <= conds
+    # a named scenario with an overridden speed
+    _, info = env.reset(seed=0, options={"scenario": "thesis_low_speed", "initial_speed": 3.0})
+    assert info["speed"] == 3.0 and info["scenario"] == "thesis_low_speed"
+
+
+def test_random_scenarios_vary_with_seed():
+    env = gym.make("LocoTraction-v0")
+    infos = [env.reset(seed=s)[1] for s in range(20)]
+    speeds = [i["speed"] / KMH for i in infos]
+    assert 5 <= min(speeds) and max(speeds) <= 110 and np.ptp(speeds) > 30
+    assert {i["notch"] for i in infos} <= {5, 6, 7, 8} and len({i["notch"] for i in infos}) > 1
+
+
+def test_exact_sensors_privileged_and_latency():
+    env = gym.make("LocoTraction-v0", sensors=False, privileged=True)
+    u = env.unwrapped
+    env.reset(seed=0, options={"scenario": "thesis_medium_speed"})
+    for _ in range(300):
+        obs, *_, info = env.step(np.zeros(6, np.float32))
+    d = u.decode_observation(obs)
+    # the radar measures the car body; info["creep"] is against the bogie (contact) speed
+    v, w = u.task.speed[0], u.task.wheel_speed[0]
+    assert np.allclose(d["creep"], (w * 0.508 - v) / v, rtol=1e-5, atol=1e-8)
+    assert np.allclose(d["creep"], info["creep"], atol=0.02)
+    assert np.allclose(d["true_mu0"], info["mu0"], rtol=1e-6)
+    assert d["speed"] == pytest.approx(info["speed"], rel=1e-6)
+    assert "true_mu0_1" in u.observation_names and len(u.observation_names) == obs.size
+    # the adhesion observer sees the creep force in steady state (eq. 3.24)
+    q = u.task.P[40:46]
+    assert np.allclose(d["adhesion"] * q, info["tractive_force"], rtol=0.02)
+    late = gym.make("LocoTraction-v0", sensors={"enabled": False, "latency_steps": 2})
+    now = gym.make("LocoTraction-v0", sensors=False)
+    acts = np.random.default_rng(3).uniform(-1, 1, (40, 6))
+    o_late, _ = rollout(late, acts, seed=1)
+    o_now, _ = rollout(now, acts, seed=1)
+    pa = slice(30, 36)  # previous_action is never delayed
+    assert np.array_equal(o_late[:, pa], o_now[:, pa])
+    rest = np.r_[0:30, 36:o_now.shape[1]]
+    assert np.array_equal(o_late[3:][:, rest], o_now[1:-2][:, rest])
+
+
+def test_sensor_noise_changes_measurements_not_physics():
+    noisy = gym.make("LocoTraction-v0")
+    exact = gym.make("LocoTraction-v0", sensors=False)
+    acts = np.zeros((50, 6))
+    on, rn = rollout(noisy, acts, seed=9, options={"scenario": "thesis_low_speed"})
+    oe, re = rollout(exact, acts, seed=9, options={"scenario": "thesis_low_speed"})
+    assert np.array_equal(rn, re) and not np.array_equal(on, oe)
+
+
+def test_pickle_roundtrip_continues_identically():
+    env = gym.make("LocoTraction-v0").unwrapped
+    env.reset(seed=5)
+    for _ in range(10):
+        env.step(np.zeros(6))
+    clone = pickle.loads(pickle.dumps(env))
+    a = np.full(6, -0.2)
+    for _ in range(20):
+        o1, r1, *_ = env.step(a)
+        o2, r2, *_ = clone.step(a)
+    assert np.array_equal(o1, o2) and r1 == r2
+
+
+def test_rgb_array_render():
+    env = gym.make("LocoTraction-v0", render_mode="rgb_array")
+    env.reset(seed=0, options={"scenario": "thesis_low_speed"})
+    for _ in range(5):
+        env.step(np.zeros(6, np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 0
+    env.close()
+
+
+def test_sb3_adapter_same_step_reset():
+    from loco_env.sb3 import SB3VecEnv
+    venv = SB3VecEnv(num_envs=2, max_episode_steps=5)
+    venv.seed(3)
+    obs = venv.reset()
+    assert obs.shape == (2, 45)
+    for k in range(5):
+        obs, rew, done, infos = venv.step(np.zeros((2, 6), np.float32))
+    assert done.all() and rew.dtype == np.float32
+    for i in range(2):
+        assert infos[i]["TimeLimit.truncated"] is True
+        assert infos[i]["terminal_observation"].shape == (45,)
+        assert not np.array_equal(infos[i]["terminal_observation"], obs[i])
+    # copy i of the adapter follows the single env seeded 3 + i
+    single = gym.make("LocoTraction-v0", max_episode_steps=5)
+    o, _ = single.reset(seed=4)
+    venv.seed(3)
+    assert np.array_equal(venv.reset()[1], o)
