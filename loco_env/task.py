@@ -113,6 +113,7 @@ class TractionTask:
         self.fpar = np.zeros((n, self.K, 6))
         self.ftrans = np.zeros(n)
         self.maps: list[FrictionMap | None] = [None] * n
+        self.map_names: list[list[str]] = [[] for _ in range(n)]
         self.scenario_names = [""] * n
         self.prev_action = np.zeros((n, 6))
         self.prev_creep = np.zeros((n, 6))
@@ -161,6 +162,7 @@ class TractionTask:
             self.fpos[i], self.fpar[i] = _pad(fpos, fpar, self.K)
             self.ftrans[i] = sc.friction.transition_length
             self.maps[i] = sc.friction
+            self.map_names[i] = list(sc.friction.names())
             self.scenario_names[i] = sc.name
             self.notch[i] = sc.notch
             self.X[i] = initial_state(self.model, sc.initial_speed)
@@ -270,8 +272,8 @@ class TractionTask:
         terms = terms if terms is not None else self.reward_terms()
         o = self.out
         ml = self.X[:, self.layout.mass_loss]
-        cond = np.array([[m.names()[int(k)] for k in o[i, OUT_SEGMENT]] for i, m in enumerate(self.maps)],
-                        dtype=object)
+        seg = o[:, OUT_SEGMENT].astype(np.int64)
+        cond = np.array([[names[k] for k in seg[i]] for i, names in enumerate(self.map_names)], dtype=object)
         info = {
             "tractive_force": o[:, OUT_FORCE].copy(), "creep": o[:, OUT_CREEP].copy(),
             "normal_force": o[:, OUT_NORMAL].copy(), "power_density": o[:, OUT_POWER_DENSITY].copy(),

@@ -43,7 +43,7 @@ class LocoTractionVectorEnv(VectorEnv):
         if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
             raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         if render_mode is not None:
-            raise ValueError("LocoTractionVectorEnv does not render; render a single LocoTractionEnv instead")
+            raise ValueError(f"render_mode={render_mode!r}: LocoTractionVectorEnv does not render; render a single LocoTractionEnv")
         mode = AutoresetMode(autoreset_mode)
         if mode == AutoresetMode.DISABLED:
             raise ValueError("autoreset_mode DISABLED is not supported; use NEXT_STEP or SAME_STEP")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import loco_env  # noqa: F401  (registers the env)
+import loco_env  # registers the env
 from loco_env.scenarios import KMH, THESIS_CASES
 from loco_env.vector import LocoTractionVectorEnv
 
@@ -136,7 +136,7 @@ def test_action_scale_and_clipping():
     assert np.all(info["axle_torque"] == 0.0)
     o1, r1 = rollout(env, [np.full(6, 1.0)] * 20, seed=4)
     o2, r2 = rollout(env, [np.full(6, 7.0)] * 20, seed=4)
-    o3, r3 = rollout(env, [np.zeros(6)] * 20, seed=4)
+    _, r3 = rollout(env, [np.zeros(6)] * 20, seed=4)
     assert np.array_equal(r1, r2)
     assert np.array_equal(o1[:, :-3][:, 6 * 6:], o2[:, :-3][:, 6 * 6:])
     # positive compensation never raises torque above the envelope: same physics as zero action
@@ -212,17 +212,20 @@ def test_thesis_scenarios_meet_patches_at_thesis_speeds(name):
     env = gym.make("LocoTraction-v0")
     _, info = env.reset(seed=0, options={"scenario": name})
     assert info["speed"] == pytest.approx(v0 * KMH)
-    seen = {}
+    changes = []  # (axle, new condition, speed) at every change of the condition under an axle
+    last = list(info["condition"])
     for _ in range(2000):
         *_, info = env.step(np.zeros(6, np.float32))
         for j in (0, 5):
-            key = (j, info["condition"][j])
-            if key not in seen:
-                seen[key] = info["speed"]
-    (v1, c1), (v2, c2) = switches
-    assert seen[(0, c1)] == pytest.approx(v1 * KMH, abs=0.02 * KMH)
-    assert (5, c1) in seen  # the last axle meets the patch too, later
-    # back to dry at the second speed (the leading axle's first dry after the patch)
+            if info["condition"][j] != last[j]:
+                changes.append((j, info["condition"][j], info["speed"]))
+        last = list(info["condition"])
+    (v1, c1), (v2, _) = switches
+    lead = [(c, v) for j, c, v in changes if j == 0]
+    assert [c for c, _ in lead] == [c1, "dry"]
+    assert lead[0][1] == pytest.approx(v1 * KMH, abs=0.02 * KMH)
+    assert lead[1][1] == pytest.approx(v2 * KMH, abs=0.05 * KMH)
+    assert [c for j, c, _ in changes if j == 5] == [c1, "dry"]  # the last axle meets the patch later
     assert info["condition"] == ["dry"] * 6
 
 
