@@ -1,1 +1,42 @@
-"""Baseline controllers from the thesis: not implemented yet (see the baselines issue)."""
+"""Baseline controllers as policies (stable-baselines3 predictor protocol).
+
+    import baselines
+    policy = baselines.make("pi_creep", env, threshold=0.04)
+    action, _ = policy.predict(obs, episode_start=...)
+
+| name | controller | source |
+|---|---|---|
+| notch | no compensation | — |
+| pi_creep | axle PI creep threshold, 4 %, P 1.5e7, I 2e5 | §3.3.1, §3.4 eq. 3.27; Paper D eq. 9 |
+| pi_creep_bogie | one PI per bogie on its largest creep | Paper A §2, Paper F §2.5 |
+| fuzzy | fuzzy torque increments from ds/dt, dμ/dt | §3.3.2 Table 3, eq. 3.18; Paper B |
+| fuzzy_smc | fuzzy creep reference + sliding mode | §3.3.3 eq. 3.19–3.25, Table 4; Paper C |
+| wear_pi | creep PI + P/A PI, smaller wins | §3.4 eq. 3.28; Paper E |
+| mat_pno | max-adhesion tracking, perturb & observe | classical (not in thesis) |
+| mat_sg | max-adhesion tracking, steepest gradient | classical (not in thesis) |
+| oracle | privileged reward-optimal quasi-static creep | upper bound (ours) |
+"""
+from __future__ import annotations
+
+from .base import Controller, NotchOnly
+from .fuzzy import Fuzzy, FuzzySMC
+from .mat import MATPerturbObserve, MATSteepestGradient
+from .oracle import Oracle
+from .pi import PICreep, PICreepBogie, WearPI
+
+BASELINES: dict[str, type[Controller]] = {c.name: c for c in (
+    NotchOnly, PICreep, PICreepBogie, Fuzzy, FuzzySMC, WearPI, MATPerturbObserve, MATSteepestGradient, Oracle)}
+NAMES = tuple(BASELINES)
+
+
+def make(name: str, env, **params) -> Controller:
+    """Build baseline ``name`` for ``env`` (single, vector or SB3 adapter); unknown names
+    raise ``ValueError`` listing the valid ones, unknown parameters ``TypeError``."""
+    try:
+        cls = BASELINES[name]
+    except KeyError:
+        raise ValueError(f"unknown baseline {name!r}; valid: {list(NAMES)}") from None
+    return cls(env, **params)
+
+
+__all__ = ["BASELINES", "NAMES", "Controller", "make"]

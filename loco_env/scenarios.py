@@ -1,12 +1,16 @@
 """Thesis scenarios expressed as friction maps along the track.
 
 The thesis switches the contact condition when the locomotive reaches a given
-speed (§4.2: dry → wet at 11 km/h, → dry at 12.5 km/h).  A track map needs
-positions, so ``speed_triggered_map`` finds them by a pre-run of the model
-with the notch alone: the first patch starts where the leading axle is when
-the car body reaches the first speed; the pre-run is repeated with that patch
-in place to find where it reaches the next speed, and so on.  Every axle then
-meets each patch at its own position, axle by axle (thesis §4.3.2).
+speed (§4.2: dry → wet at 11 km/h, → dry at 12.5 km/h), separately for each
+controller.  A track map, the same for every policy, needs positions:
+``adhesion_limited_map`` finds them by a quasi-static run in which every axle
+delivers min(its share of the notch envelope, the peak of its Polach curve under
+the condition at its own position) — what an ideal adhesion controller achieves.
+The first patch starts where the leading axle is when the car body reaches the
+first speed, and so on; each axle then meets each patch at its own position
+(thesis §4.3.2).  A good controller meets the switches near the thesis speeds;
+the notch alone, slipping, meets them later (``speed_triggered_map`` places them
+by a notch-only run of the full model instead).
 """
 from __future__ import annotations
 
@@ -50,11 +54,42 @@ def speed_triggered_map(params: ModelParams, initial_speed: float, notch: int,
     return FrictionMap.from_list(items, before=first)
 
 
+def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
+                         switches: list[tuple[float, str]], first: str = "dry",
+                         max_time: float = 300.0, dt: float = 0.01) -> FrictionMap:
+    """Friction map whose patches start where an adhesion-limited quasi-static run reaches
+    each speed (m/s): M_eff dV/dt = Σ_j min(F_env(V)/6, max_s F_j(s, V)), M_eff including
+    the wheelset inertia, F_j the two-wheel Polach force at the static axle load."""
+    from .physics.contact import polach_force_numpy
+    from .physics.drive import tractive_envelope_numpy
+    lo = params.loco
+    m_eff = lo.total_mass + params.train.mass + 6 * lo.axle_inertia / lo.wheel_radius ** 2
+    q = lo.weight / 6
+    offsets = np.asarray(lo.axle_offsets())
+    creep = np.concatenate([np.linspace(0, 0.1, 401)[1:], np.linspace(0.1, 1.0, 91)[1:]])
+    conds = [ContactCondition.preset(first)] + [ContactCondition.preset(c) for _, c in switches]
+    items: list[tuple[float, str]] = []
+    v, x, t = initial_speed, 0.0, 0.0
+    for target, cond in switches:
+        while v < target:
+            if t > max_time:
+                raise ValueError(f"notch {notch} from {initial_speed * 3.6:.1f} km/h does not reach "
+                                 f"{target * 3.6:.2f} km/h within {max_time} s")
+            fmap = FrictionMap.from_list(items, before=first)
+            share = float(tractive_envelope_numpy(v, notch, params.drive)) / 6
+            peak = {c.name: float(np.max(2 * polach_force_numpy(creep, v, q / 2, c, params.contact)))
+                    for c in conds}
+            force = sum(min(share, peak[fmap.condition_at(x - off).name]) for off in offsets)
+            v += force / m_eff * dt
+            x += v * dt
+            t += dt
+        items.append((x, cond))
+    return FrictionMap.from_list(items, before=first)
+
+
 def thesis_low_speed(params: ModelParams | None = None, duration: float = 10.0) -> CoreScenario:
     """Notch 8 from 10 km/h; dry → wet where it reaches 11 km/h → dry at 12.5 km/h (thesis §4.2)."""
-    params = params or ModelParams()
-    fmap = speed_triggered_map(params, 10 * KMH, 8, [(11 * KMH, "wet"), (12.5 * KMH, "dry")])
-    return CoreScenario("thesis_low_speed", 10 * KMH, 8, duration, fmap)
+    return replace(thesis_scenario("thesis_low_speed", params), duration=duration)
 
 
 # Thesis cases: (initial speed km/h, notch, [(switch speed km/h, condition), ...]).
@@ -79,12 +114,12 @@ def check_scenario_name(name: str) -> str:
 
 @lru_cache(maxsize=32)
 def thesis_scenario(name: str, params: ModelParams | None = None, duration: float = 20.0) -> CoreScenario:
-    """A named thesis case, its patches placed by ``speed_triggered_map`` (cached per params)."""
+    """A named thesis case, its patches placed by ``adhesion_limited_map`` (cached per params)."""
     if name not in THESIS_CASES:
         raise ValueError(f"unknown thesis scenario {name!r}; valid: {list(THESIS_CASES)}")
     params = params or ModelParams()
     v0, notch, switches = THESIS_CASES[name]
-    fmap = speed_triggered_map(params, v0 * KMH, notch, [(v * KMH, c) for v, c in switches])
+    fmap = adhesion_limited_map(params, v0 * KMH, notch, [(v * KMH, c) for v, c in switches])
     return CoreScenario(name, v0 * KMH, notch, duration, fmap)
 
 
