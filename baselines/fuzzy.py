@@ -77,8 +77,12 @@ class Mamdani:
             if sel.any():
                 strength[..., k] = fire[..., sel].max(axis=-1)
         agg = np.max(np.minimum(strength[..., :, None], self.out_mf), axis=-2)  # (..., resolution)
-        area = agg.sum(axis=-1)
-        return np.where(area > 0, (agg * self.z).sum(axis=-1) / np.where(area > 0, area, 1.0), 0.0)
+        # eq. 3.21, exact for the piecewise-linear aggregate (as scikit-fuzzy's centroid)
+        m0, m1, z0, z1 = agg[..., :-1], agg[..., 1:], self.z[:-1], self.z[1:]
+        h = z1 - z0
+        area = (h * (m0 + m1) / 2).sum(axis=-1)
+        moment = (h / 6 * (z0 * (2 * m0 + m1) + z1 * (m0 + 2 * m1))).sum(axis=-1)
+        return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 
 def table3_rules() -> np.ndarray:
@@ -91,37 +95,74 @@ def table3_rules() -> np.ndarray:
 
 
 # Our membership ranges (docs/model.md): inputs saturate at ±R, output increments at ±R_T.
+# Chosen by a grid search (torque rate 0.05–1, ranges 0.5–5, slip gain 50–500, restore rate
+# 0.2–1) on thesis_low_speed, thesis_wear_low_speed and random scenarios 101–104 at 10 ms,
+# maximising the mean reward; the benchmark's random seeds are disjoint from these.
 FUZZY_CREEP_RATE_RANGE = 0.5       # 1/s
-FUZZY_ADHESION_RATE_RANGE = 0.5    # 1/s
-FUZZY_TORQUE_RATE = 2.0            # max |dT*/dt| in units of the env's max torque per second
+FUZZY_ADHESION_RATE_RANGE = 5.0    # 1/s
+FUZZY_TORQUE_RATE = 0.2            # max |dT*/dt| in units of the env's max torque per second
+
+
+FUZZY_THRESHOLD_BOUNDS = (0.01, 0.12)
+FUZZY_THRESHOLD_RATE = 0.02        # max |d threshold / dt|, 1/s
+FUZZY_SLIP_GAIN = 200.0            # torque reduction above the threshold, max torque per unit creep per s
+FUZZY_RESTORE_RATE = 0.2           # torque recovery below the threshold, max torque per s
 
 
 class Fuzzy(Controller):
-    """``fuzzy``: Table-3 fuzzy torque-increment controller, per axle (§3.3.2)."""
+    """``fuzzy``: Table-3 fuzzy torque-increment controller with a variable creep threshold,
+    per axle (§3.3.2).
+
+    The fuzzy increments accumulate into the command T* (eq. 3.18).  "Variable creep
+    threshold" (the section's title; the text does not define it) is read as: a creep
+    threshold that starts at the PI's 4 % and drifts (at most 0.02 /s) towards the creep
+    where the adhesion peak is seen — up while creep and μ̂ rise together (left of the
+    peak), down when creep rises and μ̂ falls (past the peak) — and above which T* is
+    reduced at FUZZY_SLIP_GAIN · (s − threshold) · T_max per second, below which it ramps
+    back towards the notch demand at FUZZY_RESTORE_RATE · T_max per second.  Without these
+    terms any steady state (ds/dt = dμ/dt = 0), gross slip or a cut torque alike, is a fixed
+    point of Table 3 and the controller never recovers.
+    """
 
     name = "fuzzy"
 
     def __init__(self, env, creep_rate_range: float = FUZZY_CREEP_RATE_RANGE,
                  adhesion_rate_range: float = FUZZY_ADHESION_RATE_RANGE,
-                 torque_rate: float = FUZZY_TORQUE_RATE) -> None:
+                 torque_rate: float = FUZZY_TORQUE_RATE, threshold: float = 0.04,
+                 slip_gain: float = FUZZY_SLIP_GAIN, restore_rate: float = FUZZY_RESTORE_RATE) -> None:
         super().__init__(env)
-        if min(creep_rate_range, adhesion_rate_range, torque_rate) <= 0:
-            raise ValueError("fuzzy: ranges and torque_rate must be > 0")
+        if min(creep_rate_range, adhesion_rate_range, torque_rate) <= 0 or not 0 < threshold < 1 or slip_gain < 0:
+            raise ValueError("fuzzy: ranges and torque_rate must be > 0, 0 < threshold < 1, slip_gain >= 0")
         self.engine = Mamdani([triangles(5, creep_rate_range), triangles(5, adhesion_rate_range)],
                               triangles(5, 1.0), table3_rules(), 1.0)
         self.step_torque = torque_rate * self.ctx.max_torque * self.ctx.dt  # N·m per period at full output
+        self.slip_step = slip_gain * self.ctx.max_torque * self.ctx.dt       # N·m per unit creep per period
+        self.restore_step = restore_rate * self.ctx.max_torque * self.ctx.dt  # N·m per period
+        self.rate_floor = (0.1 * creep_rate_range, 0.1 * adhesion_rate_range)
+        self.threshold0 = threshold
         self.command = np.zeros((0, 6))
 
     def _allocate(self, b):
         self.command = np.full((b, 6), np.nan)
+        self.threshold = np.full((b, 6), self.threshold0)
 
     def _reset(self, mask):
         self.command[mask] = np.nan  # start from the envelope at the first observation
+        self.threshold[mask] = self.threshold0
 
     def _control(self, x):
         env_torque = np.repeat(x["envelope_ratio"][:, None], 6, axis=1) * self.ctx.max_torque
         self.command = np.where(np.isnan(self.command), env_torque, self.command)
-        inc = self.engine(x["creep_rate"], x["adhesion_rate"]) * self.step_torque
+        ds, dmu, s = x["creep_rate"], x["adhesion_rate"], x["creep"]
+        climbing = (ds > self.rate_floor[0]) & (dmu > self.rate_floor[1])
+        past_peak = (ds > self.rate_floor[0]) & (dmu < -self.rate_floor[1])
+        drift = FUZZY_THRESHOLD_RATE * self.ctx.dt
+        th = np.where(climbing & (s > self.threshold), self.threshold + drift, self.threshold)
+        th = np.where(past_peak & (s < th), th - drift, th)
+        self.threshold = np.clip(th, *FUZZY_THRESHOLD_BOUNDS)
+        over = s - self.threshold
+        inc = (self.engine(ds, dmu) * self.step_torque
+               + np.where(over > 0, -self.slip_step * over, self.restore_step))
         self.command = np.clip(self.command + inc, 0.0, env_torque)
         return self.command - env_torque
 

@@ -62,22 +62,29 @@ class Oracle(Controller):
         v = x["speed"]
         s_star = np.zeros_like(x["creep"])
         force = np.zeros_like(s_star)
+        bound = np.zeros(s_star.shape, bool)
         for i in range(s_star.shape[0]):
             for j in range(6):
-                s_tab, f_tab = self._table(round(float(x["true_mu0"][i, j]), 6), int(notch[i]))
+                s_tab, f_tab, b_tab = self._table(round(float(x["true_mu0"][i, j]), 6), int(notch[i]))
                 s_star[i, j] = np.interp(v[i], SPEED_GRID, s_tab)
                 force[i, j] = np.interp(v[i], SPEED_GRID, f_tab)
-        return self.tracker(x, s_star, feedforward=force * self.ctx.wheel_radius)
+                bound[i, j] = np.interp(v[i], SPEED_GRID, b_tab) > 0.5
+        comp = self.tracker(x, s_star, feedforward=force * self.ctx.wheel_radius)
+        # where the envelope is the optimum, pass the notch demand through unchanged
+        self.tracker.reset(bound)
+        return np.where(bound, 0.0, comp)
 
     @lru_cache(maxsize=256)
-    def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray]:
-        """Reward-optimal creep and its force (N, per axle) over SPEED_GRID."""
+    def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reward-optimal creep, its force (N, per axle) and whether the envelope binds
+        (1/0), over SPEED_GRID."""
         p = self.ctx.params
         cond = identify(mu0)
         q = p.loco.weight / 6
         area = np.pi * p.contact.semi_axis_a * p.contact.semi_axis_b * 1e6
         s_opt = np.zeros(SPEED_GRID.size)
         f_opt = np.zeros(SPEED_GRID.size)
+        b_opt = np.zeros(SPEED_GRID.size)
         for k, v in enumerate(SPEED_GRID):
             f_env = float(tractive_envelope_numpy(v, notch, p.drive))
             if f_env <= 0:
@@ -88,5 +95,9 @@ class Oracle(Controller):
             pd = np.abs(0.5 * f[:stop] * CREEP_GRID[:stop] * max(v, p.contact.min_speed)) / area
             r = f[:stop] / f_env - self.wear_weight / 6 * wear_term(pd[:, None], p.wear.type3_power_density)
             best = int(np.argmax(r))
-            s_opt[k], f_opt[k] = CREEP_GRID[best], f[best]
-        return s_opt, f_opt
+            if best == stop - 1 and stop < f.size:
+                # the envelope binds: ask for the creep just above the crossing, i.e. full envelope
+                s_opt[k], f_opt[k], b_opt[k] = CREEP_GRID[stop], f_env / 6, 1.0
+            else:
+                s_opt[k], f_opt[k] = CREEP_GRID[best], f[best]
+        return s_opt, f_opt, b_opt

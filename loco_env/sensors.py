@@ -1,14 +1,17 @@
-"""What the locomotive can measure: ground-speed radar, axle tachometers and an
+"""What the locomotive can measure: ground-speed radars, axle tachometers and an
 adhesion observer (thesis §3.3.2, eq. 3.24), batched over B copies.
 
-Per control period k (dt s), for axle j:
-    V_m      = V (1 + b) + n,          n ~ N(0, σ_rel |V| + σ_abs)          radar
+One Doppler radar on each bogie frame (k = 1, 2; the bogies oscillate against the car
+body on their traction links, so a body-mounted radar would see that motion as creep).
+Per control period k (dt s), for axle j on bogie k:
+    V_mk     = V_k (1 + b_k) + n_k,     n_k ~ N(0, σ_rel |V_k| + σ_abs)     radar
     v_wj     = q · round(ω_j r (1 + ε_j) / q)                               tachometer
-    s_j      = (v_wj − V_m) / max(|V_m|, v_min)                             measured creep
+    s_j      = (v_wj − V_mk) / max(|V_mk|, v_min)                           measured creep
     ω̇_f      = ω̇_f + dt/(τ + dt) · ((v_wj,k − v_wj,k−1)/(r dt) − ω̇_f)      filtered wheel accel.
     F̂_j      = (T_j − J ω̇_f) / r ,   μ̂_j = F̂_j / Q_j,static                 eq. 3.24
     (P/A)_j  = |F̂_j / 2 · (v_wj − V_m)| / A_nominal                         per wheel, W/mm²
-b (radar bias) and ε (wheel-diameter errors) are drawn once per episode.
+b (radar biases) and ε (wheel-diameter errors) are drawn once per episode.  The
+observed ``speed`` is the mean of the two radars.
 """
 from __future__ import annotations
 
@@ -84,21 +87,22 @@ class SensorBank:
         self.J = inertia
         self.q_static = np.asarray(static_loads, dtype=np.float64)
         self.area = contact_area_mm2
-        self.bias = np.zeros(n)
+        self.bias = np.zeros((n, 2))
         self.diam = np.zeros((n, 6))
         self.v_wheel = np.zeros((n, 6))
         self.accel = np.zeros((n, 6))
-        self.radar = np.zeros(n)
+        self.radar = np.zeros((n, 2))
         self.creep = np.zeros((n, 6))
         self.mu = np.zeros((n, 6))
 
     def reset(self, idx: np.ndarray, rngs: list[np.random.Generator], speed: np.ndarray,
               wheel_speed: np.ndarray, torque: np.ndarray) -> None:
-        """Draw the episode errors of copies ``idx`` and start their filters at rest."""
+        """Draw the episode errors of copies ``idx`` and start their filters at rest.
+        speed: bogie speeds (B, 2), m/s; wheel_speed (B, 6), rad/s; torque (B, 6), N·m."""
         p = self.p
         for i in idx:
             if p.enabled:
-                self.bias[i] = rngs[i].uniform(-p.radar_bias_max, p.radar_bias_max)
+                self.bias[i] = rngs[i].uniform(-p.radar_bias_max, p.radar_bias_max, 2)
                 self.diam[i] = rngs[i].uniform(-p.wheel_diameter_error_max, p.wheel_diameter_error_max, 6)
             else:
                 self.bias[i], self.diam[i] = 0.0, 0.0
@@ -114,24 +118,25 @@ class SensorBank:
         p = self.p
         if p.enabled:
             sd = p.radar_noise_rel * np.abs(speed) + p.radar_noise_abs
-            noise = np.array([rngs[i].normal(0.0, sd[k]) for k, i in enumerate(idx)])
+            noise = np.array([rngs[i].normal(0.0, sd[k]) for k, i in enumerate(idx)]).reshape(-1, 2)
             v_m = speed * (1.0 + self.bias[idx]) + noise
             vw = wheel_speed * self.r * (1.0 + self.diam[idx])
             if p.tacho_resolution > 0:
                 vw = p.tacho_resolution * np.round(vw / p.tacho_resolution)
         else:
-            v_m = speed.astype(np.float64)
+            v_m = np.asarray(speed, dtype=np.float64)
             vw = wheel_speed * self.r
         if not first:
             raw = (vw - self.v_wheel[idx]) / (self.r * self.dt)
             self.accel[idx] += self.dt / (p.observer_time_constant + self.dt) * (raw - self.accel[idx])
         self.v_wheel[idx] = vw
         self.radar[idx] = v_m
-        self.creep[idx] = (vw - v_m[:, None]) / np.maximum(np.abs(v_m), p.min_speed)[:, None]
+        v_axle = np.repeat(v_m, 3, axis=1)
+        self.creep[idx] = (vw - v_axle) / np.maximum(np.abs(v_axle), p.min_speed)
         self.mu[idx] = (torque - self.J * self.accel[idx]) / self.r / self.q_static
 
     @property
     def power_density(self) -> np.ndarray:
         """Estimated per-wheel frictional power density, W/mm² (B, 6)."""
-        slip = self.v_wheel - self.radar[:, None]
+        slip = self.v_wheel - np.repeat(self.radar, 3, axis=1)
         return np.abs(0.5 * self.mu * self.q_static * slip) / self.area

@@ -171,7 +171,7 @@ class TractionTask:
             self.steps[i] = 0
             self.prev_action[i] = 0.0
         idx_a = np.asarray(idx, dtype=np.int64)
-        self.sensors.reset(idx_a, rngs, self.speed, self.wheel_speed, self.X[:, self.layout.torque])
+        self.sensors.reset(idx_a, rngs, self.bogie_speed, self.wheel_speed, self.X[:, self.layout.torque])
         self.prev_creep[idx_a] = self.sensors.creep[idx_a]
         self.prev_mu[idx_a] = self.sensors.mu[idx_a]
         measured = self._measured_features()
@@ -211,7 +211,7 @@ class TractionTask:
         self.prev_creep = self.sensors.creep.copy()
         self.prev_mu = self.sensors.mu.copy()
         idx = np.arange(self.n) if active is None else np.asarray(active, dtype=np.int64)
-        self.sensors.update(idx, rngs, self.speed, self.wheel_speed, self.X[:, self.layout.torque])
+        self.sensors.update(idx, rngs, self.bogie_speed, self.wheel_speed, self.X[:, self.layout.torque])
         self.prev_action = actions.copy()
         self.history = np.roll(self.history, 1, axis=0)
         self.history[0] = self._measured_features()
@@ -232,7 +232,7 @@ class TractionTask:
         }
         per_axle = [cols[f] for f, _, _ in self.features]
         env_ratio = self.out[:, OUT_ENVELOPE].mean(axis=1) / self.max_torque
-        scal = [s.radar, env_ratio, self.notch.astype(np.float64)]
+        scal = [s.radar.mean(axis=1), env_ratio, self.notch.astype(np.float64)]
         return np.concatenate(per_axle + [np.stack(scal, axis=1)], axis=1)
 
     def observation(self) -> np.ndarray:
@@ -293,6 +293,12 @@ class TractionTask:
     def speed(self) -> np.ndarray:
         """Car-body speed of each copy, m/s."""
         return self.X[:, self.layout.n_dof]
+
+    @property
+    def bogie_speed(self) -> np.ndarray:
+        """Longitudinal speeds of the two bogie frames (n, 2), m/s."""
+        n = self.layout.n_dof
+        return self.X[:, [n + 3, n + 6]]
 
     @property
     def wheel_speed(self) -> np.ndarray:

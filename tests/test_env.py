@@ -206,8 +206,10 @@ def test_info_contents():
     assert info["total_mass_loss"] > 0 and info["time"] == pytest.approx(0.5)
 
 
-@pytest.mark.parametrize("name", list(THESIS_CASES))
+@pytest.mark.parametrize("name", [n for n in THESIS_CASES if "low" not in n])
 def test_thesis_scenarios_meet_patches_at_thesis_speeds(name):
+    """Envelope-limited cases: the notch alone meets the patches at the thesis speeds
+    (low-speed cases need a creep controller: tests/test_baselines.py)."""
     v0, _, switches = THESIS_CASES[name]
     env = gym.make("LocoTraction-v0")
     _, info = env.reset(seed=0, options={"scenario": name})
@@ -259,12 +261,13 @@ def test_exact_sensors_privileged_and_latency():
     for _ in range(300):
         obs, *_, info = env.step(np.zeros(6, np.float32))
     d = u.decode_observation(obs)
-    # the radar measures the car body; info["creep"] is against the bogie (contact) speed
-    v, w = u.task.speed[0], u.task.wheel_speed[0]
+    # one radar per bogie frame; info["creep"] also has the bogie pitch lever at the contact
+    v, w = np.repeat(u.task.bogie_speed[0], 3), u.task.wheel_speed[0]
     assert np.allclose(d["creep"], (w * 0.508 - v) / v, rtol=1e-5, atol=1e-8)
-    assert np.allclose(d["creep"], info["creep"], atol=0.02)
+    assert np.allclose(d["creep"], info["creep"], atol=2e-4)
     assert np.allclose(d["true_mu0"], info["mu0"], rtol=1e-6)
-    assert d["speed"] == pytest.approx(info["speed"], rel=1e-6)
+    assert d["speed"] == pytest.approx(u.task.bogie_speed[0].mean(), rel=1e-6)
+    assert d["speed"] == pytest.approx(info["speed"], rel=1e-3)
     assert "true_mu0_1" in u.observation_names and len(u.observation_names) == obs.size
     # the adhesion observer sees the creep force in steady state (eq. 3.24)
     q = u.task.P[40:46]

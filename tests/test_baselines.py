@@ -1,0 +1,178 @@
+"""Baselines: protocol, fuzzy inference against scikit-fuzzy, and the thesis' claims on the env.
+
+The thesis' PI gains are continuous-time gains (its Simulink model); with the env's 10 ms
+default period they chatter (loop gain ≈ 22 per period at 10 km/h, docs/model.md), so the
+thesis-claim tests run them as the thesis did: 1 ms control period, exact measurements.
+"""
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import baselines
+import loco_env  # registers the env
+from baselines.fuzzy import LABELS4, LABELS5, Mamdani, table3_rules, triangles
+from baselines.rollout import side_by_side
+from loco_env.scenarios import KMH, THESIS_CASES
+
+THESIS = {"control_period": 1e-3, "sensors": False}
+
+
+def test_make_and_unknown_names():
+    env = gym.make("LocoTraction-v0", privileged=True)
+    for name in baselines.NAMES:
+        assert baselines.make(name, env).name == name
+    with pytest.raises(ValueError, match="pi_creep"):
+        baselines.make("pid", env)
+    with pytest.raises(ValueError, match="privileged"):
+        baselines.make("oracle", gym.make("LocoTraction-v0"))
+    with pytest.raises(ValueError, match="threshold"):
+        baselines.make("pi_creep", env, threshold=-0.1)
+
+
+@pytest.mark.parametrize("name", baselines.NAMES)
+def test_predict_protocol_batched_and_episode_start(name):
+    venv = gym.make_vec("LocoTraction-v0", num_envs=3, privileged=True)
+    policy = baselines.make(name, venv)
+    obs, _ = venv.reset(seed=1)
+    first = None
+    for k in range(30):
+        act, state = policy.predict(obs, episode_start=np.array([k == 0] * 3))
+        assert act.shape == (3, 6) and act.dtype == np.float32 and state is None
+        assert np.all(np.abs(act) <= 1)
+        first = act if k == 0 else first
+        obs, *_ = venv.step(act)
+    # resetting every copy's memory reproduces the first decision on the first observation
+    obs0, _ = venv.reset(seed=1)
+    again, _ = policy.predict(obs0, episode_start=np.ones(3, bool))
+    assert np.array_equal(again, first)
+    single = gym.make("LocoTraction-v0", privileged=True)
+    o, _ = single.reset(seed=1)
+    a, _ = baselines.make(name, single).predict(o)
+    assert a.shape == (6,)
+
+
+def test_sb3_evaluate_policy_runs_a_baseline():
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    from loco_env.sb3 import SB3VecEnv
+    venv = SB3VecEnv(num_envs=2, max_episode_steps=50)
+    mean, std = evaluate_policy(baselines.make("pi_creep", venv), venv, n_eval_episodes=2)
+    assert np.isfinite(mean) and np.isfinite(std)
+
+
+def test_fuzzy_inference_matches_scikit_fuzzy():
+    skfuzzy = pytest.importorskip("skfuzzy")
+    from skfuzzy import control as ctrl
+    r_s, r_m = 0.5, 2.0
+    ours = Mamdani([triangles(5, r_s), triangles(5, r_m)], triangles(5, 1.0), table3_rules(), 1.0, resolution=401)
+    z = ours.z
+    s_u, m_u = np.linspace(-r_s, r_s, 401), np.linspace(-r_m, r_m, 401)
+    ds = ctrl.Antecedent(s_u, "ds")
+    dm = ctrl.Antecedent(m_u, "dmu")
+    out = ctrl.Consequent(z, "out", defuzzify_method="centroid")
+
+    def add_sets(var, universe, half):
+        sets = triangles(5, half)
+        for lab, (a, b, c) in zip(LABELS5, sets):
+            a = universe[0] if np.isinf(a) else a
+            c = universe[-1] if np.isinf(c) else c
+            if lab == "Nb":
+                var[lab] = skfuzzy.trapmf(universe, [universe[0], universe[0], b, c])
+            elif lab == "Pb":
+                var[lab] = skfuzzy.trapmf(universe, [a, b, universe[-1], universe[-1]])
+            else:
+                var[lab] = skfuzzy.trimf(universe, [a, b, c])
+
+    add_sets(ds, s_u, r_s)
+    add_sets(dm, m_u, r_m)
+    add_sets(out, z, 1.0)
+    grid = table3_rules()
+    rules = [ctrl.Rule(ds[LABELS5[i]] & dm[LABELS5[j]], out[LABELS5[grid[i, j]]])
+             for i in range(5) for j in range(5)]
+    sim = ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
+    rng = np.random.default_rng(0)
+    pts = np.column_stack([rng.uniform(-r_s, r_s, 40), rng.uniform(-r_m, r_m, 40)])
+    pts = np.vstack([pts, [[0, 0], [r_s, r_m], [-r_s, r_m], [0.1, -0.3]]])
+    for s_val, m_val in pts:
+        sim.input["ds"], sim.input["dmu"] = s_val, m_val
+        sim.compute()
+        assert ours(np.array(s_val), np.array(m_val)) == pytest.approx(sim.output["out"], abs=2e-3)
+    assert len(LABELS4) == 4
+
+
+def test_table3_quadrants():
+    """Right of the peak (creep up, adhesion down) cuts torque; left of it raises torque."""
+    f = Mamdani([triangles(5, 1.0), triangles(5, 1.0)], triangles(5, 1.0), table3_rules(), 1.0)
+    assert f(np.array(1.0), np.array(-1.0)) < -0.5
+    assert f(np.array(1.0), np.array(1.0)) > 0.5
+    assert f(np.array(0.0), np.array(0.0)) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def low_speed_pi():
+    return side_by_side({"pi_creep": "pi_creep"}, "thesis_low_speed", 10.0, env_kwargs=THESIS)["pi_creep"]
+
+
+def test_pi_creep_holds_threshold_on_wet_rail(low_speed_pi):
+    """Fig. 42/45: once active on the wet patch, creep stays within ±0.5 % of 4 %."""
+    h = low_speed_pi
+    t = h["time"]
+    checked = 0
+    for j in range(6):
+        wet = h["condition"][:, j] == "wet"
+        active = wet & (h["creep"][:, j] > 0.04)
+        assert active.any(), f"axle {j + 1}: controller never active on wet rail"
+        t_on = t[np.argmax(active)]
+        settled = wet & (t > t_on + 1.0)
+        if settled.sum() > 100:
+            dev = np.abs(h["creep"][settled, j] - 0.04)
+            assert dev.max() < 0.005, f"axle {j + 1}: max deviation {dev.max():.4f}"
+            checked += 1
+    assert checked >= 3
+
+
+def test_pi_creep_meets_thesis_switch_speeds(low_speed_pi):
+    """A creep-controlled run meets the low-speed patch near 11 km/h and leaves it near 12.5."""
+    h = low_speed_pi
+    wet = h["condition"][:, 0] == "wet"
+    v_in, v_out = h["speed"][np.argmax(wet)], h["speed"][len(wet) - np.argmax(wet[::-1])]
+    assert v_in == pytest.approx(11 * KMH, abs=0.3 * KMH)
+    assert v_out == pytest.approx(12.5 * KMH, abs=0.3 * KMH)
+
+
+def test_medium_speed_creep_below_two_percent_and_pi_idle():
+    """Fig. 56: at medium speed creep stays below 2 % and pi_creep never acts."""
+    h = side_by_side({"pi_creep": "pi_creep", "notch": "notch"}, "thesis_medium_speed", 20.0)
+    assert h["pi_creep"]["creep"].max() < 0.02
+    assert np.array_equal(h["pi_creep"]["total_tractive_force"], h["notch"]["total_tractive_force"])
+
+
+def test_wear_pi_against_pi_creep_low_speed():
+    """Paper E / Fig. 58–63: wear_pi keeps P/A near its threshold and cuts axle-1 mass loss
+    by ≥ 60 % for ≤ 15 % less total tractive force."""
+    h = side_by_side({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_low_speed", 12.0,
+                     env_kwargs=THESIS)
+    creep, wear = h["pi_creep"], h["wear_pi"]
+    cut = 1 - wear["mass_loss"][-1, 0] / creep["mass_loss"][-1, 0]
+    force_loss = 1 - wear["total_tractive_force"].mean() / creep["total_tractive_force"].mean()
+    assert cut >= 0.6, cut
+    assert force_loss <= 0.15, force_loss
+    late = wear["time"] > 1.0
+    assert np.percentile(wear["power_density"][late, 0], 95) < 1.25 * 34.0
+    assert np.percentile(creep["power_density"][late, 0], 95) > 34.0
+
+
+def test_high_speed_all_baselines_same_force():
+    """§4.3.2 Case II: the power limit binds, every baseline gives the same force (±1 %)."""
+    h = side_by_side({n: n for n in baselines.NAMES}, "thesis_high_speed", 20.0)
+    forces = {n: v["total_tractive_force"].mean() for n, v in h.items()}
+    ref = forces["notch"]
+    assert all(abs(f / ref - 1) < 0.01 for f in forces.values()), forces
+
+
+@pytest.mark.parametrize("scenario", list(THESIS_CASES))
+def test_oracle_scores_highest_reward(scenario):
+    h = side_by_side({n: n for n in baselines.NAMES}, scenario, 20.0)
+    total = {n: v["reward"].sum() for n, v in h.items()}
+    best_other = max(v for n, v in total.items() if n != "oracle")
+    assert total["oracle"] >= best_other - 1e-9 * abs(best_other), total
