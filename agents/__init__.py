@@ -1,1 +1,84 @@
-"""Trained agents (PPO) and the benchmark: not implemented yet (see the training issue)."""
+"""Trained agents for LocoTraction-v0, behind the baselines' predictor protocol.
+
+    import agents
+    agent = agents.load("ppo")                     # shipped: agents/zoo/ppo/
+    agent = agents.load("runs/ppo")                # any train.py output directory
+    actions, _ = agent.predict(obs, deterministic=True)
+
+A loaded agent normalises observations with the ``VecNormalize`` statistics saved at
+training (frozen) and returns the deterministic PPO action.  ``bind(env)`` lets it read
+observations of an env whose layout differs (e.g. ``privileged=True``, as the benchmark
+uses for the oracle): it picks its own columns by observation name.
+"""
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ZOO = Path(__file__).resolve().parent / "zoo"
+
+
+def available() -> list[str]:
+    """Names of the shipped agents (directories of ``agents/zoo`` with a ``model.zip``)."""
+    return sorted(p.name for p in ZOO.iterdir() if (p / "model.zip").is_file()) if ZOO.is_dir() else []
+
+
+class PPOAgent:
+    """A trained SB3 PPO policy with frozen observation normalisation (predictor protocol)."""
+
+    def __init__(self, directory: Path) -> None:
+        from stable_baselines3 import PPO
+        self.directory = Path(directory)
+        self.name = self.directory.name
+        self.model = PPO.load(str(self.directory / "model.zip"), device="cpu")
+        with open(self.directory / "vecnormalize.pkl", "rb") as fh:
+            self.vecnormalize = pickle.load(fh)  # SB3 drops the wrapped env when pickling
+        self.vecnormalize.training = False
+        meta = self.directory / "metadata.json"
+        self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
+        self.observation_names: list[str] | None = self.metadata.get("observation_names")
+        self._columns: np.ndarray | None = None
+
+    def bind(self, env) -> "PPOAgent":
+        """Read observations of ``env`` (single, vector or SB3 adapter): select this agent's
+        observation columns by name.  Raises ``ValueError`` if the env lacks one of them."""
+        base = getattr(env, "venv", env)
+        base = getattr(base, "unwrapped", base)
+        names = list(getattr(base, "observation_names"))
+        mine = self.observation_names or names
+        missing = [n for n in mine if n not in names]
+        if missing:
+            raise ValueError(f"agent {self.name} needs observations {missing} that the env does not provide")
+        cols = np.array([names.index(n) for n in mine])
+        self._columns = None if np.array_equal(cols, np.arange(len(names))) else cols
+        return self
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(observation, dtype=np.float32)
+        if self._columns is not None:
+            obs = obs[..., self._columns]
+        want = self.model.observation_space.shape[0]
+        if obs.shape[-1] != want:
+            raise ValueError(f"agent {self.name} expects {want} observation entries, got {obs.shape[-1]}; "
+                             "use agent.bind(env) for an env with a different layout")
+        norm = self.vecnormalize.normalize_obs(obs)
+        action, _ = self.model.predict(norm, deterministic=deterministic)
+        return action, state
+
+    def reset(self) -> None:
+        """Stateless policy: nothing to forget."""
+
+
+def load(name_or_path: str | Path) -> PPOAgent:
+    """A shipped agent by name (``available()``) or a ``train.py`` output directory."""
+    path = Path(name_or_path)
+    if not (path / "model.zip").is_file():
+        path = ZOO / str(name_or_path)
+    if not (path / "model.zip").is_file() or not (path / "vecnormalize.pkl").is_file():
+        raise ValueError(f"unknown agent {str(name_or_path)!r}: not a directory with model.zip and "
+                         f"vecnormalize.pkl, nor a shipped agent {available()}")
+    return PPOAgent(path)

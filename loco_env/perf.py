@@ -1,20 +1,27 @@
-"""Kernel speed and accuracy against the SciPy reference (10-s thesis low-speed scenario).
+"""Performance harness: every speed figure of the README, measured in one run on one machine.
 
-    python -m loco_env.perf [--substeps 0.25e-3 0.5e-3 1e-3] [--no-reference] [--env]
+    python -m loco_env.perf                      # full table -> docs/performance.md
+    python -m loco_env.perf --quick              # CI size (seconds), prints only
+    python -m loco_env.perf --no-reference --no-train --output -
 
-Prints a markdown table: substep, kernel wall time for 10 simulated seconds
-(raw kernel calls, after warm-up; best of 5), simulated s per wall s, and the
-max error of creep, per-axle force and speed against the SciPy ``solve_ivp``
-reference (relative to each signal's peak), with the reference's wall time.
-``--env`` adds env throughput: the single env through ``gymnasium.make`` (default
-wrappers, random actions) and the native vector env with 1, 64 and 256 copies, on
-random scenarios (seed 0), steps per second after warm-up.
+Measures (after warm-up; wall-clock, ``time.perf_counter``):
+1. the raw simulator kernel on the 10-s ``thesis_low_speed`` scenario at substeps 0.25 / 0.5 /
+   1 ms: wall time, simulated seconds per wall second, and the trajectory error against the
+   SciPy ``solve_ivp`` reference (LSODA, rtol 1e-8) with the speed ratio at that error;
+2. the single env through ``gymnasium.make`` (default wrappers) with random actions and with
+   the ``pi_creep`` baseline's actions: steps per second and real-time factor;
+3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s;
+4. SB3 PPO training with the default ``agents/ppo.yml`` configuration: timesteps per second.
+Targets (issue 7) are printed next to each figure.
 """
 from __future__ import annotations
 
 import argparse
 import platform
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -24,8 +31,11 @@ from .physics.reference import simulate_reference
 from .scenarios import thesis_low_speed
 from .simulator import Simulator
 
+TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 500, "kernel_ms": 50.0}
+
 
 def kernel_run(params: ModelParams, sc, record: bool):
+    """Wall time of the raw kernel over the scenario (one call per 10 ms), optional samples."""
     sim = Simulator(params, sc.friction)
     sim.reset(sc.initial_speed, sc.notch)
     n = int(round(sc.duration / sim.dt))
@@ -41,21 +51,58 @@ def kernel_run(params: ModelParams, sc, record: bool):
     return wall, rows
 
 
-def single_env_rate(steps: int = 4000, seed: int = 0) -> float:
-    """Env steps per wall second of ``gymnasium.make("LocoTraction-v0")``, random actions."""
+def kernel_table(substeps: list[float], reference: bool, repeats: int = 5) -> list[str]:
+    base = ModelParams()
+    sc = thesis_low_speed(base)
+    ref = None
+    if reference:
+        t0 = time.perf_counter()
+        ref = simulate_reference(base, sc.friction, sc.initial_speed, sc.notch, sc.duration)
+        ref_wall = time.perf_counter() - t0
+    lines = [f"Kernel, `thesis_low_speed` {sc.duration:.0f} s, zero compensation, best of {repeats} "
+             f"(target: 10 s in ≤ {TARGETS['kernel_ms']:.0f} ms; ≥ {TARGETS['ratio']}× the reference at ≤ 1 % error)",
+             "", "| substep (ms) | wall for 10 s (ms) | sim s / wall s | creep err | axle force err | speed err "
+             "| × faster than reference |", "|---|---|---|---|---|---|---|"]
+    for h in substeps:
+        p = ModelParams(substep=h)
+        kernel_run(p, sc, False)  # warm-up (compile or cache load)
+        wall = min(kernel_run(p, sc, False)[0] for _ in range(repeats))
+        errs, ratio = ["–"] * 3, "–"
+        if ref is not None:
+            _, rows = kernel_run(p, sc, True)
+            k = [np.array([r[i] for r in rows]) for i in range(3)]
+            r = ref.creep[1:], ref.tractive_force[1:], ref.speed[1:]
+            errs = [f"{np.max(np.abs(a - b)) / np.max(np.abs(b)) * 100:.2f} %" for a, b in zip(k, r)]
+            ratio = f"{ref_wall / wall:,.0f}"
+        lines.append(f"| {h * 1e3:g} | {wall * 1e3:.1f} | {sc.duration / wall:.0f} | " + " | ".join(errs)
+                     + f" | {ratio} |")
+    if ref is not None:
+        lines += ["", f"SciPy reference (`solve_ivp` LSODA, rtol 1e-8, atol 1e-9): {ref_wall:.1f} s wall, "
+                      f"{ref.nfev} right-hand-side evaluations. Errors: max over the run, relative to each "
+                      "signal's peak."]
+    return lines
+
+
+def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None) -> float:
+    """Env steps per wall second of ``gymnasium.make("LocoTraction-v0")``; random actions,
+    or those of the baseline ``policy`` (its predict time included)."""
     import gymnasium as gym
     env = gym.make("LocoTraction-v0")
-    env.reset(seed=seed)
+    ctrl = None
+    if policy is not None:
+        import baselines
+        ctrl = baselines.make(policy, env)
     env.action_space.seed(seed)
     acts = [env.action_space.sample() for _ in range(steps)]
-    for a in acts[:100]:
-        env.step(a)
-    env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed)
+    for a in acts[:100]:  # warm-up
+        obs = env.step(a if ctrl is None else ctrl.predict(obs)[0])[0]
+    obs, _ = env.reset(seed=seed)
     t0 = time.perf_counter()
     for a in acts:
-        _, _, term, trunc, _ = env.step(a)
+        obs, _, term, trunc, _ = env.step(a if ctrl is None else ctrl.predict(obs)[0])
         if term or trunc:
-            env.reset()
+            obs, _ = env.reset()
     return steps / (time.perf_counter() - t0)
 
 
@@ -76,47 +123,71 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0) -> flo
     return n * num_envs / (time.perf_counter() - t0)
 
 
-def env_table(copies: tuple[int, ...] = (1, 64, 256)) -> list[str]:
+def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int) -> list[str]:
     import numba
-    lines = [f"| env | steps/s (numba threads {numba.get_num_threads()}) |", "|---|---|",
-             f"| single, gymnasium.make | {single_env_rate():,.0f} |"]
-    lines += [f"| vector, {n} copies | {vector_env_rate(n):,.0f} |" for n in copies]
+    dt = 0.01
+    lines = [f"Env, random scenarios (seed 0), after warm-up (targets: single ≥ {TARGETS['single']:,}, vector ≥ "
+             f"{TARGETS['vector']:,} env-steps/s)", "", "| env | actions | numba threads | steps/s | real-time factor |",
+             "|---|---|---|---|---|"]
+    for pol in (None, "pi_creep"):
+        r = single_env_rate(steps, policy=pol)
+        lines.append(f"| single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} | {r:,.0f} "
+                     f"| {r * dt:,.0f} |")
+    default = numba.get_num_threads()
+    for t in threads:
+        if t > numba.config.NUMBA_NUM_THREADS:
+            continue
+        numba.set_num_threads(t)
+        for n in copies:
+            r = vector_env_rate(n, env_steps=steps * 10)
+            lines.append(f"| vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
+    numba.set_num_threads(default)
     return lines
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def train_rate(timesteps: int) -> list[str]:
+    """Timesteps per second of ``train.py`` with the default hyperparameters (no evaluation)."""
+    root = Path(__file__).resolve().parent.parent
+    sys.path.insert(0, str(root))
+    import train
+    with tempfile.TemporaryDirectory() as tmp:
+        import json
+        train.main(["-n", str(timesteps), "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
+                    "-o", tmp])
+        meta = json.loads((Path(tmp) / "metadata.json").read_text())
+    return [f"SB3 PPO training, default `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} timesteps: "
+            f"{meta['steps_per_second']:,.0f} timesteps/s ({meta['wall_time_s']:.1f} s, incl. PPO updates)."]
+
+
+def main(argv: list[str] | None = None) -> str:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("--quick", action="store_true", help="CI size: 0.5 ms only, no reference, few steps")
     ap.add_argument("--substeps", type=float, nargs="+", default=[0.25e-3, 0.5e-3, 1e-3])
-    ap.add_argument("--no-reference", action="store_true")
-    ap.add_argument("--env", action="store_true", help="also measure env steps per second")
+    ap.add_argument("--no-reference", action="store_true", help="skip the SciPy reference (~20 s)")
+    ap.add_argument("--no-train", action="store_true", help="skip the PPO training throughput")
+    ap.add_argument("--output", default=None, help="markdown file (default docs/performance.md; '-': print only)")
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
-    base = ModelParams()
-    sc = thesis_low_speed(base)
-    ref = None
-    if not args.no_reference:
-        t0 = time.perf_counter()
-        ref = simulate_reference(base, sc.friction, sc.initial_speed, sc.notch, sc.duration)
-        ref_wall = time.perf_counter() - t0
-    print(f"machine: {platform.processor() or platform.machine()}, {platform.python_version()}; "
-          f"scenario thesis_low_speed, {sc.duration:.0f} s")
-    print("| substep (ms) | kernel wall for 10 s (ms) | sim s / wall s | creep err | axle force err | speed err |")
-    print("|---|---|---|---|---|---|")
-    for h in args.substeps:
-        p = ModelParams(substep=h)
-        kernel_run(p, sc, False)  # warm-up
-        wall = min(kernel_run(p, sc, False)[0] for _ in range(5))
-        errs = ["", "", ""]
-        if ref is not None:
-            _, rows = kernel_run(p, sc, True)
-            k = np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), np.array([r[2] for r in rows])
-            r = ref.creep[1:], ref.tractive_force[1:], ref.speed[1:]
-            errs = [f"{np.max(np.abs(a - b)) / np.max(np.abs(b)) * 100:.2f} %" for a, b in zip(k, r)]
-        print(f"| {h * 1e3:g} | {wall * 1e3:.1f} | {sc.duration / wall:.0f} | " + " | ".join(errs) + " |")
-    if ref is not None:
-        print(f"\nSciPy reference (LSODA, rtol 1e-8): {ref_wall:.1f} s wall, {ref.nfev} RHS evaluations")
-    if args.env:
-        print()
-        print("\n".join(env_table()))
+    import numba
+    quick = args.quick
+    t0 = time.perf_counter()
+    head = [f"Machine: {platform.machine()} {platform.processor() or ''}, {numba.config.NUMBA_NUM_THREADS} "
+            f"numba threads available, Python {platform.python_version()}, numba {numba.__version__}; "
+            f"{time.strftime('%Y-%m-%d', time.gmtime())}. Command: `python -m loco_env.perf"
+            f"{' ' + ' '.join(argv) if argv else ''}`.", ""]
+    lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
+                                repeats=1 if quick else 5)
+    lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000)
+    if not (quick or args.no_train):
+        lines += [""] + train_rate(16384 * 6)
+    lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    out = args.output if args.output is not None else (None if quick else "docs/performance.md")
+    if out and out != "-":
+        Path(out).write_text("# Performance\n\nGenerated by `python -m loco_env.perf`.\n\n" + text)
+    return text
 
 
 if __name__ == "__main__":

@@ -20,17 +20,23 @@ class SB3VecEnv(VecEnv):
 
     ``info_keys``: the info entries each per-copy dict carries (building them costs time
     at hundreds of copies).  Seeds set by ``seed(s)`` give copy i the seed s + i.
+    ``fixed_seed``: every ``reset()`` re-seeds copy i with fixed_seed + i, so repeated
+    evaluations (``EvalCallback``) meet the same held-out scenarios.
     """
 
-    def __init__(self, num_envs: int = 1, info_keys: Sequence[str] = SB3_INFO_KEYS, **env_kwargs: Any) -> None:
+    def __init__(self, num_envs: int = 1, info_keys: Sequence[str] = SB3_INFO_KEYS,
+                 fixed_seed: int | None = None, **env_kwargs: Any) -> None:
         env_kwargs["autoreset_mode"] = AutoresetMode.SAME_STEP
         self.venv = LocoTractionVectorEnv(num_envs=num_envs, **env_kwargs)
         self.info_keys = tuple(info_keys)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._actions: np.ndarray | None = None
+        self.fixed_seed = fixed_seed
 
     def reset(self):
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        if self.fixed_seed is not None:
+            seeds = [self.fixed_seed + i for i in range(self.num_envs)]
         opts = self._options[0] if self._options and self._options[0] else None
         obs, _ = self.venv.reset(seed=seeds, options=opts)
         self._reset_seeds()
@@ -44,10 +50,13 @@ class SB3VecEnv(VecEnv):
         obs, rew, term, trunc, info = self.venv.step(self._actions)
         done = term | trunc
         final = info.get("final_info", info)
+        # Python scalars and lists per key once per step: far cheaper than .item() per entry.
+        cols = {k: info[k].tolist() for k in self.info_keys}
+        fcols = {k: final[k].tolist() for k in self.info_keys} if done.any() else cols
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
-            src = final if done[i] else info
-            d = {k: (src[k][i].item() if np.ndim(src[k][i]) == 0 else src[k][i]) for k in self.info_keys}
+            src = fcols if done[i] else cols
+            d = {k: src[k][i] for k in self.info_keys}
             if done[i]:
                 d["terminal_observation"] = info["final_obs"][i]
                 d["TimeLimit.truncated"] = bool(trunc[i] and not term[i])

@@ -58,6 +58,8 @@ class TaskConfig:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.wear_weight) and self.wear_weight >= 0):
             raise ValueError(f"wear_weight must be finite and >= 0, got {self.wear_weight!r}")
+        if not (math.isfinite(self.episode_duration) and self.episode_duration > 0):
+            raise ValueError(f"episode_duration must be finite and > 0 s, got {self.episode_duration!r}")
         if self.reward_mode not in ("scalar", "vector"):
             raise ValueError(f"reward_mode must be 'scalar' or 'vector', got {self.reward_mode!r}")
         check_scenario_name(self.scenario)

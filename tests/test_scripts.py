@@ -1,6 +1,3 @@
-import subprocess
-import sys
-
 import numpy as np
 
 import loco_env as le
@@ -11,11 +8,6 @@ def test_demo_main_job_prints_a_summary(capsys):
     demo.main(["--duration", "0.5"])
     out = capsys.readouterr().out
     assert "thesis_low_speed" in out and "mean total tractive force" in out and "mass loss g" in out
-
-
-def test_train_py_refuses_instead_of_pretending():
-    r = subprocess.run([sys.executable, "train.py"], capture_output=True, text=True)
-    assert r.returncode != 0 and "not implemented" in r.stderr
 
 
 def test_accessors_units():

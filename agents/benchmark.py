@@ -1,0 +1,290 @@
+"""Benchmark: agents against the baselines on a fixed scenario suite.
+
+    python -m agents.benchmark                       # shipped agents + every baseline -> docs/benchmark/
+    python -m agents.benchmark --quick               # CI size: 5 s, 1 episode, 2 random scenarios
+    python -m agents.benchmark --agents ppo runs/ppo --baselines pi_creep wear_pi oracle
+
+Suite (fixed, documented in the README): the five thesis scenarios, ``--episodes`` episodes
+each (seeds 200 000 + k: the friction is the thesis', the sensor noise differs), and
+``--random`` randomised scenarios (seeds 201 000 + k, never used by training or by the
+evaluation during training, see ``agents/seeds.py``).  Every policy meets the same
+episodes: one batched env per scenario holds policies × episodes copies, reset with the
+same seeds for every policy.  The env is the default LocoTraction-v0 (10 ms, sensors on)
+with ``privileged=True`` so that the oracle can run; agents read their own observation
+columns by name and baselines decode theirs, so nobody else sees the privileged entries.
+
+Outputs (``--output``): ``benchmark.md`` (tables), ``episodes.csv`` (one row per policy,
+scenario and episode), ``summary.csv`` (mean and standard deviation over episodes),
+``pareto.png`` (mean tractive force against mass loss, one point per policy and scenario
+panel) and ``history_<scenario>.png`` (axle-1 creep, force and P/A against time, total
+force against speed, first episode, every policy — as thesis Fig. 58–63).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import platform
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from agents.seeds import BENCHMARK_SEED
+from loco_env.scenarios import THESIS_CASES
+from loco_env.vector import LocoTractionVectorEnv
+
+RANDOM = "random"
+SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
+PD_THRESHOLD = 34.0          # W/mm², Type II/III boundary (thesis §3.4)
+RANDOM_SEED_OFFSET = 1000    # random scenarios: BENCHMARK_SEED + 1000 + k
+
+# metric name -> (column header, format)
+METRICS: dict[str, tuple[str, str]] = {
+    "mean_force_kN": ("mean force (kN)", ".1f"),
+    "work_MJ": ("∫F dx (MJ)", ".2f"),
+    "utilisation": ("force / oracle", ".3f"),
+    "mass_loss_g": ("mass loss (g)", ".3f"),
+    "mean_pd": ("mean P/A (W/mm²)", ".1f"),
+    "peak_pd": ("peak P/A (W/mm²)", ".0f"),
+    "time_above_s": ("time P/A>34 (s)", ".2f"),
+    "peak_creep": ("peak creep", ".3f"),
+    "slip_events": ("slips (creep>15 %)", ".1f"),
+    "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
+    "mean_reward": ("mean reward", ".4f"),
+}
+HISTORY = ("time", "speed", "creep1", "force1", "pd1", "total_force")
+
+
+@dataclass
+class SuiteResult:
+    """Per-episode metrics (one dict per policy, scenario, episode) and the first episode's
+    histories per scenario and policy."""
+
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+    histories: dict[str, dict[str, dict[str, np.ndarray]]] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+
+def build_policy(spec: str, venv):
+    """A baseline name or an agent (shipped name or train.py directory), bound to ``venv``."""
+    import baselines
+    if spec in baselines.NAMES:
+        return baselines.make(spec, venv)
+    import agents
+    return agents.load(spec).bind(venv)
+
+
+def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarray]:
+    """Metrics of each copy from recorded histories (steps, copies[, 6])."""
+    force, speed = rec["total_force"], rec["speed"]
+    creep, pd, torque = rec["creep"], rec["power_density"], rec["axle_torque"]
+    above = creep > SLIP_CREEP
+    onsets = (above[1:] & ~above[:-1]).sum(axis=(0, 2)) + above[0].sum(axis=1)
+    rate = np.diff(torque, axis=0) / dt
+    return {
+        "mean_force_kN": force.mean(axis=0) / 1e3,
+        "work_MJ": (force * speed).sum(axis=0) * dt / 1e6,
+        "mass_loss_g": rec["mass_loss_end"] * 1e3,
+        "mean_pd": pd.mean(axis=(0, 2)),
+        "peak_pd": pd.max(axis=(0, 2)),
+        "time_above_s": (pd > PD_THRESHOLD).mean(axis=2).sum(axis=0) * dt,
+        "peak_creep": creep.max(axis=(0, 2)),
+        "slip_events": onsets.astype(float),
+        "torque_rate_rms": np.sqrt((rate ** 2).mean(axis=(0, 2))) / 1e3,
+        "mean_reward": rec["reward"].mean(axis=0),
+    }
+
+
+def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
+                 env_kwargs: dict | None = None, bar: tqdm | None = None):
+    """All policies × episodes of one scenario in one batched env; returns (metrics per
+    policy: dict of arrays over episodes, first-episode history per policy)."""
+    kw = {**(env_kwargs or {}), "privileged": True}
+    dt = kw.get("control_period", 0.01)
+    n_steps = int(round(seconds / dt))
+    n_ep = len(seeds)
+    venv = LocoTractionVectorEnv(num_envs=len(policies) * n_ep, max_episode_steps=n_steps + 1, **kw)
+    built = [build_policy(p, venv) for p in policies]
+    options = None if scenario == RANDOM else {"scenario": scenario}
+    obs, _ = venv.reset(seed=[s for _ in policies for s in seeds], options=options)
+    b = venv.num_envs
+    rec = {k: np.empty((n_steps, b)) for k in ("total_force", "speed", "reward")}
+    rec.update({k: np.empty((n_steps, b, 6)) for k in ("creep", "power_density", "axle_torque", "force")})
+    rec["time"] = np.empty((n_steps, b))
+    start = np.ones(n_ep, bool)
+    actions = np.empty((b, 6), np.float32)
+    for t in range(n_steps):
+        for k, pol in enumerate(built):
+            sl = slice(k * n_ep, (k + 1) * n_ep)
+            actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None, deterministic=True)[0]
+        obs, reward, _, _, info = venv.step(actions)
+        rec["total_force"][t], rec["speed"][t], rec["reward"][t] = (
+            info["total_tractive_force"], info["speed"], reward)
+        rec["creep"][t], rec["power_density"][t] = info["creep"], info["power_density"]
+        rec["axle_torque"][t], rec["force"][t], rec["time"][t] = (
+            info["axle_torque"], info["tractive_force"], info["time"])
+        if bar is not None:
+            bar.update(1)
+    rec["mass_loss_end"] = info["total_mass_loss"]
+    m = episode_metrics(rec, dt)
+    metrics = {p: {k: v[i * n_ep:(i + 1) * n_ep] for k, v in m.items()} for i, p in enumerate(policies)}
+    hist = {p: {"time": rec["time"][:, i * n_ep], "speed": rec["speed"][:, i * n_ep],
+                "creep1": rec["creep"][:, i * n_ep, 0], "force1": rec["force"][:, i * n_ep, 0],
+                "pd1": rec["power_density"][:, i * n_ep, 0], "total_force": rec["total_force"][:, i * n_ep]}
+            for i, p in enumerate(policies)}
+    venv.close()
+    return metrics, hist
+
+
+def suite(quick: bool, episodes: int, n_random: int, scenarios: list[str] | None = None,
+          seed: int = BENCHMARK_SEED) -> list[tuple[str, list[int]]]:
+    """(scenario, seeds) pairs of the benchmark suite."""
+    names = scenarios or [*THESIS_CASES, RANDOM]
+    out = []
+    for name in names:
+        if name == RANDOM:
+            if n_random > 0:
+                out.append((RANDOM, [seed + RANDOM_SEED_OFFSET + k for k in range(n_random)]))
+        elif name in THESIS_CASES:
+            out.append((name, [seed + k for k in range(episodes)]))
+        else:
+            raise ValueError(f"unknown scenario {name!r}; valid: {[*THESIS_CASES, RANDOM]}")
+    return out
+
+
+def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: float,
+              env_kwargs: dict | None = None, progress: bool = True) -> SuiteResult:
+    """Run every policy on every (scenario, seeds) pair; utilisation against ``oracle``."""
+    res = SuiteResult()
+    t0 = time.perf_counter()
+    n_steps = int(round(seconds / (env_kwargs or {}).get("control_period", 0.01)))
+    with tqdm(total=n_steps * len(pairs), desc="benchmark", unit="step", disable=not progress) as bar:
+        for scenario, seeds in pairs:
+            bar.set_postfix_str(scenario)
+            metrics, hist = run_scenario(policies, scenario, seeds, seconds, env_kwargs, bar)
+            res.histories[scenario] = hist
+            ref = metrics.get("oracle", {}).get("mean_force_kN")
+            for pol in policies:
+                m = metrics[pol]
+                m["utilisation"] = m["mean_force_kN"] / ref if ref is not None else np.full(len(seeds), np.nan)
+                for e, s in enumerate(seeds):
+                    res.episodes.append({"policy": pol, "scenario": scenario, "seed": s,
+                                         **{k: float(m[k][e]) for k in METRICS}})
+    res.wall_s = time.perf_counter() - t0
+    return res
+
+
+def summarise(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Mean and standard deviation over episodes per (scenario, policy), in suite order."""
+    keys: list[tuple[str, str]] = []
+    for r in episodes:
+        if (r["scenario"], r["policy"]) not in keys:
+            keys.append((r["scenario"], r["policy"]))
+    rows = []
+    for sc, pol in keys:
+        sel = [r for r in episodes if r["scenario"] == sc and r["policy"] == pol]
+        row: dict[str, Any] = {"scenario": sc, "policy": pol, "episodes": len(sel)}
+        for k in METRICS:
+            v = np.array([r[k] for r in sel])
+            row[k], row[k + "_std"] = float(v.mean()), float(v.std())
+        rows.append(row)
+    return rows
+
+
+def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per policy over the suite: mean of the per-scenario mean rewards and utilisations,
+    total mass loss per suite pass (sum over scenarios of the per-episode mean)."""
+    out = []
+    for pol in dict.fromkeys(r["policy"] for r in rows):
+        sel = [r for r in rows if r["policy"] == pol]
+        out.append({"policy": pol, "mean_reward": float(np.mean([r["mean_reward"] for r in sel])),
+                    "utilisation": float(np.mean([r["utilisation"] for r in sel])),
+                    "mass_loss_g": float(np.sum([r["mass_loss_g"] for r in sel])),
+                    "slip_events": float(np.sum([r["slip_events"] for r in sel])),
+                    "time_above_s": float(np.sum([r["time_above_s"] for r in sel]))})
+    return sorted(out, key=lambda r: -r["mean_reward"])
+
+
+def markdown(rows: list[dict[str, Any]], header: str) -> str:
+    """The overall ranking, then one table per scenario (mean ± std over episodes)."""
+    lines = [header, "", "### Over the suite (ranked by mean reward)", "",
+             "| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>34 (s) |", "|---|---|---|---|---|---|"]
+    for r in overall(rows):
+        lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
+                     f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} |")
+    for sc in dict.fromkeys(r["scenario"] for r in rows):
+        sel = [r for r in rows if r["scenario"] == sc]
+        lines += ["", f"### {sc} ({sel[0]['episodes']} episodes)", "",
+                  "| policy | " + " | ".join(h for h, _ in METRICS.values()) + " |",
+                  "|---|" + "---|" * len(METRICS)]
+        for r in sel:
+            cells = [f"{r[k]:{f}} ± {r[k + '_std']:{f}}" if r["episodes"] > 1 else f"{r[k]:{f}}"
+                     for k, (_, f) in METRICS.items()]
+            lines.append(f"| {r['policy']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def default_policies() -> list[str]:
+    import agents
+    import baselines
+    return [*agents.available(), *baselines.NAMES]
+
+
+def main(argv: list[str] | None = None) -> SuiteResult:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("--agents", nargs="*", default=None, help="agents (shipped names or train.py dirs); default: shipped")
+    ap.add_argument("--baselines", nargs="*", default=None, help="baseline names; default: all")
+    ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
+    ap.add_argument("--episodes", type=int, default=4, help="episodes per thesis scenario")
+    ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
+    ap.add_argument("--seconds", type=float, default=20.0, help="episode length, s")
+    ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode, 2 random scenarios")
+    ap.add_argument("--output", default=None, help="output directory (default docs/benchmark, quick: runs/benchmark_quick)")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--no-progress", action="store_true")
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = ap.parse_args(argv)
+    import agents
+    import baselines
+    if args.quick:
+        args.seconds, args.episodes, args.random = 5.0, 1, 2
+    names = (args.agents if args.agents is not None else agents.available()) + \
+        (args.baselines if args.baselines is not None else list(baselines.NAMES))
+    if not names:
+        raise ValueError("no policies to benchmark")
+    pairs = suite(args.quick, args.episodes, args.random, args.scenarios)
+    out = Path(args.output or ("runs/benchmark_quick" if args.quick else "docs/benchmark"))
+    out.mkdir(parents=True, exist_ok=True)
+    res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)
+    rows = summarise(res.episodes)
+    header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
+              f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
+              f"{platform.processor() or ''}, {time.strftime('%Y-%m-%d', time.gmtime())}; "
+              f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
+    (out / "benchmark.md").write_text(markdown(rows, header))
+    write_csv(out / "episodes.csv", res.episodes)
+    write_csv(out / "summary.csv", rows)
+    if not args.no_plots:
+        from agents.plots import history_figure, pareto_figure
+        pareto_figure(rows, out / "pareto.png")
+        for sc, hist in res.histories.items():
+            history_figure(hist, sc, out / f"history_{sc}.png")
+    print(markdown(rows, header))
+    print(f"wrote {out}/")
+    return res
+
+
+if __name__ == "__main__":
+    main()

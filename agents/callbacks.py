@@ -1,0 +1,45 @@
+"""TensorBoard logging of the domain metrics during PPO training (SB3 callback)."""
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+CREEP_SLIP = 0.15  # creep above which an axle counts as slipping (benchmark's slip events)
+
+
+class DomainMetricsCallback(BaseCallback):
+    """Per rollout: mean total tractive force (kN), mean and peak creep, mean P/A (W/mm²),
+    fraction of steps with an axle slipping; per finished episode: mass loss (g).
+    Logged as ``domain/*`` next to SB3's own ``rollout/*``."""
+
+    def _on_rollout_start(self) -> None:
+        self._force: list[float] = []
+        self._creep: list[float] = []
+        self._peak = 0.0
+        self._pd: list[float] = []
+        self._slip: list[float] = []
+        self._mass: list[float] = []
+
+    def _on_step(self) -> bool:
+        infos = self.locals.get("infos", [])
+        if not infos:
+            return True
+        creep = np.array([d["creep"] for d in infos])
+        self._force.append(float(np.mean([d["total_tractive_force"] for d in infos])))
+        self._creep.append(float(creep.mean()))
+        self._peak = max(self._peak, float(creep.max()))
+        self._pd.append(float(np.mean([np.mean(d["power_density"]) for d in infos])))
+        self._slip.append(float((creep.max(axis=1) > CREEP_SLIP).mean()))
+        self._mass.extend(d["total_mass_loss"] * 1e3 for d in infos if "terminal_observation" in d)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if not self._force:
+            return
+        self.logger.record("domain/tractive_force_kN", np.mean(self._force) / 1e3)
+        self.logger.record("domain/creep_mean", np.mean(self._creep))
+        self.logger.record("domain/creep_peak", self._peak)
+        self.logger.record("domain/power_density_mean", np.mean(self._pd))
+        self.logger.record("domain/slip_fraction", np.mean(self._slip))
+        if self._mass:
+            self.logger.record("domain/episode_mass_loss_g", np.mean(self._mass))

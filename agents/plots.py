@@ -1,0 +1,77 @@
+"""Benchmark figures: the Pareto plot and the per-scenario time histories (matplotlib, Agg)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _colours(names: list[str]) -> dict[str, Any]:
+    plt = _plt()
+    cmap = plt.get_cmap("tab10" if len(names) <= 10 else "tab20")
+    return {n: cmap(i % cmap.N) for i, n in enumerate(names)}
+
+
+def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
+    """Mean tractive force (kN) against cumulative mass loss (g, log scale), one point per
+    policy with its episode spread as error bars, one panel per scenario."""
+    plt = _plt()
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    col = _colours(policies)
+    ncol = min(3, len(scenarios))
+    nrow = int(np.ceil(len(scenarios) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.2 * nrow), squeeze=False)
+    for ax, sc in zip(axes.flat, scenarios):
+        for r in (r for r in rows if r["scenario"] == sc):
+            ax.errorbar(max(r["mass_loss_g"], 1e-6), r["mean_force_kN"], xerr=r["mass_loss_g_std"],
+                        yerr=r["mean_force_kN_std"], fmt="o", color=col[r["policy"]], label=r["policy"], ms=6)
+        ax.set_xscale("log")
+        ax.set_title(sc, fontsize=10)
+        ax.set_xlabel("cumulative mass loss, all wheels (g)")
+        ax.set_ylabel("mean total tractive force (kN)")
+        ax.grid(alpha=0.3, which="both")
+    for ax in list(axes.flat)[len(scenarios):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(policies), 6), fontsize=8)
+    fig.suptitle("Traction against rail wear: up and to the left is better")
+    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def history_figure(hist: dict[str, dict[str, np.ndarray]], scenario: str, path: Path) -> None:
+    """Axle-1 creep, tractive force and P/A against time, total force against speed (first
+    episode of every policy), as the thesis' Fig. 58–63."""
+    plt = _plt()
+    col = _colours(list(hist))
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7.5))
+    for name, h in hist.items():
+        kw = {"color": col[name], "lw": 1.0, "label": name}
+        axes[0, 0].plot(h["time"], h["creep1"], **kw)
+        axes[0, 1].plot(h["time"], h["force1"] / 1e3, **kw)
+        axes[1, 0].plot(h["time"], h["pd1"], **kw)
+        axes[1, 1].plot(h["speed"] * 3.6, h["total_force"] / 1e3, **kw)
+    axes[0, 0].set(xlabel="time (s)", ylabel="axle-1 creep (-)", yscale="symlog")
+    axes[0, 0].set_yscale("symlog", linthresh=0.01)
+    axes[0, 1].set(xlabel="time (s)", ylabel="axle-1 tractive force (kN)")
+    axes[1, 0].set(xlabel="time (s)", ylabel="axle-1 P/A (W/mm²)")
+    axes[1, 0].set_yscale("symlog", linthresh=10.0)
+    axes[1, 0].axhline(34.0, color="k", ls=":", lw=0.8)
+    axes[1, 1].set(xlabel="speed (km/h)", ylabel="total tractive force (kN)")
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    axes[0, 1].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"{scenario}: first benchmark episode")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)

@@ -1,0 +1,113 @@
+"""train.py, agents.load and the benchmark: a tiny real training run and quick real rollouts."""
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import gymnasium as gym
+
+import agents
+import loco_env  # noqa: F401  (registers the env)
+import train
+from agents import benchmark
+from agents.seeds import BENCHMARK_SEED, EVAL_SEED, check_train_seeds
+
+TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1",
+        "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
+        "--checkpoint-freq", "512", "--no-progress", "-v", "0"]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo") / "tiny"
+    train.main([*TINY, "-o", str(out)])
+    return out
+
+
+def test_tiny_training_writes_everything(trained):
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "command.txt", "metadata.json",
+                 "monitor.csv", "eval.monitor.csv", "evaluations.npz"):
+        assert (trained / name).is_file(), name
+    assert list((trained / "checkpoints").glob("rl_model_*_steps.zip"))
+    assert list((trained / "checkpoints").glob("rl_model_vecnormalize_*_steps.pkl"))
+    meta = json.loads((trained / "metadata.json").read_text())
+    assert meta["timesteps"] >= 1024 and meta["seed"] == 0 and meta["wall_time_s"] > 0
+    assert meta["command"].startswith("python train.py") and len(meta["observation_names"]) == 45
+    # monitor rows are real 200-step episodes: 4 copies x 1024/4 steps -> 4 episodes at least
+    rows = (trained / "monitor.csv").read_text().splitlines()[2:]
+    assert len(rows) >= 4 and all(int(r.split(",")[1]) == 200 for r in rows)
+
+
+def test_loaded_agent_is_deterministic_and_normalises(trained):
+    a, b = agents.load(trained), agents.load(str(trained))
+    env = gym.make("LocoTraction-v0")
+    obs, _ = env.reset(seed=1, options={"scenario": "thesis_low_speed"})
+    batch = np.stack([obs, obs * 0.5])
+    act_a, _ = a.predict(batch)
+    act_b, _ = b.predict(batch)
+    np.testing.assert_array_equal(act_a, act_b)
+    assert act_a.shape == (2, 6) and np.all(np.abs(act_a) <= 1)
+    # the normalisation really is applied: statistics moved away from the identity
+    assert not np.allclose(a.vecnormalize.obs_rms.mean, 0.0)
+    manual, _ = a.model.predict(a.vecnormalize.normalize_obs(batch), deterministic=True)
+    np.testing.assert_array_equal(manual, act_a)
+
+
+def test_agent_binds_to_privileged_env_by_name(trained):
+    agent = agents.load(trained)
+    plain = gym.make("LocoTraction-v0").unwrapped
+    priv = gym.make("LocoTraction-v0", privileged=True).unwrapped
+    obs_p, _ = priv.reset(seed=3, options={"scenario": "thesis_low_speed"})
+    with pytest.raises(ValueError, match="expects 45"):
+        agent.predict(obs_p)
+    cols = [priv.observation_names.index(n) for n in plain.observation_names]
+    np.testing.assert_array_equal(agent.bind(priv).predict(obs_p)[0], agents.load(trained).predict(obs_p[cols])[0])
+
+
+def test_resume_continues_the_timestep_count(trained, tmp_path):
+    ckpt = sorted((trained / "checkpoints").glob("rl_model_*_steps.zip"))[-1]
+    out = tmp_path / "resumed"
+    train.main([*TINY, "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--resume", str(ckpt),
+                "-o", str(out)])
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["timesteps"] > int(ckpt.stem.split("_")[2]) and meta["resumed_from"] == str(ckpt)
+
+
+def test_bad_train_arguments_raise():
+    with pytest.raises(ValueError, match="held out"):
+        check_train_seeds(EVAL_SEED - 2, 4)
+    with pytest.raises(ValueError, match="key=value"):
+        train.parse_kv(["gamma"], "--params")
+    with pytest.raises(ValueError, match="n_envs"):
+        train.main(["--n-envs", "0", "-o", "/tmp/never"])
+    with pytest.raises(ValueError, match="unknown agent"):
+        agents.load("no_such_agent")
+
+
+def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
+    res = benchmark.main(["--quick", "--agents", str(trained), "--baselines", "notch", "oracle",
+                          "--scenarios", "thesis_low_speed", "random", "--output", str(tmp_path), "--no-progress"])
+    for name in ("benchmark.md", "episodes.csv", "summary.csv", "pareto.png", "history_thesis_low_speed.png"):
+        assert (tmp_path / name).is_file(), name
+    row = next(r for r in res.episodes if r["policy"] == "notch" and r["scenario"] == "thesis_low_speed")
+    # the same episode in a plain single env, zero compensation, read from info
+    env = gym.make("LocoTraction-v0", privileged=True, max_episode_steps=10_000)
+    env.reset(seed=BENCHMARK_SEED, options={"scenario": "thesis_low_speed"})
+    forces, mass = [], 0.0
+    for _ in range(500):
+        _, _, _, _, info = env.step(np.zeros(6, np.float32))
+        forces.append(info["total_tractive_force"])
+        mass = info["total_mass_loss"]
+    assert row["mean_force_kN"] == pytest.approx(np.mean(forces) / 1e3, rel=1e-12)
+    assert row["mass_loss_g"] == pytest.approx(mass * 1e3, rel=1e-12)
+    oracle = next(r for r in res.episodes if r["policy"] == "oracle" and r["scenario"] == "thesis_low_speed")
+    assert oracle["utilisation"] == pytest.approx(1.0) and row["utilisation"] == pytest.approx(
+        row["mean_force_kN"] / oracle["mean_force_kN"])
+    assert "| notch |" in (tmp_path / "benchmark.md").read_text()
+
+
+def test_benchmark_rejects_unknown_scenario():
+    with pytest.raises(ValueError, match="unknown scenario"):
+        benchmark.suite(False, 1, 1, ["nowhere"])
