@@ -15,7 +15,7 @@ from .task import TaskConfig, TractionTask
 DEFAULT_CONTROL_PERIOD = 0.01
 DEFAULT_EPISODE_STEPS = 2000
 SCALAR_INFO = ("total_mass_loss", "total_tractive_force", "speed", "position", "time", "notch", "scenario",
-               "reward_traction", "reward_wear", "wear", "cost", "envelope_force")
+               "reward_traction", "reward_wear", "wear", "cost", "envelope_force", "body_pitch")
 
 
 def single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:

@@ -24,6 +24,7 @@ from .sensors import SensorBank, SensorParams
 from .track import FrictionMap
 
 OBS_BOUND = 5.0
+SERIAL_BELOW = 8  # batches smaller than this step copy by copy (advance_inplace), larger ones in parallel
 # Per-axle observation groups: (name, physical unit, scale).  Observation = clip(value / scale, ±5).
 AXLE_FEATURES: tuple[tuple[str, str, float], ...] = (
     ("creep", "-", 0.1),
@@ -202,10 +203,12 @@ class TractionTask:
         Only copies in ``active`` (default all) draw sensor noise: the others are about to
         be reset, and must not consume their random streams."""
         comp = actions * self.max_torque
-        if self.n == 1:
-            kernel.advance_inplace(self.X[0], comp[0], int(self.notch[0]), self.n_sub, self.P, self.model.mats,
-                                   self.model.mdiag, self.model.iflex, self.fpos[0], self.fpar[0],
-                                   float(self.ftrans[0]), self.out[0])
+        if self.n < SERIAL_BELOW:
+            # a few copies: serial calls beat the thread launch of the parallel kernel (same arithmetic)
+            for i in range(self.n):
+                kernel.advance_inplace(self.X[i], comp[i], int(self.notch[i]), self.n_sub, self.P, self.model.mats,
+                                       self.model.mdiag, self.model.iflex, self.fpos[i], self.fpar[i],
+                                       float(self.ftrans[i]), self.out[i])
         else:
             kernel.advance_batch(self.X, comp, self.notch, self.n_sub, self.P, self.model.mats, self.model.mdiag,
                                  self.model.iflex, self.fpos, self.fpar, self.ftrans, self.out)
@@ -286,6 +289,7 @@ class TractionTask:
             "total_tractive_force": o[:, OUT_FORCE].sum(axis=1), "speed": self.speed.copy(),
             "position": self.X[:, 0].copy(), "time": self.X[:, self.layout.time].copy(),
             "notch": self.notch.copy(), "scenario": np.array(self.scenario_names, dtype=object),
+            "body_pitch": self.X[:, 2].copy(), "bogie_pitch": self.X[:, [5, 8]].copy(),
         }
         info.update({k: v.copy() for k, v in terms.items()})
         return info
