@@ -36,7 +36,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
-NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -89,17 +89,22 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.seeds import EVAL_SEED, check_train_seeds
+    from agents.wrappers import ActionModeWrapper, check_action_mode
     from loco_env.sb3 import SB3VecEnv
 
     check_train_seeds(cfg["seed"], cfg["n_envs"])
     env_kwargs = cfg["env_kwargs"]
     norm = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, **(cfg.get("normalize") or {})}
+    mode = check_action_mode(cfg.get("action_mode", "absolute"))
+    obs_kw = {k: env_kwargs[k] for k in ("privileged", "power_density_estimate") if k in env_kwargs}
     venv = SB3VecEnv(cfg["n_envs"], **env_kwargs)
     venv.seed(cfg["seed"])
-    venv = VecMonitor(venv, str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
+    venv = VecMonitor(ActionModeWrapper(venv, mode, **obs_kw), str(out / "monitor.csv"),
+                      info_keywords=("total_mass_loss",))
     venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
     eval_env = SB3VecEnv(n_eval, fixed_seed=EVAL_SEED, **env_kwargs)
-    eval_env = VecMonitor(eval_env, str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
+    eval_env = VecMonitor(ActionModeWrapper(eval_env, mode, **obs_kw), str(out / "eval.monitor.csv"),
+                          info_keywords=("total_mass_loss",))
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm["norm_obs"],
                             clip_obs=norm["clip_obs"])
     return venv, eval_env
@@ -173,6 +178,7 @@ def train(args: argparse.Namespace) -> Path:
         "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
         "resumed_from": str(args.resume) if args.resume else None,
+        "action_mode": cfg.get("action_mode", "absolute"),
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     venv.close()

@@ -6,7 +6,8 @@
     actions, _ = agent.predict(obs, deterministic=True)
 
 A loaded agent normalises observations with the ``VecNormalize`` statistics saved at
-training (frozen) and returns the deterministic PPO action.  ``bind(env)`` lets it read
+training (frozen), takes the deterministic PPO output and maps it to env actions with the
+action parameterisation it was trained with (``agents/wrappers.py``).  ``bind(env)`` lets it read
 observations of an env whose layout differs (e.g. ``privileged=True``, as the benchmark
 uses for the oracle): it picks its own columns by observation name.
 """
@@ -18,6 +19,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from loco_env.task import observation_names
+
+from .wrappers import check_action_mode, envelope_column, to_env_action
 
 ZOO = Path(__file__).resolve().parent / "zoo"
 
@@ -41,6 +46,8 @@ class PPOAgent:
         meta = self.directory / "metadata.json"
         self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
+        self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
+        self._envelope = envelope_column(self.observation_names or observation_names(False))
         self._columns: np.ndarray | None = None
 
     def bind(self, env) -> "PPOAgent":
@@ -66,8 +73,8 @@ class PPOAgent:
             raise ValueError(f"agent {self.name} expects {want} observation entries, got {obs.shape[-1]}; "
                              "use agent.bind(env) for an env with a different layout")
         norm = self.vecnormalize.normalize_obs(obs)
-        action, _ = self.model.predict(norm, deterministic=deterministic)
-        return action, state
+        u, _ = self.model.predict(norm, deterministic=deterministic)
+        return to_env_action(u, obs, self.action_mode, self._envelope), state
 
     def reset(self) -> None:
         """Stateless policy: nothing to forget."""

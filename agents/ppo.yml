@@ -7,6 +7,8 @@
 n_envs: 128
 n_timesteps: 12_000_000
 policy: MlpPolicy
+# policy output u -> env action u * envelope_ratio (agents/wrappers.py): equal resolution at all speeds
+action_mode: envelope_relative
 n_steps: 128
 batch_size: 4096
 n_epochs: 10

@@ -28,6 +28,7 @@ from .track import FrictionMap
 
 KMH = 1 / 3.6
 EXACT_1MS = {"control_period": 1e-3, "sensors": False}
+QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
 
 @dataclass
@@ -257,14 +258,20 @@ def case_modes(out: Path, quick: bool) -> Case:
 
 
 # -- controller cases ------------------------------------------------------------------------
+def _peak(v: np.ndarray) -> float:
+    return float(v.max()) if v.size else float("nan")
+
+
 def _mean(h, key, mask, axis=None):
-    """Mean of ``h[key]`` over the masked samples (all entries, or per column with ``axis=0``)."""
+    """Mean of ``h[key]`` over the masked samples (all entries, or per column with ``axis=0``); NaN if none."""
     v = h[key][mask]
+    if not v.shape[0]:
+        return float("nan") if axis is None else np.full(v.shape[1:], np.nan)
     return float(v.mean()) if axis is None else v.mean(axis=axis)
 
 
 def case_pi_fuzzy(out: Path, quick: bool) -> Case:
-    sec = 8.0 if quick else 12.0
+    sec = QUICK_SECONDS if quick else 12.0
     hist = controlled({"pi_creep": "pi_creep", "fuzzy": "fuzzy"}, "thesis_low_speed", sec)
     pi, fz = hist["pi_creep"], hist["fuzzy"]
     devs = []
@@ -320,7 +327,7 @@ def case_smc(out: Path, quick: bool) -> Case:
     claims = []
     text = ""
     for sc, label in (("thesis_low_speed", "10 km/h"), ("thesis_high_speed", "120 km/h")):
-        sec = 8.0 if quick else 12.0
+        sec = QUICK_SECONDS if quick else 12.0
         hist = controlled({"pi_creep": "pi_creep", "fuzzy_smc": "fuzzy_smc"}, sc, sec)
         pi, smc = hist["pi_creep"], hist["fuzzy_smc"]
         wet_pi, wet_smc = window(pi, "wet"), window(smc, "wet")
@@ -351,17 +358,18 @@ def case_smc(out: Path, quick: bool) -> Case:
 def case_threshold_sweep(out: Path, quick: bool) -> Case:
     from baselines import make
     thresholds = (0.03, 0.08) if quick else (0.03, 0.04, 0.06, 0.08)
-    sec = 8.0 if quick else 12.0
+    sec = QUICK_SECONDS if quick else 12.0
     pols = {f"{t * 100:.0f} %": (lambda env, t=t: make("pi_creep", env, threshold=t)) for t in thresholds}
     low = controlled(pols, "thesis_low_speed", sec)
     med = controlled({"3 %": pols[f"{3:.0f} %"]}, "thesis_medium_speed", sec)
     rows = ["| threshold | peak Tγ/A, axle 1, dry after the wet patch (N/mm²) | peak on wet (N/mm²) |", "|---|---|---|"]
     claims = []
     for name, h in low.items():
-        dry2 = window(h, "dry", skip=1.0) & (h["time"] > h["time"][window(h, "wet")].min()) if window(h, "wet").any() \
-            else window(h, "dry", skip=1.0)
         wet = window(h, "wet")
-        pk_dry, pk_wet = float(h["wear_index"][dry2, 0].max()), float(h["wear_index"][wet, 0].max())
+        dry2 = window(h, "dry", skip=1.0) & (h["time"] > h["time"][wet].min()) if wet.any() else wet
+        if not dry2.any():  # short (quick) runs: the dry stretch before the patch
+            dry2 = window(h, "dry", skip=1.0)
+        pk_dry, pk_wet = _peak(h["wear_index"][dry2, 0]), _peak(h["wear_index"][wet, 0])
         rows.append(f"| {name} | {pk_dry:.1f} | {pk_wet:.1f} |")
         thr = float(name.split()[0]) / 100
         want_below = thr <= 0.04
@@ -396,7 +404,7 @@ def case_threshold_sweep(out: Path, quick: bool) -> Case:
 
 
 def case_wear(out: Path, quick: bool) -> Case:
-    sec = 10.0 if quick else 20.0
+    sec = QUICK_SECONDS if quick else 20.0
     claims = []
     text = ""
     low = controlled({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_low_speed", sec)
@@ -439,7 +447,7 @@ def case_wear(out: Path, quick: bool) -> Case:
 
 
 def case_oscillations(out: Path, quick: bool) -> Case:
-    sec = 8.0 if quick else 12.0
+    sec = QUICK_SECONDS if quick else 12.0
     h = controlled({"pi_creep_bogie": "pi_creep_bogie"}, "thesis_low_speed", sec)["pi_creep_bogie"]
     wet = np.array([c == "wet" for c in h["condition"][:, 0]])
     t = h["time"]

@@ -51,8 +51,10 @@ def test_loaded_agent_is_deterministic_and_normalises(trained):
     assert act_a.shape == (2, 6) and np.all(np.abs(act_a) <= 1)
     # the normalisation really is applied: statistics moved away from the identity
     assert not np.allclose(a.vecnormalize.obs_rms.mean, 0.0)
-    manual, _ = a.model.predict(a.vecnormalize.normalize_obs(batch), deterministic=True)
-    np.testing.assert_array_equal(manual, act_a)
+    u, _ = a.model.predict(a.vecnormalize.normalize_obs(batch), deterministic=True)
+    col = env.unwrapped.observation_names.index("envelope_ratio")
+    assert a.action_mode == "envelope_relative"
+    np.testing.assert_allclose(act_a, np.clip(u, -1, 1) * np.clip(batch[:, col:col + 1], 0, 1), rtol=1e-6)
 
 
 def test_agent_binds_to_privileged_env_by_name(trained):

@@ -20,3 +20,31 @@ def test_accessors_units():
     assert np.all(sim.power_density >= 0) and np.all(sim.mass_loss > 0)
     # P/A = (Tγ/A) · V on every axle (RD §6)
     np.testing.assert_allclose(sim.power_density, sim.wear_index * np.abs(sim.slip_velocity / sim.creep), rtol=1e-9)
+
+
+def test_validation_quick_writes_every_case(tmp_path):
+    from loco_env import validation
+    cases = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
+    assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 10)]
+    text = (tmp_path / "validation.md").read_text()
+    assert "| claim | thesis (section/figure) | ours | agrees? | why not |" in text
+    assert all(c.claims for c in cases)
+    for fig in ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png"):
+        assert (tmp_path / "validation" / fig).is_file(), fig
+
+
+def test_validation_agreement_is_computed_not_asserted():
+    """Claims carry what the case computed, and the report prints that verdict."""
+    from loco_env import validation
+    case = validation.case_polach(__import__("pathlib").Path("/tmp"), quick=True)
+    assert case.claims[0].agrees  # our curves: the peak moves to lower creep with speed
+    ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False)
+    assert "| yes |" in validation.report([validation.Case("1. t", [ok], "")], "h")
+    assert "| **no** |" in validation.report([validation.Case("1. t", [bad], "")], "h")
+
+
+def test_perf_quick_prints_every_section():
+    from loco_env import perf
+    text = perf.main(["--quick", "--output", "-"])
+    for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor"):
+        assert key in text, key
