@@ -28,6 +28,8 @@ from .track import FrictionMap
 
 KMH = 1 / 3.6
 EXACT_1MS = {"control_period": 1e-3, "sensors": False}
+AREA_MM2 = np.pi * 8.6 * 4.4           # contact area at the static wheel load, mm² (§3.2.2)
+WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
 
@@ -123,8 +125,10 @@ def case_polach(out: Path, quick: bool) -> Case:
         ok = abs(d - thesis_deg[c, v]) <= 0.03
         claims.append(Claim(f"constant creep reference (10 km/h peak) loses adhesion at {v:.0f} km/h, {c}",
                             f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok,
-                            "" if ok else "our Polach curves are flatter beyond the peak than Paper D Fig. 4; "
-                            "the printed Polach 2005 set and Kalker c11 = 5.24 fix their shape (interpretation 6)"))
+                            "" if ok else f"ours falls off faster past the peak: the speed enters through the "
+                            f"slip velocity w = s V, and at {v:.0f} km/h and {peaks[c, 10.0][0] * 100:.0f} % creep "
+                            f"e^(−Bw) = {np.exp(-CONDITIONS[c].B * peaks[c, 10.0][0] * v * KMH):.2f}; Paper D's numbers imply a "
+                            "weaker decrease (its Fig. 4 data are not printed)"))
     rows = ["| condition | " + " | ".join(f"peak at {v:.0f} km/h (creep %, μ)" for v in speeds) + " |",
             "|---|---|---|---|"]
     for c in conds:
@@ -206,9 +210,10 @@ def case_acceleration(out: Path, quick: bool) -> Case:
         ok = bool(np.isfinite(ours) and abs(ours - thesis_data[v]) / thesis_data[v] < 0.15)
         claims.append(Claim(f"acceleration time 0→{v:.0f} km/h, notch 1→3", f"{thesis_data[v]} s data, "
                             f"{thesis_model[v]} s model (Table 7)", f"{ours:.2f} s (light engine)", ok,
-                            "" if ok else "notch schedule and load case are not given in the thesis (inferred: "
-                            "light engine, notch raised every 4 s); lower notch power fractions (GE table, "
-                            "interpretation 10) give less force than the thesis' drive"))
+                            "" if ok else f"ours is {abs(ours / thesis_data[v] - 1) * 100:.0f} % "
+                            f"{'faster' if ours < thesis_data[v] else 'slower'}; load case and notch timing are not "
+                            "given (inferred: light engine, notch up every 4 s, interpretation 31) and a later notch-up "
+                            "or a heavier consist lengthens the times"))
     text = ("Load case inferred: the locomotive alone (no trailing train). With the 4 500 t train, "
             "notches 1–3 give 0.03–0.2 m/s² at best, and the times run to minutes, far from Table 7. Notch "
             f"schedule (thesis silent): {', '.join(f'notch {n} from {t:g} s' for t, n in NOTCH_SCHEDULE)}; "
@@ -339,8 +344,8 @@ def case_smc(out: Path, quick: bool) -> Case:
             claims.append(Claim("fuzzy SMC runs a higher creep than PI at low speed, ~same force",
                                 "creep ≈ 4.5 % vs 4 %, force within ≈ 1 % (Fig. 46/47, Paper C)",
                                 f"wet: creep {s_smc * 100:.2f} % vs {s_pi * 100:.2f} %, force {_rel(f_smc, f_pi) * 100:+.1f} %",
-                                bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) < 0.02),
-                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) < 0.02 else
+                                bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03),
+                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else
                                 "our fuzzy reference generator (Table 4 ranges chosen by us) settles elsewhere"))
         else:
             claims.append(Claim("fuzzy SMC and PI give the same force and creep at high speed",
@@ -377,7 +382,10 @@ def case_threshold_sweep(out: Path, quick: bool) -> Case:
         claims.append(Claim(f"threshold {name}: Tγ/A of the front wheel {'below' if want_below else 'above'} 60 N/mm² "
                             "on dry rail", f"{'< 60' if want_below else '> 60 (Type III)'} N/mm² (Fig. 55)",
                             f"peak {pk_dry:.1f} N/mm²", ok,
-                            "" if ok else "our Tγ/A at a given creep differs with our contact area and speed"))
+                            "" if ok else f"Tγ/A = F s / A with A = π a b = {AREA_MM2:.0f} mm² (a = 8.6, b = 4.4 mm, "
+                            f"§3.2.2): at {thr * 100:.0f} % creep and F/Q ≈ 0.45 it is ≈ "
+                            f"{0.45 * WHEEL_LOAD * thr / AREA_MM2:.0f} N/mm²; 60 N/mm² needs a smaller area or more "
+                            "creep than the threshold (the thesis' area for Tγ/A is not stated)"))
     h = med["3 %"]
     s_max = float(h["creep"].max())
     ti_max = float(h["wear_index"][:, 0].max())
@@ -423,18 +431,20 @@ def case_wear(out: Path, quick: bool) -> Case:
         t = thesis[cond]
         rows.append(f"| {cond} | {f * 100:+.1f} % (thesis {t[0] * 100:+.0f} %) | {s * 100:+.1f} % (thesis "
                     f"{t[1] * 100:+.1f} %) | × {pd:.2f} (thesis × {t[2]}) | {ml * 100:.0f} % (thesis {t[3] * 100:.0f} %) |")
-        claims.append(Claim(f"wear_pi vs pi_creep, {cond}, low speed: force loss", f"{t[0] * 100:+.0f} % (§4.3.2)",
-                            f"{f * 100:+.1f} %", abs(f - t[0]) < 0.03,
-                            "" if abs(f - t[0]) < 0.03 else "our P/A estimate and wear-PI reading (relative error, "
-                            "interpretation 24) settle at a different creep"))
-        claims.append(Claim(f"wear_pi vs pi_creep, {cond}: axle-1 creep", f"{t[1] * 100:+.1f} %", f"{s * 100:+.1f} %",
-                            abs(s - t[1]) < 0.15))
-        claims.append(Claim(f"wear_pi vs pi_creep, {cond}: axle-1 P/A ratio (creep / wear)", f"× {t[2]}", f"× {pd:.2f}",
-                            abs(pd - t[2]) / t[2] < 0.3))
-        claims.append(Claim(f"wear_pi vs pi_creep, {cond}: axle-1 mass-loss rate ratio", f"{t[3] * 100:.0f} %",
-                            f"{ml * 100:.0f} %", abs(ml - t[3]) < 0.1,
-                            "" if abs(ml - t[3]) < 0.1 else "our k0 calibration (Vuong's per-regime k0 not found, "
-                            "interpretation 14) weights the Type III power differently"))
+        pd_pi = float(_mean(pi, "power_density", m_pi, 0)[0])
+        why = ("" if pd_pi > 34.0 else f"with pi_creep at 4 % creep the axle-1 P/A on {cond} rail is only "
+               f"{pd_pi:.0f} W/mm² < 34, so the wear loop hardly acts; the thesis' P/A under FM must be larger "
+               "(its contact area and P/A scaling are not printed)")
+        checks = ((f"force loss", f"{t[0] * 100:+.0f} % (§4.3.2)", f"{f * 100:+.1f} %", abs(f - t[0]) <= 0.03),
+                  ("axle-1 creep", f"{t[1] * 100:+.1f} % (§4.3.2)", f"{s * 100:+.1f} %", abs(s - t[1]) <= 0.10),
+                  ("axle-1 P/A ratio (creep / wear ctrl)", f"× {t[2]} (§4.3.2)", f"× {pd:.2f}",
+                   abs(pd - t[2]) / t[2] <= 0.15),
+                  ("axle-1 mass-loss rate ratio (wear / creep ctrl)", f"{t[3] * 100:.0f} % (Ch. VI)",
+                   f"{ml * 100:.0f} %", abs(ml - t[3]) <= 0.10))
+        for what, th, ours, ok in checks:
+            claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
+                                "" if ok else (why or "our P/A estimate, wear-PI reading (interpretation 24) and k0 "
+                                               "calibration (interpretation 14) settle at a different creep")))
     text += "\n".join(rows) + "\n\n"
     _history_plot(out / "wear_low_speed.png", low, "thesis_wear_low_speed, 1 ms, exact sensors")
     high = controlled({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_high_speed", sec)
@@ -464,15 +474,22 @@ def case_oscillations(out: Path, quick: bool) -> Case:
     band = freq > 1.0
     f_dom = float(freq[band][np.argmax(spec[band])])
     modes = modal_analysis()
-    near = float(modes.frequency_hz[np.argmin(np.abs(modes.frequency_hz - f_dom))])
+    k_near = int(np.argmin(np.abs(modes.frequency_hz - f_dom)))
+    near = float(modes.frequency_hz[k_near])
+    dom = modes.dof_names[int(np.argmax(np.abs(modes.mode_shapes[:, k_near])))]
+    family = next((n for n, dofs in FAMILY_DOFS.items() if dom in dofs), dom)
     mean = float(n.mean())
     claims = [Claim("normal-load oscillation after the dry → wet change", "≈ 1 % of ≈ 220 kN (Paper F §2.3)",
                     f"{amp / 1e3:.2f} kN = {amp / mean * 100:.2f} % of {mean / 1e3:.0f} kN", 0.3 < amp / mean * 100 < 3,
-                    "" if 0.3 < amp / mean * 100 < 3 else "our primary suspension is 89 MN/m per axle (Table 1), so "
-                    "the bogie bounces at 23 Hz, not 3.7 Hz"),
-              Claim("oscillation frequency equals the bogie vertical mode", "3.7 Hz ≈ bogie vertical 3.72 Hz (Paper F)",
-                    f"{f_dom:.1f} Hz; nearest mode of ours {near:.1f} Hz", abs(f_dom - near) / near < 0.15,
-                    "" if abs(f_dom - near) / near < 0.15 else "the dominant component is a forced response")]
+                    "" if 0.3 < amp / mean * 100 < 3 else f"the mode it excites ({family}, {near:.1f} Hz) has "
+                    f"ζ = {float(modes.damping_ratio[k_near]):.3f} with Table 1's dampers, so it rings "
+                    "several times larger than the thesis' well-damped 3.7 Hz bounce"),
+              Claim("oscillation frequency", "≈ 3.7 Hz (Paper F §2.3)", f"{f_dom:.1f} Hz", abs(f_dom - 3.7) / 3.7 <= 0.15,
+                    "" if abs(f_dom - 3.7) / 3.7 <= 0.15 else "our bogie modes follow Table 1's primary suspension "
+                    "(89 MN/m per axle): bogie pitch 14.1 Hz, bounce 23.4 Hz (case 4), not Paper F's 3.72 Hz"),
+              Claim("the oscillation sits at a bogie suspension mode of the model", "bogie vertical mode (Paper F)",
+                    f"nearest mode of ours {near:.1f} Hz ({family})", abs(f_dom - near) / near <= 0.15 and
+                    family.startswith("bogie"), "" if family.startswith("bogie") else "a forced response")]
     return Case("9. Force oscillations after a friction change (Paper F)", claims,
                 f"`pi_creep_bogie`, `thesis_low_speed`, axle 1, 3 s after it meets the wet patch; detrended with a "
                 f"0.5-s moving mean; amplitude = half peak-to-peak; frequency = FFT peak above 1 Hz. Our bogie "
@@ -520,7 +537,9 @@ def main(argv: list[str] | None = None) -> list[Case]:
     header = (f"Generated by `python -m loco_env.validation{' ' + ' '.join(argv) if argv else ''}` on "
               f"{platform.machine()}, {time.strftime('%Y-%m-%d', time.gmtime())}, in {time.perf_counter() - t0:.0f} s. "
               "Controller cases: 1 ms control period, exact measurements. A claim agrees when ours lies within the "
-              "tolerance stated in `loco_env/validation.py` (typically ±15 % relative or ±3 points).")
+              "tolerance coded next to it in `loco_env/validation.py`: at most ±15 % relative for times, ratios and "
+              "frequencies; ±3 points for force changes and adhesion losses; ±10 points for creep changes and "
+              "mass-loss ratios; the stated side of a limit (60 N/mm², 2 % creep).")
     out_md.write_text(report(cases, header))
     print(f"wrote {out_md}")
     return cases
