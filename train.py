@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import shlex
 import subprocess
@@ -175,7 +176,7 @@ def train(args: argparse.Namespace) -> Path:
         "algorithm": "PPO", "timesteps": int(model.num_timesteps), "seed": cfg["seed"], "n_envs": n_envs,
         "wall_time_s": round(wall, 1), "steps_per_second": round(cfg["n_timesteps"] / wall, 1),
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, torch threads {args.torch_threads}",
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
         "resumed_from": str(args.resume) if args.resume else None,
         "action_mode": cfg.get("action_mode", "absolute"),

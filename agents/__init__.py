@@ -22,7 +22,7 @@ import numpy as np
 
 from loco_env.task import observation_names
 
-from .wrappers import check_action_mode, envelope_column, to_env_action
+from .wrappers import check_action_mode, mode_columns, to_env_action
 
 ZOO = Path(__file__).resolve().parent / "zoo"
 
@@ -47,7 +47,7 @@ class PPOAgent:
         self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
-        self._envelope = envelope_column(self.observation_names or observation_names(False))
+        self._mode_columns = mode_columns(self.observation_names or observation_names(False), self.action_mode)
         self._columns: np.ndarray | None = None
 
     def bind(self, env) -> "PPOAgent":
@@ -74,7 +74,7 @@ class PPOAgent:
                              "use agent.bind(env) for an env with a different layout")
         norm = self.vecnormalize.normalize_obs(obs)
         u, _ = self.model.predict(norm, deterministic=deterministic)
-        return to_env_action(u, obs, self.action_mode, self._envelope), state
+        return to_env_action(u, obs, self.action_mode, self._mode_columns), state
 
     def reset(self) -> None:
         """Stateless policy: nothing to forget."""

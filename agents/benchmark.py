@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import platform
 import sys
 import time
@@ -271,7 +272,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     rows = summarise(res.episodes)
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
               f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
-              f"{platform.processor() or ''}, {time.strftime('%Y-%m-%d', time.gmtime())}; "
+              f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
               f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
     (out / "benchmark.md").write_text(markdown(rows, header))
     write_csv(out / "episodes.csv", res.episodes)

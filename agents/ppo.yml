@@ -5,11 +5,12 @@
 # per-step Python overhead (13.7k steps/s against 9.2k with 64 on the 2-core machine).  gamma 0.98: creep settles in a
 # few tens of milliseconds (a few control periods), so a 0.5 s horizon suffices.
 n_envs: 128
-n_timesteps: 20_000_000
+n_timesteps: 12_000_000
 policy: MlpPolicy
-# env action = policy output.  'envelope_relative' (u * envelope_ratio, agents/wrappers.py) learned
-# slower here: held-out eval reward per step -0.24 at 4 M steps against 0.68 with 'absolute'.
-action_mode: absolute
+# Policy output u -> env action a_prev + 0.5 (u - a_prev) ('lowpass', agents/wrappers.py): with the
+# plain 'absolute' map PPO settled on bang-bang outputs (held-out eval reward/step 0.696 at 12 M,
+# 0.695 at 20 M steps); 'envelope_relative' learned slower (-0.24 at 4 M steps against 0.68).
+action_mode: lowpass
 n_steps: 128
 batch_size: 4096
 n_epochs: 10

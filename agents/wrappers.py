@@ -7,6 +7,11 @@ u = −1 still cuts the full torque and u = −0.1 cuts 10 % at any speed.  With
 absolute scale (T_max = 50.8 kN·m) the envelope above ~20 km/h is only 0.17–0.6 T_max, and
 a policy needs 2–6× finer outputs there to avoid giving force away.
 ``absolute``: env action = u.
+``lowpass``: env action = a_prev + α (u − a_prev), α = 0.5, with a_prev the previous env action
+read from the observation (``previous_action_j``), so the map stays a function of the
+observation.  A memoryless Gaussian policy trained with ``absolute`` actions settles on
+bang-bang outputs (±1 within a few steps at < 3 % creep, torque-rate RMS ≈ 2 000 kN·m/s);
+the filter turns such outputs into a smooth torque and gives the policy integral action.
 """
 from __future__ import annotations
 
@@ -15,7 +20,8 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from loco_env.task import observation_names
 
-ACTION_MODES = ("absolute", "envelope_relative")
+ACTION_MODES = ("absolute", "envelope_relative", "lowpass")
+LOWPASS_ALPHA = 0.5
 
 
 def check_action_mode(mode: str) -> str:
@@ -24,17 +30,23 @@ def check_action_mode(mode: str) -> str:
     return mode
 
 
-def envelope_column(names: list[str]) -> int:
-    return list(names).index("envelope_ratio")
+def mode_columns(names: list[str], mode: str) -> np.ndarray:
+    """Observation columns a mode reads: the envelope ratio, or the six previous actions."""
+    names = list(names)
+    if mode == "lowpass":
+        return np.array([names.index(f"previous_action_{j}") for j in range(1, 7)])
+    return np.array([names.index("envelope_ratio")])
 
 
-def to_env_action(u: np.ndarray, raw_obs: np.ndarray, mode: str, column: int) -> np.ndarray:
+def to_env_action(u: np.ndarray, raw_obs: np.ndarray, mode: str, columns: np.ndarray) -> np.ndarray:
     """Env actions from policy outputs ``u`` (…, 6) and the raw (unnormalised) observations."""
     u = np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0)
     if mode == "absolute":
         return u
-    ratio = np.clip(np.asarray(raw_obs, dtype=np.float32)[..., column:column + 1], 0.0, 1.0)
-    return (u * ratio).astype(np.float32)
+    x = np.asarray(raw_obs, dtype=np.float32)[..., columns]
+    if mode == "lowpass":
+        return (x + LOWPASS_ALPHA * (u - x)).astype(np.float32)
+    return (u * np.clip(x, 0.0, 1.0)).astype(np.float32)
 
 
 class ActionModeWrapper(VecEnvWrapper):
@@ -43,7 +55,7 @@ class ActionModeWrapper(VecEnvWrapper):
     def __init__(self, venv, mode: str, privileged: bool = False, power_density_estimate: bool = True) -> None:
         super().__init__(venv)
         self.mode = check_action_mode(mode)
-        self.column = envelope_column(observation_names(privileged, power_density_estimate))
+        self.columns = mode_columns(observation_names(privileged, power_density_estimate), self.mode)
         self._obs: np.ndarray | None = None
 
     def reset(self):
@@ -51,7 +63,7 @@ class ActionModeWrapper(VecEnvWrapper):
         return self._obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self.venv.step_async(to_env_action(actions, self._obs, self.mode, self.column))
+        self.venv.step_async(to_env_action(actions, self._obs, self.mode, self.columns))
 
     def step_wait(self):
         obs, rew, done, infos = self.venv.step_wait()

@@ -17,6 +17,7 @@ Targets (issue 7) are printed next to each figure.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import sys
 import tempfile
@@ -172,7 +173,7 @@ def main(argv: list[str] | None = None) -> str:
     import numba
     quick = args.quick
     t0 = time.perf_counter()
-    head = [f"Machine: {platform.machine()} {platform.processor() or ''}, {numba.config.NUMBA_NUM_THREADS} "
+    head = [f"Machine: {platform.machine()}, {os.cpu_count()} cores, {numba.config.NUMBA_NUM_THREADS} "
             f"numba threads available, Python {platform.python_version()}, numba {numba.__version__}; "
             f"{time.strftime('%Y-%m-%d', time.gmtime())}. Command: `python -m loco_env.perf"
             f"{' ' + ' '.join(argv) if argv else ''}`.", ""]

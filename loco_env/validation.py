@@ -290,7 +290,7 @@ def case_pi_fuzzy(out: Path, quick: bool) -> Case:
     dev = max(devs) if devs else float("nan")
     f_pi, f_fz = _mean(pi, "total_tractive_force", window(pi, "wet")), _mean(fz, "total_tractive_force", window(fz, "wet"))
     claims = [Claim("pi_creep holds creep at the 4 % threshold on wet rail", "creep limited at threshold (Fig. 42/45)",
-                    f"max |creep − 4 %| from 1 s after activation: {dev * 100:.2f} % ({len(devs)} axles "
+                    f"max deviation from 4 %, from 1 s after activation: {dev * 100:.2f} % ({len(devs)} axles "
                     "with a settled stretch)", bool(dev <= 0.005)),
               Claim("fuzzy gives slightly more force than PI on wet rail", "slightly higher (Fig. 43/44)",
                     f"fuzzy {f_fz / 1e3:.1f} kN vs PI {f_pi / 1e3:.1f} kN ({_rel(f_fz, f_pi) * 100:+.1f} %)",

@@ -14,7 +14,7 @@ import train
 from agents import benchmark
 from agents.seeds import BENCHMARK_SEED, EVAL_SEED, check_train_seeds
 
-TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1",
+TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=lowpass",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
         "--checkpoint-freq", "512", "--no-progress", "-v", "0"]
 
@@ -52,9 +52,10 @@ def test_loaded_agent_is_deterministic_and_normalises(trained):
     # the normalisation really is applied: statistics moved away from the identity
     assert not np.allclose(a.vecnormalize.obs_rms.mean, 0.0)
     u, _ = a.model.predict(a.vecnormalize.normalize_obs(batch), deterministic=True)
-    col = env.unwrapped.observation_names.index("envelope_ratio")
-    assert a.action_mode == "envelope_relative"
-    np.testing.assert_allclose(act_a, np.clip(u, -1, 1) * np.clip(batch[:, col:col + 1], 0, 1), rtol=1e-6)
+    cols = [env.unwrapped.observation_names.index(f"previous_action_{j}") for j in range(1, 7)]
+    assert a.action_mode == "lowpass"
+    prev = batch[:, cols]
+    np.testing.assert_allclose(act_a, prev + 0.5 * (np.clip(u, -1, 1) - prev), rtol=1e-6, atol=1e-7)
 
 
 def test_agent_binds_to_privileged_env_by_name(trained):
@@ -113,3 +114,21 @@ def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
 def test_benchmark_rejects_unknown_scenario():
     with pytest.raises(ValueError, match="unknown scenario"):
         benchmark.suite(False, 1, 1, ["nowhere"])
+
+
+def test_action_modes_map_policy_outputs():
+    from agents.wrappers import mode_columns, to_env_action
+    from loco_env.task import observation_names
+    names = observation_names(False)
+    obs = np.zeros((1, len(names)), np.float32)
+    obs[0, names.index("envelope_ratio")] = 0.25
+    prev = [names.index(f"previous_action_{j}") for j in range(1, 7)]
+    obs[0, prev] = -0.4
+    u = np.full((1, 6), -0.8, np.float32)
+    np.testing.assert_allclose(to_env_action(u, obs, "absolute", mode_columns(names, "absolute")), u)
+    np.testing.assert_allclose(to_env_action(u, obs, "envelope_relative", mode_columns(names, "envelope_relative")),
+                               -0.2, rtol=1e-6)
+    np.testing.assert_allclose(to_env_action(u, obs, "lowpass", mode_columns(names, "lowpass")), -0.6, rtol=1e-6)
+    with pytest.raises(ValueError, match="action_mode"):
+        from agents.wrappers import check_action_mode
+        check_action_mode("bogus")
