@@ -17,7 +17,9 @@ Outputs (``--output``): ``benchmark.md`` (tables), ``episodes.csv`` (one row per
 scenario and episode), ``summary.csv`` (mean and standard deviation over episodes),
 ``pareto.png`` (mean tractive force against mass loss, one point per policy and scenario
 panel) and ``history_<scenario>.png`` (axle-1 creep, force and P/A against time, total
-force against speed, first episode, every policy — as thesis Fig. 58–63).
+force against speed, first episode, every policy — as thesis Fig. 58–63).  Agents trained
+with the same config except the seed also get a "NAME (k seeds)" row per scenario whose
+spread is the standard deviation over training seeds.
 """
 from __future__ import annotations
 
@@ -196,6 +198,55 @@ def summarise(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+def seed_groups(specs: list[str]) -> dict[str, list[str]]:
+    """Agents trained with the same resolved config except the seed: {group name: members}
+    (groups of two or more; the name is the first member's plus the seed count)."""
+    import yaml
+
+    import agents
+    keys: dict[str, list[str]] = {}
+    for spec in specs:
+        try:
+            cfg = yaml.safe_load((agents.load(spec).directory / "config.yaml").read_text())
+        except (ValueError, OSError):
+            continue
+        cfg.pop("seed", None)
+        cfg.pop("hyperparams_file", None)
+        keys.setdefault(repr(sorted(cfg.items())), []).append(spec)
+    return {f"{m[0]} ({len(m)} seeds)": m for m in keys.values() if len(m) > 1}
+
+
+def add_seed_rows(rows: list[dict[str, Any]], groups: dict[str, list[str]]) -> list[dict[str, Any]]:
+    """Rows for each seed group and scenario: the mean over seeds of the per-seed means, with
+    the standard deviation over seeds (not over episodes) as the spread."""
+    out = list(rows)
+    for name, members in groups.items():
+        for sc in dict.fromkeys(r["scenario"] for r in rows):
+            sel = [r for r in rows if r["scenario"] == sc and r["policy"] in members]
+            if len(sel) < 2:
+                continue
+            row: dict[str, Any] = {"scenario": sc, "policy": name, "episodes": sum(r["episodes"] for r in sel)}
+            for k in METRICS:
+                v = np.array([r[k] for r in sel])
+                row[k], row[k + "_std"] = float(v.mean()), float(v.std())
+            out.append(row)
+    order = {sc: i for i, sc in enumerate(dict.fromkeys(r["scenario"] for r in rows))}
+    return sorted(out, key=lambda r: order[r["scenario"]])
+
+
+def reward_matrix(rows: list[dict[str, Any]]) -> list[str]:
+    """Mean reward per step: one row per policy, one column per scenario."""
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    lines = ["| policy | " + " | ".join(scenarios) + " |", "|---|" + "---|" * len(scenarios)]
+    for pol in dict.fromkeys(r["policy"] for r in rows):
+        cells = []
+        for sc in scenarios:
+            r = next((r for r in rows if r["policy"] == pol and r["scenario"] == sc), None)
+            cells.append("–" if r is None else f"{r['mean_reward']:.3f}")
+        lines.append(f"| {pol} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per policy over the suite: mean of the per-scenario mean rewards and utilisations,
     total mass loss per suite pass (sum over scenarios of the per-episode mean)."""
@@ -217,6 +268,7 @@ def markdown(rows: list[dict[str, Any]], header: str) -> str:
     for r in overall(rows):
         lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
                      f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} |")
+    lines += ["", "### Mean reward per step, by scenario", "", *reward_matrix(rows)]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
         sel = [r for r in rows if r["scenario"] == sc]
         lines += ["", f"### {sc} ({sel[0]['episodes']} episodes)", "",
@@ -261,15 +313,16 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     import baselines
     if args.quick:
         args.seconds, args.episodes, args.random = 5.0, 1, 2
-    names = (args.agents if args.agents is not None else agents.available()) + \
-        (args.baselines if args.baselines is not None else list(baselines.NAMES))
+    base_names = args.baselines if args.baselines is not None else list(baselines.NAMES)
+    n_baselines = len(base_names)
+    names = (args.agents if args.agents is not None else agents.available()) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
     pairs = suite(args.quick, args.episodes, args.random, args.scenarios)
     out = Path(args.output or ("runs/benchmark_quick" if args.quick else "docs/benchmark"))
     out.mkdir(parents=True, exist_ok=True)
     res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)
-    rows = summarise(res.episodes)
+    rows = add_seed_rows(summarise(res.episodes), seed_groups(names[:len(names) - n_baselines]))
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
               f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "

@@ -132,3 +132,12 @@ def test_action_modes_map_policy_outputs():
     with pytest.raises(ValueError, match="action_mode"):
         from agents.wrappers import check_action_mode
         check_action_mode("bogus")
+
+
+def test_seed_rows_spread_over_training_seeds():
+    rows = [{"scenario": "s", "policy": p, "episodes": 2, **{k: v for k in benchmark.METRICS},
+             **{k + "_std": 9.0 for k in benchmark.METRICS}} for p, v in (("a", 1.0), ("b", 3.0), ("c", 7.0))]
+    out = benchmark.add_seed_rows(rows, {"a (2 seeds)": ["a", "b"]})
+    g = next(r for r in out if r["policy"] == "a (2 seeds)")
+    assert g["mean_reward"] == 2.0 and g["mean_reward_std"] == 1.0 and g["episodes"] == 4
+    assert "| a (2 seeds) | 2.000 |" in "\n".join(benchmark.reward_matrix(out))
