@@ -126,6 +126,16 @@ def checkpoint_vecnormalize(checkpoint: Path) -> Path:
     return pkl
 
 
+def trained_action_mode(checkpoint: Path, default: str) -> str:
+    """The action parameterisation a checkpoint was trained with (its run's config.yaml, next to
+    ``model.zip`` or one level above ``checkpoints/``); ``default`` if there is none."""
+    for d in ([checkpoint] if checkpoint.is_dir() else [checkpoint.parent, checkpoint.parent.parent]):
+        cfg = d / "config.yaml"
+        if cfg.is_file():
+            return (yaml.safe_load(cfg.read_text()) or {}).get("action_mode", "absolute")
+    return default
+
+
 def train(args: argparse.Namespace) -> Path:
     import torch
     from stable_baselines3 import PPO
@@ -135,6 +145,8 @@ def train(args: argparse.Namespace) -> Path:
     from agents.callbacks import DomainMetricsCallback
 
     cfg = resolve_config(args)
+    if args.resume and "action_mode" not in parse_kv(args.params, "--params"):
+        cfg["action_mode"] = trained_action_mode(Path(args.resume), cfg.get("action_mode", "absolute"))
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(args.torch_threads)

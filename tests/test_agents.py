@@ -14,7 +14,7 @@ import train
 from agents import benchmark
 from agents.seeds import BENCHMARK_SEED, EVAL_SEED, check_train_seeds
 
-TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=lowpass",
+TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
         "--checkpoint-freq", "512", "--no-progress", "-v", "0"]
 
@@ -52,10 +52,9 @@ def test_loaded_agent_is_deterministic_and_normalises(trained):
     # the normalisation really is applied: statistics moved away from the identity
     assert not np.allclose(a.vecnormalize.obs_rms.mean, 0.0)
     u, _ = a.model.predict(a.vecnormalize.normalize_obs(batch), deterministic=True)
-    cols = [env.unwrapped.observation_names.index(f"previous_action_{j}") for j in range(1, 7)]
-    assert a.action_mode == "lowpass"
-    prev = batch[:, cols]
-    np.testing.assert_allclose(act_a, prev + 0.5 * (np.clip(u, -1, 1) - prev), rtol=1e-6, atol=1e-7)
+    col = env.unwrapped.observation_names.index("envelope_ratio")
+    assert a.action_mode == "envelope_relative"  # the fixture trains with a non-default mode
+    np.testing.assert_allclose(act_a, np.clip(u, -1, 1) * np.clip(batch[:, col:col + 1], 0, 1), rtol=1e-6)
 
 
 def test_agent_binds_to_privileged_env_by_name(trained):
@@ -72,10 +71,12 @@ def test_agent_binds_to_privileged_env_by_name(trained):
 def test_resume_continues_the_timestep_count(trained, tmp_path):
     ckpt = sorted((trained / "checkpoints").glob("rl_model_*_steps.zip"))[-1]
     out = tmp_path / "resumed"
-    train.main([*TINY, "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--resume", str(ckpt),
+    args = [a for a in TINY if not a.startswith("action_mode=")]
+    train.main([*args, "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--resume", str(ckpt),
                 "-o", str(out)])
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["timesteps"] > int(ckpt.stem.split("_")[2]) and meta["resumed_from"] == str(ckpt)
+    assert meta["action_mode"] == "envelope_relative"  # from the checkpoint's run, not the YAML default
 
 
 def test_bad_train_arguments_raise():
