@@ -32,7 +32,9 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
     fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.2 * nrow), squeeze=False)
     for ax, sc in zip(axes.flat, scenarios):
         for r in (r for r in rows if r["scenario"] == sc):
-            ax.errorbar(max(r["mass_loss_g"], 1e-6), r["mean_force_kN"], xerr=r["mass_loss_g_std"],
+            x = max(r["mass_loss_g"], 1e-6)
+            lo = min(r["mass_loss_g_std"], 0.9 * x)  # keep the lower bar positive on the log axis
+            ax.errorbar(x, r["mean_force_kN"], xerr=[[lo], [r["mass_loss_g_std"]]],
                         yerr=r["mean_force_kN_std"], fmt="o", color=col[r["policy"]], label=r["policy"], ms=6)
         ax.set_xscale("log")
         ax.set_title(sc, fontsize=10)
