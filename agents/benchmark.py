@@ -143,7 +143,7 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
     return metrics, hist
 
 
-def suite(quick: bool, episodes: int, n_random: int, scenarios: list[str] | None = None,
+def suite(episodes: int, n_random: int, scenarios: list[str] | None = None,
           seed: int = BENCHMARK_SEED) -> list[tuple[str, list[int]]]:
     """(scenario, seeds) pairs of the benchmark suite."""
     names = scenarios or [*THESIS_CASES, RANDOM]
@@ -318,7 +318,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     names = (args.agents if args.agents is not None else agents.available()) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
-    pairs = suite(args.quick, args.episodes, args.random, args.scenarios)
+    pairs = suite(args.episodes, args.random, args.scenarios)
     out = Path(args.output or ("runs/benchmark_quick" if args.quick else "docs/benchmark"))
     out.mkdir(parents=True, exist_ok=True)
     res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)

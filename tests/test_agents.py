@@ -114,7 +114,7 @@ def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
 
 def test_benchmark_rejects_unknown_scenario():
     with pytest.raises(ValueError, match="unknown scenario"):
-        benchmark.suite(False, 1, 1, ["nowhere"])
+        benchmark.suite(1, 1, ["nowhere"])
 
 
 def test_action_modes_map_policy_outputs():
