@@ -116,7 +116,9 @@ class LocoTractionEnv(gym.Env):
     ``episode_duration``: seconds over which random patches are placed.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version (before its first release, ``info`` gained ``body_pitch`` and
+      ``bogie_pitch`` and ``episode_duration`` became validated; dynamics, reward and
+      observations unchanged).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
