@@ -54,8 +54,9 @@ def test_seed_determinism_bit_for_bit():
     assert not np.array_equal(o1, o3)
 
 
-def test_vector_copy_matches_single_env_across_autoreset():
-    n, steps, horizon, seed = 3, 110, 40, 11
+@pytest.mark.parametrize("n", [3, 9])  # serial (< 8 copies) and parallel kernel paths of the task
+def test_vector_copy_matches_single_env_across_autoreset(n):
+    steps, horizon, seed = 110, 40, 11
     venv = gym.make_vec("LocoTraction-v0", num_envs=n, max_episode_steps=horizon)
     assert isinstance(venv.unwrapped, LocoTractionVectorEnv)
     singles = [gym.make("LocoTraction-v0", max_episode_steps=horizon) for _ in range(n)]
