@@ -49,7 +49,7 @@ def test_contact_force_finite_and_bounded(creep, speed, load, cond):
     mu = float(le.adhesion_coefficient(creep, speed, load, cond))
     assert np.isfinite(mu)
     # |F| <= μ(w) Q sup_ε (2/π)[k_A ε/(1 + (k_A ε)²) + atan(k_S ε)] (eq. 3.6), μ(w) = μ0[(1 − A)e^(−Bw) + A]
-    # (eq. 3.7, w = |s| V); the sup is slightly above 1 when k_S > k_A (the law overshoots μ at moderate ε).
+    # (eq. 3.7, w = |s| V); the sup exceeds 1 when k_S > k_A (wet_tian: 1.13, the law overshoots μ at moderate ε).
     eps = np.geomspace(1e-4, 1e12, 40001)
     shape = (2 / np.pi) * np.max(c.k_A * eps / (1 + (c.k_A * eps) ** 2) + np.arctan(c.k_S * eps))
     w = abs(creep) * max(speed, le.ContactParams().min_speed)
