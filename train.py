@@ -37,7 +37,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
-NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode")
+NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "hyperparams_file")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:

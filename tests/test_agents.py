@@ -142,3 +142,21 @@ def test_seed_rows_spread_over_training_seeds():
     g = next(r for r in out if r["policy"] == "a (2 seeds)")
     assert g["mean_reward"] == 2.0 and g["mean_reward_std"] == 1.0 and g["episodes"] == 4
     assert "| a (2 seeds) | 2.000 |" in "\n".join(benchmark.reward_matrix(out))
+
+
+def test_shipped_agents_load_and_their_config_retrains(tmp_path):
+    """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
+    --hyperparams file (how to reproduce it)."""
+    assert {"ppo", "ppo_seed1000", "ppo_absolute"} <= set(agents.available())
+    env = gym.make("LocoTraction-v0")
+    obs, _ = env.reset(seed=5, options={"scenario": "thesis_low_speed"})
+    for name in agents.available():
+        a = agents.load(name)
+        assert a.metadata["timesteps"] >= 12_000_000 and a.metadata["command"].startswith("python train.py")
+        act, _ = a.predict(obs)
+        assert env.action_space.contains(act)
+    cfg = agents.load("ppo").directory / "config.yaml"
+    train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
+                "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
+                "-o", str(tmp_path / "repro")])
+    assert (tmp_path / "repro" / "model.zip").is_file()
