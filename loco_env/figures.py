@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import DriveParams
+from .params import DriveParams, LocomotiveParams
 from .physics.contact import adhesion_coefficient
 from .physics.drive import tractive_envelope_numpy
 
@@ -39,25 +39,37 @@ def envelope_figure(path: Path) -> None:
     plt.close(fig)
 
 
-def adhesion_figure(path: Path) -> None:
+ADHESION_CONDITIONS = ("dry", "wet", "dry_tian", "wet_tian", "fm", "oil")
+ADHESION_SPEEDS_KMH = (10.0, 50.0, 120.0)
+
+
+def adhesion_figure(path: Path, creep: np.ndarray | None = None, log_creep: bool = False,
+                    dpi: int = 110) -> dict[tuple[str, float], tuple[float, float]]:
+    """Polach curves F/Q(creep) at the static wheel load for every preset at 10, 50 and 120 km/h,
+    peaks marked; returns {(condition, km/h): (peak creep, peak F/Q)} on the ``creep`` grid."""
     import matplotlib.pyplot as plt
-    s = np.linspace(0, 0.3, 601)
-    q = 134_000 * 9.81 / 12
+    s = np.linspace(0, 0.3, 601) if creep is None else np.asarray(creep)
+    q = LocomotiveParams().weight / 12
+    peaks = {}
     fig, axs = plt.subplots(1, 3, figsize=(13, 4), sharey=True)
-    for ax, v in zip(axs, (10, 50, 120)):
-        for name in ("dry", "wet", "dry_tian", "wet_tian", "fm", "oil"):
+    for ax, v in zip(axs, ADHESION_SPEEDS_KMH):
+        for name in ADHESION_CONDITIONS:
             mu = adhesion_coefficient(s, v / 3.6, q, name)
-            (line,) = ax.plot(s, mu, label=name)
-            i = np.argmax(mu)
-            ax.plot(s[i], mu[i], "v", color=line.get_color())
-        ax.set_title(f"{v} km/h")
-        ax.set_xlabel("creep")
+            (line,) = ax.plot(s * 100, mu, label=name)
+            i = int(np.argmax(mu))
+            peaks[name, v] = (float(s[i]), float(mu[i]))
+            ax.plot(s[i] * 100, mu[i], "v", color=line.get_color())
+        ax.set_title(f"{v:.0f} km/h")
+        ax.set_xlabel("creep (%)")
+        if log_creep:
+            ax.set_xscale("log")
         ax.grid(alpha=0.3)
     axs[0].set_ylabel("adhesion coefficient F/Q")
     axs[0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
+    return peaks
 
 
 def main(argv: list[str] | None = None) -> None:

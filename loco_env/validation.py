@@ -87,28 +87,15 @@ def window(h: dict[str, np.ndarray], condition: str, axle: int = 0, skip: float 
 
 # -- case 1: Polach curves -------------------------------------------------------------
 def case_polach(out: Path, quick: bool) -> Case:
+    import matplotlib
+    matplotlib.use("Agg")
+    from .figures import ADHESION_CONDITIONS as conds
+    from .figures import ADHESION_SPEEDS_KMH as speeds
+    from .figures import adhesion_figure
     p = ModelParams()
-    q = LocomotiveParams().weight / 12
-    s = np.linspace(1e-4, 0.4, 2000 if quick else 8000)
-    speeds = (10.0, 50.0, 120.0)
-    conds = ("dry", "wet", "dry_tian", "wet_tian", "fm", "oil")
-    peaks = {}
-    plt, path = _fig(out, "polach_curves.png")
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharey=True)
-    for ax, kmh in zip(axes, speeds):
-        for c in conds:
-            mu = adhesion_coefficient(s, kmh * KMH, q, c, p.contact)
-            j = int(np.argmax(mu))
-            peaks[c, kmh] = (s[j], mu[j])
-            line, = ax.plot(s * 100, mu, label=c)
-            ax.plot(s[j] * 100, mu[j], "o", color=line.get_color())
-        ax.set(title=f"{kmh:.0f} km/h", xlabel="creep (%)", xscale="log")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("adhesion coefficient F/Q")
-    axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    q = WHEEL_LOAD
+    peaks = adhesion_figure(out / "polach_curves.png", np.linspace(1e-4, 0.4, 2000 if quick else 8000),
+                            log_creep=True, dpi=80)
     moves = all(peaks[c, 10.0][0] > peaks[c, 50.0][0] > peaks[c, 120.0][0] for c in ("dry", "wet", "dry_tian", "fm"))
     claims = [Claim("adhesion peak moves to lower creep as speed rises (dry, wet, FM)", "Fig. 34–36, Paper D Fig. 4",
                     ", ".join(f"{c}: " + " → ".join(f"{peaks[c, v][0] * 100:.1f}" for v in speeds) + " %"
@@ -235,11 +222,15 @@ FAMILY_DOFS = {"body vertical": ("z_c",), "body pitch": ("theta_c",), "bogie lon
                "wheelset vertical": tuple(f"z_w{j}" for j in range(1, 7))}
 
 
+def dominant_dofs(m) -> list[str]:
+    """The coordinate with the largest amplitude in each mode shape."""
+    return [m.dof_names[int(np.argmax(np.abs(m.mode_shapes[:, k])))] for k in range(m.frequency_hz.size)]
+
+
 def case_modes(out: Path, quick: bool) -> Case:
     m = modal_analysis()
     fam: dict[str, list[float]] = {k: [] for k in FAMILY_DOFS}
-    for k in range(m.frequency_hz.size):
-        dom = m.dof_names[int(np.argmax(np.abs(m.mode_shapes[:, k])))]
+    for k, dom in enumerate(dominant_dofs(m)):
         for name, dofs in FAMILY_DOFS.items():
             if dom in dofs:
                 fam[name].append(float(m.frequency_hz[k]))
@@ -435,7 +426,7 @@ def case_wear(out: Path, quick: bool) -> Case:
         why = ("" if pd_pi > 34.0 else f"with pi_creep at 4 % creep the axle-1 P/A on {cond} rail is only "
                f"{pd_pi:.0f} W/mm² < 34, so the wear loop hardly acts; the thesis' P/A under FM must be larger "
                "(its contact area and P/A scaling are not printed)")
-        checks = ((f"force loss", f"{t[0] * 100:+.0f} % (§4.3.2)", f"{f * 100:+.1f} %", abs(f - t[0]) <= 0.03),
+        checks = (("force loss", f"{t[0] * 100:+.0f} % (§4.3.2)", f"{f * 100:+.1f} %", abs(f - t[0]) <= 0.03),
                   ("axle-1 creep", f"{t[1] * 100:+.1f} % (§4.3.2)", f"{s * 100:+.1f} %", abs(s - t[1]) <= 0.10),
                   ("axle-1 P/A ratio (creep / wear ctrl)", f"× {t[2]} (§4.3.2)", f"× {pd:.2f}",
                    abs(pd - t[2]) / t[2] <= 0.15),
@@ -476,8 +467,9 @@ def case_oscillations(out: Path, quick: bool) -> Case:
     modes = modal_analysis()
     k_near = int(np.argmin(np.abs(modes.frequency_hz - f_dom)))
     near = float(modes.frequency_hz[k_near])
-    dom = modes.dof_names[int(np.argmax(np.abs(modes.mode_shapes[:, k_near])))]
-    family = next((n for n, dofs in FAMILY_DOFS.items() if dom in dofs), dom)
+    dominant = dominant_dofs(modes)
+    family = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k_near] in dofs), dominant[k_near])
+    bounce = float(min(f for f, d in zip(modes.frequency_hz, dominant) if d in FAMILY_DOFS["bogie vertical"]))
     mean = float(n.mean())
     claims = [Claim("normal-load oscillation after the dry → wet change", "≈ 1 % of ≈ 220 kN (Paper F §2.3)",
                     f"{amp / 1e3:.2f} kN = {amp / mean * 100:.2f} % of {mean / 1e3:.0f} kN", 0.3 < amp / mean * 100 < 3,
@@ -491,9 +483,9 @@ def case_oscillations(out: Path, quick: bool) -> Case:
                     f"nearest mode of ours {near:.1f} Hz ({family})", abs(f_dom - near) / near <= 0.15 and
                     family.startswith("bogie"), "" if family.startswith("bogie") else "a forced response")]
     return Case("9. Force oscillations after a friction change (Paper F)", claims,
-                f"`pi_creep_bogie`, `thesis_low_speed`, axle 1, 3 s after it meets the wet patch; detrended with a "
-                f"0.5-s moving mean; amplitude = half peak-to-peak; frequency = FFT peak above 1 Hz. Our bogie "
-                f"vertical mode: 23.4 Hz (case 4).\n")
+                "`pi_creep_bogie`, `thesis_low_speed`, axle 1, 3 s after it meets the wet patch; detrended with a "
+                "0.5-s moving mean; amplitude = half peak-to-peak; frequency = FFT peak above 1 Hz. Our bogie "
+                f"vertical mode: {bounce:.1f} Hz (case 4).\n")
 
 
 CASES: tuple[Callable[[Path, bool], Case], ...] = (case_polach, case_envelopes, case_acceleration, case_modes,
