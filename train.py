@@ -183,12 +183,14 @@ def train(args: argparse.Namespace) -> Path:
     model.save(str(out / "model.zip"))
     venv.save(str(out / "vecnormalize.pkl"))
     names = venv.get_attr("observation_names")[0]
+    scales = venv.get_attr("observation_scales")[0]
     meta = {
         "algorithm": "PPO", "timesteps": int(model.num_timesteps), "seed": cfg["seed"], "n_envs": n_envs,
         "wall_time_s": round(wall, 1), "steps_per_second": round(cfg["n_timesteps"] / wall, 1),
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
+        "observation_scales": [float(s) for s in scales],
         "resumed_from": str(args.resume) if args.resume else None,
         "action_mode": cfg.get("action_mode", "absolute"),
     }

@@ -61,7 +61,7 @@ class LocoTractionEnv(gym.Env):
     ## Observation Space
     ``Box(-5, 5, (n,), float32)``, n = 45 (51 with ``privileged=True``, 39 without the
     power-density estimate): entry = clip(physical value / scale, ±5).  Names in
-    ``env.unwrapped.observation_names``; physical values from
+    ``env.unwrapped.observation_names``, scales in ``env.unwrapped.observation_scales``; physical values from
     ``env.unwrapped.decode_observation(obs)``.  Per axle j = 1…6 (in this order):
 
     | name | quantity (unit) | scale |
@@ -118,7 +118,9 @@ class LocoTractionEnv(gym.Env):
     ## Version History
     * v0: initial version (before its first release, ``info`` gained ``body_pitch`` and
       ``bogie_pitch`` and ``episode_duration`` became validated; dynamics, reward and
-      observations unchanged).
+      observations unchanged).  Golden trajectories (``tests/golden``, regenerated only
+      with ``python -m loco_env.tools.golden``) recorded 2026-12-14 from this version;
+      ``observation_scales``, ``friction`` (single) and ``friction_maps`` (vector) added.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
@@ -137,6 +139,7 @@ class LocoTractionEnv(gym.Env):
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
         self.observation_names = self.task.names
+        self.observation_scales = self.task.scales.tolist()
         self.reward_space = reward_space(reward_mode)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / control_period))}
@@ -150,6 +153,11 @@ class LocoTractionEnv(gym.Env):
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         return self.task.decode(obs)
+
+    @property
+    def friction(self):
+        """The ``FrictionMap`` of the current episode (None before the first reset)."""
+        return self.task.maps[0]
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -58,6 +58,7 @@ class LocoTractionVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_names = self.task.names
+        self.observation_scales = self.task.scales.tolist()
         self.reward_space = reward_space(reward_mode)
         self.metadata = {**self.metadata, "autoreset_mode": mode,
                          "render_fps": int(round(1.0 / control_period))}
@@ -68,6 +69,11 @@ class LocoTractionVectorEnv(VectorEnv):
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         return self.task.decode(obs)
+
+    @property
+    def friction_maps(self) -> list:
+        """The ``FrictionMap`` of each copy's current episode."""
+        return list(self.task.maps)
 
     # -- reset ----------------------------------------------------------------
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None):

@@ -35,6 +35,7 @@ def test_tiny_training_writes_everything(trained):
     meta = json.loads((trained / "metadata.json").read_text())
     assert meta["timesteps"] >= 1024 and meta["seed"] == 0 and meta["wall_time_s"] > 0
     assert meta["command"].startswith("python train.py") and len(meta["observation_names"]) == 45
+    assert len(meta["observation_scales"]) == 45
     # monitor rows are real 200-step episodes: 4 copies x 1024/4 steps -> 4 episodes at least
     rows = (trained / "monitor.csv").read_text().splitlines()[2:]
     assert len(rows) >= 4 and all(int(r.split(",")[1]) == 200 for r in rows)
@@ -160,3 +161,21 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                 "-o", str(tmp_path / "repro")])
     assert (tmp_path / "repro" / "model.zip").is_file()
+
+
+@pytest.mark.parametrize("name", agents.available())
+def test_shipped_agent_observation_layout_matches_env(name):
+    """The names and scales an agent was trained with (metadata.json) are the env's today: a
+    change of the observation layout or of a scale cannot pass unnoticed."""
+    meta = json.loads((agents.ZOO / name / "metadata.json").read_text())
+    kw = {k: v for k, v in meta["env_kwargs"].items() if k in ("privileged", "power_density_estimate")}
+    env = gym.make("LocoTraction-v0", **kw).unwrapped
+    assert meta["observation_names"] == env.observation_names
+    assert len(meta["observation_scales"]) == len(meta["observation_names"])
+    assert meta["observation_scales"] == env.observation_scales
+    # the scales are what decode_observation applies
+    decoded = env.decode_observation(np.ones(len(env.observation_names)))
+    for n, scale in zip(meta["observation_names"], meta["observation_scales"]):
+        feature, _, axle = n.rpartition("_")
+        value = decoded[feature][int(axle) - 1] if axle.isdigit() else decoded[n]
+        assert value == scale, n

@@ -1,0 +1,191 @@
+"""Golden trajectories: recorded episodes that the test suite replays (tests/test_golden.py).
+
+    python -m loco_env.tools.golden            # regenerate tests/golden/*.npz (a deliberate act:
+                                               # record it in the env's Version History)
+    python -m loco_env.tools.golden --check    # replay and compare, print the worst deviation
+
+Each case is an episode through the public API only (``gymnasium.make`` with its default
+wrappers, or ``gymnasium.make_vec`` for the native vector env) under a fixed, seeded action
+sequence; it stores the observation, the reward and every ``info`` array at every step, so
+any change of the dynamics, sensors, observation or reward shows up as a difference.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import loco_env  # noqa: F401  (registers the env)
+from loco_env.params import DriveParams, ModelParams
+
+GOLDEN_DIR = Path(__file__).resolve().parents[2] / "tests" / "golden"
+DRIVE_LAG = 0.02  # s: the "lagged drive" setting (DriveParams.torque_time_constant; default 0 = ideal)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One recorded episode: ``copies`` = 0 for the single env, else the vector env's size."""
+
+    name: str
+    scenario: str
+    seed: int
+    steps: int
+    sensors: bool = True
+    drive_lag: bool = False
+    copies: int = 0
+    max_episode_steps: int = 2000
+    env_kwargs: dict = field(default_factory=dict)
+    options: dict | None = None
+
+    def make(self):
+        kw = {"scenario": self.scenario, "sensors": self.sensors, "max_episode_steps": self.max_episode_steps,
+              **self.env_kwargs}
+        if self.drive_lag:
+            kw["params"] = ModelParams(drive=DriveParams(torque_time_constant=DRIVE_LAG))
+        if self.copies:
+            return gym.make_vec("LocoTraction-v0", num_envs=self.copies, **kw)
+        return gym.make("LocoTraction-v0", **kw)
+
+
+THESIS = ("thesis_low_speed", "thesis_medium_speed", "thesis_high_speed", "thesis_wear_low_speed",
+          "thesis_wear_high_speed")
+# Lengths keep the files small (≈ 0.7 kB per copy and step) while each thesis case meets its
+# first patch: thesis_low_speed at the default 10 ms (wet under axles 1…6 after 2.2–3.0 s), the
+# others at a 50 ms control period (first patch after 2.2 s at low speed, 5.7–7.2 s above).
+COARSE = {"control_period": 0.05}
+CASES: tuple[Case, ...] = (
+    Case("single_thesis_low_speed", "thesis_low_speed", 1, 300),
+    *(Case(f"single_{s}", s, 1, 145, env_kwargs=COARSE) for s in THESIS[1:]),
+    *(Case(f"single_random_{k}", "random", 1000 + k, 80) for k in range(3)),
+    Case("single_random_exact", "random", 1003, 100, sensors=False),
+    Case("single_thesis_low_speed_exact_lagged_drive", "thesis_low_speed", 3, 100, sensors=False, drive_lag=True,
+         env_kwargs=COARSE),
+    # the top-speed fade of the notch envelope (no thesis or random case reaches it)
+    Case("single_top_speed_fade", "random", 5, 60, options={"initial_speed": 126.5 / 3.6, "notch": 7}),
+    Case("single_random_privileged_latency", "random", 1004, 80,
+         env_kwargs={"privileged": True, "sensors": {"latency_steps": 2}}),
+    Case("vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20),
+    Case("vector9_random_exact_lagged_drive", "random", 3000, 15, sensors=False, drive_lag=True, copies=9,
+         max_episode_steps=6),
+)
+
+
+def actions_for(case: Case) -> np.ndarray:
+    """Fixed action sequence (steps, copies or 1, 6): slow per-axle waves (torque cuts and
+    restores that move the creep across the adhesion peak) plus seeded noise."""
+    rng = np.random.default_rng(case.seed + 7)
+    n = max(case.copies, 1)
+    t = np.arange(case.steps)[:, None, None] * case.env_kwargs.get("control_period", 0.01)
+    phase = rng.uniform(0, 2 * np.pi, (1, n, 6))
+    a = -0.25 + 0.6 * np.sin(2 * np.pi * t / 1.7 + phase) + 0.25 * rng.standard_normal((case.steps, n, 6))
+    return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+def _row(info: dict, obs, reward) -> dict[str, np.ndarray]:
+    row = {"obs": np.asarray(obs), "reward": np.asarray(reward, dtype=np.float64)}
+    for k, v in info.items():
+        if k.startswith("_") or k.startswith("final"):
+            continue
+        row["info." + k] = np.asarray(v).astype(str) if k in ("condition", "scenario") else np.asarray(v)
+    return row
+
+
+def record(case: Case) -> dict[str, np.ndarray]:
+    """Run the case and return its arrays, each stacked over steps (reset first: step 0)."""
+    env = case.make()
+    acts = actions_for(case)
+    obs, info = env.reset(seed=case.seed, options=case.options)
+    zero = np.zeros(case.copies) if case.copies else 0.0
+    rows = [_row(info, obs, zero)]
+    maps = env.unwrapped.friction_maps if case.copies else [env.unwrapped.friction]
+    flags = []
+    for a in acts:
+        obs, r, term, trunc, info = env.step(a if case.copies else a[0])
+        rows.append(_row(info, obs, r))
+        flags.append(np.stack([np.asarray(term), np.asarray(trunc)]))
+    env.close()
+    out = {k: np.stack([row[k] for row in rows]) for k in rows[0]}
+    out["terminated_truncated"] = np.stack(flags)
+    for i, fmap in enumerate(maps):  # the friction maps drawn at the first reset
+        pos, table = fmap.packed(loco_env.WearParams())
+        out[f"friction{i}.positions"], out[f"friction{i}.table"] = pos, table
+        out[f"friction{i}.names"] = np.array(fmap.names())
+    return out
+
+
+def _git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=GOLDEN_DIR.parent, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def write(directory: Path = GOLDEN_DIR) -> list[Path]:
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for case in CASES:
+        data = record(case)
+        meta = {"case": case.__dict__, "commit": _git_commit(), "command": "python -m loco_env.tools.golden",
+                "env_version": loco_env.ENV_ID, "numpy": np.__version__}
+        path = directory / f"{case.name}.npz"
+        np.savez_compressed(path, __meta__=np.array(json.dumps(meta)), **data)
+        paths.append(path)
+    return paths
+
+
+def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict[str, float]:
+    """Largest relative deviation per key (0 = bit-identical; inf = shape, key or string mismatch)."""
+    dev = {}
+    for k in sorted(set(stored) | set(fresh)):
+        if k == "__meta__":
+            continue
+        if k not in stored or k not in fresh or stored[k].shape != fresh[k].shape:
+            dev[k] = float("inf")
+            continue
+        a, b = stored[k], fresh[k]
+        if a.dtype.kind in "USb":
+            dev[k] = 0.0 if np.array_equal(a, b) else float("inf")
+            continue
+        a, b = a.astype(np.float64), b.astype(np.float64)
+        if np.array_equal(a, b):
+            dev[k] = 0.0
+            continue
+        scale = np.maximum(np.abs(a), np.abs(b))
+        diff = np.abs(a - b)
+        dev[k] = float(np.max(np.where(diff == 0, 0.0, diff / np.where(scale > 0, scale, 1.0))))
+    return dev
+
+
+def load(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="replay the stored cases and report deviations")
+    ap.add_argument("--dir", type=Path, default=GOLDEN_DIR)
+    args = ap.parse_args(argv)
+    if not args.check:
+        paths = write(args.dir)
+        total = sum(p.stat().st_size for p in paths)
+        print(f"wrote {len(paths)} cases to {args.dir} ({total / 1024:.0f} kB)")
+        return 0
+    worst = 0.0
+    for case in CASES:
+        dev = compare(load(args.dir / f"{case.name}.npz"), record(case))
+        k = max(dev, key=dev.get)
+        worst = max(worst, dev[k])
+        print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k})")
+    return 0 if worst == 0.0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

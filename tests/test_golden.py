@@ -1,0 +1,50 @@
+"""Golden trajectories: replay the recorded episodes of tests/golden/ and require equality.
+
+Regenerate with ``python -m loco_env.tools.golden`` only on purpose, and record why in the
+env's Version History (loco_env/env.py).  Each stored array must be bit-identical, except the
+keys listed in TOLERANCE, each with its relative bound and the reason the computation changed.
+"""
+import json
+
+import numpy as np
+import pytest
+
+from loco_env.tools import golden
+
+# key -> (max relative deviation, reason).  Empty: every computation is unchanged since recording.
+TOLERANCE: dict[str, tuple[float, str]] = {}
+
+
+def test_every_case_is_stored_and_small():
+    files = sorted(p.name for p in golden.GOLDEN_DIR.glob("*.npz"))
+    assert files == sorted(f"{c.name}.npz" for c in golden.CASES)
+    assert sum(p.stat().st_size for p in golden.GOLDEN_DIR.glob("*.npz")) < 1.5e6
+    # the set covers every thesis scenario, random ones, both env kinds, sensors on/off, both drive settings
+    cases = golden.CASES
+    assert set(golden.THESIS) <= {c.scenario for c in cases}
+    assert sum(c.scenario == "random" and not c.copies for c in cases) >= 3
+    assert {bool(c.copies) for c in cases} == {True, False}
+    assert {c.sensors for c in cases} == {True, False}
+    assert {c.drive_lag for c in cases} == {True, False}
+
+
+@pytest.mark.parametrize("case", golden.CASES, ids=lambda c: c.name)
+def test_replay_matches_golden(case):
+    stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
+    assert json.loads(str(stored["__meta__"]))["case"]["name"] == case.name
+    dev = golden.compare(stored, golden.record(case))
+    bad = {k: d for k, d in dev.items() if d > TOLERANCE.get(k, (0.0, ""))[0]}
+    assert not bad, f"{case.name}: deviations beyond tolerance (relative): {bad}"
+
+
+def test_compare_detects_a_one_ulp_change():
+    case = golden.CASES[0]
+    stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
+    changed = dict(stored)
+    f = stored["info.tractive_force"].copy()
+    f[150, 2] = np.nextafter(f[150, 2], np.inf)
+    changed["info.tractive_force"] = f
+    dev = golden.compare(stored, changed)
+    assert 0 < dev["info.tractive_force"] < 1e-15 and dev["obs"] == 0.0
+    changed["info.condition"] = np.where(stored["info.condition"] == "dry", "wet", stored["info.condition"])
+    assert golden.compare(stored, changed)["info.condition"] == np.inf
