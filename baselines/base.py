@@ -39,7 +39,7 @@ class EnvContext:
             raise ValueError(f"{env!r} is not a LocoTraction env (no task)")
         p = task.cfg.params
         return cls(task.decode, task.max_torque, task.dt, p.loco.wheel_radius, p.loco.axle_inertia,
-                   task.P[40:46].copy(), p.loco.total_mass + p.train.mass, task.cfg.privileged, p)
+                   task.physics.static_loads, p.loco.total_mass + p.train.mass, task.cfg.privileged, p)
 
 
 class Controller:

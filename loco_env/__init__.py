@@ -11,12 +11,13 @@ from .physics.contact import adhesion_coefficient
 from .physics.multibody import modal_analysis
 from .sensors import SensorParams
 from .simulator import Simulator
+from .task import DEFAULTS as _DEFAULTS
 from .track import FrictionMap
 
 ENV_ID = "LocoTraction-v0"
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="loco_env.env:LocoTractionEnv",
-             vector_entry_point="loco_env.vector:LocoTractionVectorEnv", max_episode_steps=2000)
+             vector_entry_point="loco_env.vector:LocoTractionVectorEnv", max_episode_steps=_DEFAULTS.episode_steps)
 
 __all__ = ["CONDITIONS", "ContactCondition", "ContactParams", "DriveParams", "LocomotiveParams", "ModelParams",
            "TrainParams", "WearParams", "SensorParams", "adhesion_coefficient", "modal_analysis", "Simulator",

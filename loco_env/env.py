@@ -7,29 +7,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .params import ModelParams
-from .reward import DEFAULT_WEAR_WEIGHT
-from .sensors import SensorParams
-from .task import TaskConfig, TractionTask
+from .task import DEFAULTS, TaskConfig, TractionTask
 
-DEFAULT_CONTROL_PERIOD = 0.01
-DEFAULT_EPISODE_STEPS = 2000
 SCALAR_INFO = ("total_mass_loss", "total_tractive_force", "speed", "position", "time", "notch", "scenario",
                "reward_traction", "reward_wear", "wear", "cost", "envelope_force", "body_pitch")
-
-
-def single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:
-    """Copy i of a batched info dict: per-axle arrays stay arrays, scalars become Python scalars."""
-    out: dict[str, Any] = {}
-    for k, v in info.items():
-        x = v[i]
-        if k == "condition":
-            out[k] = list(x)
-        elif k in SCALAR_INFO:
-            out[k] = x if isinstance(x, str) else x.item()
-        else:
-            out[k] = x
-    return out
 
 
 def reward_space(mode: str) -> spaces.Box | None:
@@ -123,28 +104,24 @@ class LocoTractionEnv(gym.Env):
       ``observation_scales``, ``friction`` (single) and ``friction_maps`` (vector) added.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}
 
-    def __init__(self, render_mode: str | None = None, control_period: float = DEFAULT_CONTROL_PERIOD,
-                 wear_weight: float = DEFAULT_WEAR_WEIGHT, reward_mode: str = "scalar", scenario: str = "random",
-                 sensors: SensorParams | dict | bool | None = None, privileged: bool = False,
-                 power_density_estimate: bool = True, params: ModelParams | None = None,
-                 episode_duration: float = 20.0) -> None:
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self.config = TaskConfig(params or ModelParams(), float(control_period), float(wear_weight), reward_mode,
-                                 SensorParams.coerce(sensors), bool(privileged), bool(power_density_estimate),
-                                 scenario, float(episode_duration))
+        self.config = TaskConfig.from_kwargs(**kwargs)
         self.task = TractionTask(1, self.config)
+        self.physics = self.task.physics
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
         self.observation_names = self.task.names
         self.observation_scales = self.task.scales.tolist()
-        self.reward_space = reward_space(reward_mode)
+        self.reward_space = reward_space(self.config.reward_mode)
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / control_period))}
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_period))}
         self._renderer = None
         self._info: dict[str, Any] | None = None
+        self._vector = self.config.reward_mode == "vector"
 
     @property
     def max_torque(self) -> float:
@@ -162,29 +139,27 @@ class LocoTractionEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.task.reset([0], [self.np_random], [options])
-        self._info = single_info(self.task.info(), 0)
+        self._info = self.task.single_info()
         if self.render_mode is not None:
             if self._renderer is None:
                 from .render import Renderer
                 self._renderer = Renderer(self.render_mode, self.config.control_period)
             self._renderer.clear_history()
             self._renderer.record(self._info)
-        return self.task.observation()[0], dict(self._info)
+        return self.task.obs[0].copy(), dict(self._info)
 
     def step(self, action):
         if self._info is None:
             raise RuntimeError("LocoTractionEnv.step() called before reset()")
-        a = self.task.check_actions(action)
-        self.task.step(a, [self.np_random])
-        terms = self.task.reward_terms()
-        reward = self.task.rewards(terms)[0]
-        self._info = single_info(self.task.info(terms), 0)
+        task = self.task
+        task.step(task.check_actions(action), [self.np_random])
+        self._info = task.single_info()
         if self._renderer is not None:
             self._renderer.record(self._info)
-        if self.render_mode == "human":
-            self.render()
-        reward = reward.astype(np.float64) if self.config.reward_mode == "vector" else float(reward)
-        return self.task.observation()[0], reward, False, False, dict(self._info)
+            if self.render_mode == "human":
+                self.render()
+        reward = task.rewards()[0] if self._vector else float(task.reward[0])
+        return task.obs[0], reward, False, False, dict(self._info)
 
     def render(self):
         if self.render_mode is None:
@@ -192,7 +167,7 @@ class LocoTractionEnv(gym.Env):
             return None
         if self._info is None:
             raise RuntimeError("render() called before reset()")
-        return self._renderer.draw(self._info, self.task.maps[0])
+        return self._renderer.draw(self._info, self.friction)
 
     def close(self) -> None:
         if self._renderer is not None:

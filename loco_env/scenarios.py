@@ -9,18 +9,19 @@ the condition at its own position) — what an ideal adhesion controller achieve
 The first patch starts where the leading axle is when the car body reaches the
 first speed, and so on; each axle then meets each patch at its own position
 (thesis §4.3.2).  A good controller meets the switches near the thesis speeds;
-the notch alone, slipping, meets them later (``speed_triggered_map`` places them
-by a notch-only run of the full model instead).
+the notch alone, slipping, meets them later.  ``scenario_from_options`` turns the env's
+reset options into a scenario.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
 
 from .params import CONDITIONS, ContactCondition, ModelParams
-from .simulator import Simulator
+from .physics.drive import check_notch
 from .track import FrictionMap
 
 KMH = 1.0 / 3.6
@@ -35,23 +36,6 @@ class CoreScenario:
     notch: int
     duration: float
     friction: FrictionMap
-
-
-def speed_triggered_map(params: ModelParams, initial_speed: float, notch: int,
-                        switches: list[tuple[float, str]], first: str = "dry",
-                        max_time: float = 120.0, dt: float = 0.01) -> FrictionMap:
-    """Friction map whose patches start where a notch-only pre-run reaches each speed (m/s)."""
-    items: list[tuple[float, str]] = []
-    for target, cond in switches:
-        sim = Simulator(params, FrictionMap.from_list(items, before=first), dt=dt)
-        sim.reset(initial_speed, notch)
-        while sim.speed < target:
-            if sim.time > max_time:
-                raise ValueError(f"notch {notch} from {initial_speed * 3.6:.1f} km/h does not reach "
-                                 f"{target * 3.6:.2f} km/h within {max_time} s")
-            sim.step()
-        items.append((sim.axle_position[0], cond))
-    return FrictionMap.from_list(items, before=first)
 
 
 def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
@@ -155,3 +139,37 @@ def random_scenario(rng: np.random.Generator, duration: float = 20.0) -> CoreSce
         items += [(float(start), cond), (float(start + length), base)]
         end = start + length
     return CoreScenario("random", v0, notch, duration, FrictionMap.from_list(items, before=base))
+
+
+OPTION_KEYS = ("scenario", "friction", "initial_speed", "notch", "transition_length")
+
+
+def scenario_from_options(options: dict | None, rng: np.random.Generator, default: str, params: ModelParams,
+                          duration: float) -> CoreScenario:
+    """The scenario of a reset: ``options`` as the env docstring describes them, a random one
+    drawn from ``rng`` when the name is ``random``, ``default`` when no name is given."""
+    options = dict(options or {})
+    unknown = set(options) - set(OPTION_KEYS)
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {list(OPTION_KEYS)}")
+    name = options.get("scenario", default if "friction" not in options else "custom")
+    if name == "custom":
+        base = CoreScenario("custom", 0.0, 8, duration, FrictionMap.uniform("dry"))
+    elif check_scenario_name(name) == "random":
+        base = random_scenario(rng, duration)
+    else:
+        base = thesis_scenario(name, params, duration)
+    fmap = base.friction
+    if "friction" in options:
+        fr = options["friction"]
+        if isinstance(fr, FrictionMap):
+            fmap = fr
+        elif isinstance(fr, str):
+            fmap = FrictionMap.uniform(fr)
+        else:
+            fmap = FrictionMap.from_list(fr, transition_length=float(options.get("transition_length", 0.0)))
+    v0 = float(options.get("initial_speed", base.initial_speed))
+    if not (math.isfinite(v0) and 0.0 <= v0 <= params.drive.max_speed):
+        raise ValueError(f"initial_speed must lie in [0, {params.drive.max_speed:.2f}] m/s, got {v0!r}")
+    notch = check_notch(options.get("notch", base.notch))
+    return CoreScenario(base.name, v0, notch, base.duration, fmap)

@@ -11,7 +11,8 @@ Per control period k (dt s), for axle j on bogie k:
     F̂_j      = (T_j − J ω̇_f) / r ,   μ̂_j = F̂_j / Q_j,static                 eq. 3.24
     (P/A)_j  = |F̂_j / 2 · (v_wj − V_m)| / A_nominal                         per wheel, W/mm²
 b (radar biases) and ε (wheel-diameter errors) are drawn once per episode.  The
-observed ``speed`` is the mean of the two radars.
+observed ``speed`` is the mean of the two radars.  The equations run compiled in
+``loco_env/task_kernel.py`` (``_measure``); this module holds their parameters.
 """
 from __future__ import annotations
 
@@ -75,68 +76,3 @@ class SensorParams:
             return cls(**value)
         raise ValueError(f"sensors must be SensorParams, dict, bool or None, got {value!r}")
 
-
-class SensorBank:
-    """Sensor and observer state of B copies: arrays (B, 6) per axle, (B,) per copy."""
-
-    def __init__(self, n: int, params: SensorParams, dt: float, wheel_radius: float, inertia: float,
-                 static_loads: np.ndarray, contact_area_mm2: float) -> None:
-        self.p = params
-        self.dt = dt
-        self.r = wheel_radius
-        self.J = inertia
-        self.q_static = np.asarray(static_loads, dtype=np.float64)
-        self.area = contact_area_mm2
-        self.bias = np.zeros((n, 2))
-        self.diam = np.zeros((n, 6))
-        self.v_wheel = np.zeros((n, 6))
-        self.accel = np.zeros((n, 6))
-        self.radar = np.zeros((n, 2))
-        self.creep = np.zeros((n, 6))
-        self.mu = np.zeros((n, 6))
-
-    def reset(self, idx: np.ndarray, rngs: list[np.random.Generator], speed: np.ndarray,
-              wheel_speed: np.ndarray, torque: np.ndarray) -> None:
-        """Draw the episode errors of copies ``idx`` and start their filters at rest.
-        speed: bogie speeds (B, 2), m/s; wheel_speed (B, 6), rad/s; torque (B, 6), N·m."""
-        p = self.p
-        for i in idx:
-            if p.enabled:
-                self.bias[i] = rngs[i].uniform(-p.radar_bias_max, p.radar_bias_max, 2)
-                self.diam[i] = rngs[i].uniform(-p.wheel_diameter_error_max, p.wheel_diameter_error_max, 6)
-            else:
-                self.bias[i], self.diam[i] = 0.0, 0.0
-        self.accel[idx] = 0.0
-        self._measure(idx, rngs, speed[idx], wheel_speed[idx], torque[idx], first=True)
-
-    def update(self, idx: np.ndarray, rngs: list[np.random.Generator], speed: np.ndarray,
-               wheel_speed: np.ndarray, torque: np.ndarray) -> None:
-        """New measurements of copies ``idx`` after one control period."""
-        self._measure(idx, rngs, speed[idx], wheel_speed[idx], torque[idx], first=False)
-
-    def _measure(self, idx, rngs, speed, wheel_speed, torque, first):
-        p = self.p
-        if p.enabled:
-            sd = p.radar_noise_rel * np.abs(speed) + p.radar_noise_abs
-            noise = np.array([rngs[i].normal(0.0, sd[k]) for k, i in enumerate(idx)]).reshape(-1, 2)
-            v_m = speed * (1.0 + self.bias[idx]) + noise
-            vw = wheel_speed * self.r * (1.0 + self.diam[idx])
-            if p.tacho_resolution > 0:
-                vw = p.tacho_resolution * np.round(vw / p.tacho_resolution)
-        else:
-            v_m = np.asarray(speed, dtype=np.float64)
-            vw = wheel_speed * self.r
-        if not first:
-            raw = (vw - self.v_wheel[idx]) / (self.r * self.dt)
-            self.accel[idx] += self.dt / (p.observer_time_constant + self.dt) * (raw - self.accel[idx])
-        self.v_wheel[idx] = vw
-        self.radar[idx] = v_m
-        v_axle = np.repeat(v_m, 3, axis=1)
-        self.creep[idx] = (vw - v_axle) / np.maximum(np.abs(v_axle), p.min_speed)
-        self.mu[idx] = (torque - self.J * self.accel[idx]) / self.r / self.q_static
-
-    @property
-    def power_density(self) -> np.ndarray:
-        """Estimated per-wheel frictional power density, W/mm² (B, 6)."""
-        slip = self.v_wheel - np.repeat(self.radar, 3, axis=1)
-        return np.abs(0.5 * self.mu * self.q_static * slip) / self.area

@@ -16,11 +16,8 @@ from gymnasium.utils.seeding import np_random
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .env import DEFAULT_CONTROL_PERIOD, DEFAULT_EPISODE_STEPS, reward_space, single_info
-from .params import ModelParams
-from .reward import DEFAULT_WEAR_WEIGHT
-from .sensors import SensorParams
-from .task import TaskConfig, TractionTask
+from .env import reward_space
+from .task import TERM_COLUMNS, TaskConfig, TractionTask
 
 
 class LocoTractionVectorEnv(VectorEnv):
@@ -31,37 +28,33 @@ class LocoTractionVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int = DEFAULT_EPISODE_STEPS,
-                 control_period: float = DEFAULT_CONTROL_PERIOD, wear_weight: float = DEFAULT_WEAR_WEIGHT,
-                 reward_mode: str = "scalar", scenario: str = "random",
-                 sensors: SensorParams | dict | bool | None = None, privileged: bool = False,
-                 power_density_estimate: bool = True, params: ModelParams | None = None,
-                 episode_duration: float = 20.0, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 render_mode: str | None = None) -> None:
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
+                 **kwargs: Any) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
-            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode={render_mode!r}: LocoTractionVectorEnv does not render; render a single LocoTractionEnv")
+        self.config = TaskConfig.from_kwargs(**kwargs)
+        max_episode_steps = self.config.episode_steps if max_episode_steps is None else max_episode_steps
+        if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
+            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         mode = AutoresetMode(autoreset_mode)
         if mode == AutoresetMode.DISABLED:
             raise ValueError("autoreset_mode DISABLED is not supported; use NEXT_STEP or SAME_STEP")
         self.num_envs = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
-        self.config = TaskConfig(params or ModelParams(), float(control_period), float(wear_weight), reward_mode,
-                                 SensorParams.coerce(sensors), bool(privileged), bool(power_density_estimate),
-                                 scenario, float(episode_duration))
         self.task = TractionTask(self.num_envs, self.config)
+        self.physics = self.task.physics
         self.single_observation_space = self.task.observation_space
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_names = self.task.names
         self.observation_scales = self.task.scales.tolist()
-        self.reward_space = reward_space(reward_mode)
+        self.reward_space = reward_space(self.config.reward_mode)
         self.metadata = {**self.metadata, "autoreset_mode": mode,
-                         "render_fps": int(round(1.0 / control_period))}
+                         "render_fps": int(round(1.0 / self.config.control_period))}
         self.render_mode = None
         self.rngs: list[np.random.Generator] = [np_random()[0] for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, bool)
@@ -98,58 +91,58 @@ class LocoTractionVectorEnv(VectorEnv):
         if seed is not None:
             self._np_random, self._np_random_seed = np_random(seeds[0])
         self._started = True
-        self.task.reset(list(idx), self.rngs, [options] * len(idx))
+        self.task.reset(idx, self.rngs, [options] * len(idx))
         self._autoreset[idx] = False
-        return self.task.observation(), self._infos(self.task.info())
+        return self.task.obs.copy(), self._infos(self.task.info())
 
     # -- step -----------------------------------------------------------------
     def step(self, actions):
         if not self._started:
             raise RuntimeError("LocoTractionVectorEnv.step() called before reset()")
-        a = self.task.check_actions(actions)
+        task = self.task
+        a = task.check_actions(actions)
         redo = np.flatnonzero(self._autoreset)
-        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP and redo.size:
+        next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+        if next_step and redo.size:
+            a = a.copy()
             a[redo] = 0.0
-            self.task.step(a, self.rngs, active=np.flatnonzero(~self._autoreset))
-            self.task.reset(list(redo), self.rngs, [None] * redo.size)
+            task.step(a, self.rngs, active=~self._autoreset)
+            task.reset(redo, self.rngs, [None] * redo.size)
         else:
-            self.task.step(a, self.rngs)
-        terms = self.task.reward_terms()
-        rewards = self.task.rewards(terms)
-        info = self.task.info(terms)
+            task.step(a, self.rngs)
+        rewards = task.rewards().copy()
         terminated = np.zeros(self.num_envs, bool)
-        truncated = self.task.steps >= self.max_episode_steps
+        truncated = task.steps >= self.max_episode_steps
         if redo.size:
             rewards[redo] = 0.0
             truncated[redo] = False
-        obs = self.task.observation()
-        infos = self._infos(info)
+        infos = self._infos(task.info())
         done = np.flatnonzero(truncated | terminated)
-        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP and done.size:
+        if not next_step and done.size:
             mask = np.zeros(self.num_envs, bool)
             mask[done] = True
             final_obs = np.empty(self.num_envs, dtype=object)
             for i in done:
-                final_obs[i] = obs[i]
+                final_obs[i] = task.obs[i]
             infos["final_obs"] = final_obs
-            infos["final_info"] = self._infos(info)
+            infos["final_info"] = dict(infos)
             infos["_final_obs"] = infos["_final_info"] = mask
-            self.task.reset(list(done), self.rngs, [None] * done.size)
-            obs = self.task.observation()
-            # reset copies report their new state (reward terms stay those of the final step)
-            infos.update(self._infos(self.task.info(terms)))
+            step_block = task.block
+            task.reset(done, self.rngs, [None] * done.size)
+            # reset copies report their new state; the reward terms stay those of the final step
+            block = task.block
+            cols = [c for _, c in TERM_COLUMNS]
+            block[np.ix_(done, cols)] = step_block[np.ix_(done, cols)]
+            infos.update(self._infos(task.info()))
         else:
             self._autoreset = truncated | terminated
-        return obs, rewards, terminated, truncated, infos
+        return task.obs, rewards, terminated, truncated, infos
 
     def _infos(self, info: dict[str, np.ndarray]) -> dict[str, Any]:
-        """Gymnasium vector info: each key an array over copies, with a ``_key`` mask."""
+        """Gymnasium vector info: each key an array over copies, with a ``_key`` mask (all true)."""
+        mask = np.ones(self.num_envs, bool)
         out = {}
         for k, v in info.items():
             out[k] = v
-            out["_" + k] = np.ones(self.num_envs, bool)
+            out["_" + k] = mask
         return out
-
-    def single_info(self, info: dict[str, Any], i: int) -> dict[str, Any]:
-        """Copy i's entries of a vector info dict, in the single env's format."""
-        return single_info({k: v for k, v in info.items() if not k.startswith("_") and not k.startswith("final")}, i)

@@ -172,10 +172,12 @@ def test_shipped_agent_observation_layout_matches_env(name):
     env = gym.make("LocoTraction-v0", **kw).unwrapped
     assert meta["observation_names"] == env.observation_names
     assert len(meta["observation_scales"]) == len(meta["observation_names"])
-    assert meta["observation_scales"] == env.observation_scales
+    # equal, except the speed scale: agents trained before issue 11 used the rounded 35.5556 m/s, the env now
+    # derives it from DriveParams.max_speed = 128/3.6 (1.6e-6 relative; any real change of a scale is far larger)
+    np.testing.assert_allclose(meta["observation_scales"], env.observation_scales, rtol=2e-6, atol=0)
     # the scales are what decode_observation applies
     decoded = env.decode_observation(np.ones(len(env.observation_names)))
     for n, scale in zip(meta["observation_names"], meta["observation_scales"]):
         feature, _, axle = n.rpartition("_")
         value = decoded[feature][int(axle) - 1] if axle.isdigit() else decoded[n]
-        assert value == scale, n
+        assert value == pytest.approx(scale, rel=2e-6), n

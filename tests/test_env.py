@@ -153,10 +153,10 @@ def test_action_scale_and_clipping():
 def test_bad_actions_raise(bad):
     env = gym.make("LocoTraction-v0").unwrapped
     env.reset(seed=0)
-    state = env.task.X.copy()
+    state = env.physics.X.copy()
     with pytest.raises(ValueError, match="action"):
         env.step(bad)
-    assert np.array_equal(state, env.task.X)
+    assert np.array_equal(state, env.physics.X)
 
 
 @pytest.mark.parametrize("options, match", [
@@ -263,15 +263,15 @@ def test_exact_sensors_privileged_and_latency():
         obs, *_, info = env.step(np.zeros(6, np.float32))
     d = u.decode_observation(obs)
     # one radar per bogie frame; info["creep"] also has the bogie pitch lever at the contact
-    v, w = np.repeat(u.task.bogie_speed[0], 3), u.task.wheel_speed[0]
+    v, w = np.repeat(u.physics.bogie_speed[0], 3), u.physics.wheel_speed[0]
     assert np.allclose(d["creep"], (w * 0.508 - v) / v, rtol=1e-5, atol=1e-8)
     assert np.allclose(d["creep"], info["creep"], atol=2e-4)
     assert np.allclose(d["true_mu0"], info["mu0"], rtol=1e-6)
-    assert d["speed"] == pytest.approx(u.task.bogie_speed[0].mean(), rel=1e-6)
+    assert d["speed"] == pytest.approx(u.physics.bogie_speed[0].mean(), rel=1e-6)
     assert d["speed"] == pytest.approx(info["speed"], rel=1e-3)
     assert "true_mu0_1" in u.observation_names and len(u.observation_names) == obs.size
     # the adhesion observer sees the creep force in steady state (eq. 3.24)
-    q = u.task.P[40:46]
+    q = u.physics.static_loads
     assert np.allclose(d["adhesion"] * q, info["tractive_force"], rtol=0.02)
     late = gym.make("LocoTraction-v0", sensors={"enabled": False, "latency_steps": 2})
     now = gym.make("LocoTraction-v0", sensors=False)

@@ -11,8 +11,11 @@ import pytest
 
 from loco_env.tools import golden
 
-# key -> (max relative deviation, reason).  Empty: every computation is unchanged since recording.
-TOLERANCE: dict[str, tuple[float, str]] = {}
+# key -> (max deviation relative to the key's peak, reason).  Keys not listed must be bit-identical.
+TOLERANCE: dict[str, tuple[float, str]] = {
+    "obs.speed": (2e-6, "the speed scale is derived from DriveParams.max_speed = 128/3.6 m/s since issue 11; the "
+                        "golden runs used the rounded 35.5556 (1.6e-6 relative)"),
+}
 
 
 def test_every_case_is_stored_and_small():
@@ -32,7 +35,8 @@ def test_every_case_is_stored_and_small():
 def test_replay_matches_golden(case):
     stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
     assert json.loads(str(stored["__meta__"]))["case"]["name"] == case.name
-    dev = golden.compare(stored, golden.record(case))
+    cols = {"speed": int(stored["obs"].shape[-1]) - 3}  # the scalar 'speed' entry (see TOLERANCE)
+    dev = golden.compare(golden.split_columns(stored, "obs", cols), golden.split_columns(golden.record(case), "obs", cols))
     bad = {k: d for k, d in dev.items() if d > TOLERANCE.get(k, (0.0, ""))[0]}
     assert not bad, f"{case.name}: deviations beyond tolerance (relative): {bad}"
 

@@ -3,7 +3,7 @@ import pytest
 
 import loco_env as le
 from loco_env.physics import kernel
-from loco_env.physics.layout import N_OUT
+from loco_env.physics.layout import N_OUT, Track
 from loco_env.physics.reference import simulate_reference
 from loco_env.track import FrictionMap
 
@@ -122,8 +122,8 @@ def test_batch_kernel_matches_single():
     out = np.zeros((2, N_OUT, 6))
     pm = sims[0].model
     for _ in range(50):
-        kernel.advance_batch(X, comp, np.array([8, 8]), sims[0].n_sub, pm.P, pm.mats, pm.mdiag, pm.iflex, fpos, fpar,
-                             np.array([m.transition_length for m in maps]), out)
+        kernel.advance_parallel(X, comp, np.array([8, 8]), sims[0].n_sub, pm.record(), Track(fpos, fpar,
+                                np.array([m.transition_length for m in maps])), out)
         for s, c in zip(sims, comp):
             s.step(c)
     for b, s in enumerate(sims):

@@ -14,13 +14,13 @@ from hypothesis import strategies as st
 import loco_env as le
 from loco_env.params import CONDITIONS
 from loco_env.scenarios import SCENARIO_NAMES
-from loco_env.soak import PATTERNS, SoakFailure, pattern_actions, soak
+from loco_env.tools.soak import PATTERNS, SoakFailure, pattern_actions, soak
 from loco_env.track import FrictionMap
 
 
 # -- soak ---------------------------------------------------------------------------
 def test_soak_ci_size():
-    """CI size of `python -m loco_env.soak` (full size: 1 024 000 steps, 1024 scenarios)."""
+    """CI size of `python -m loco_env.tools.soak` (full size: 1 024 000 steps, 1024 scenarios)."""
     rep = soak(copies=36, steps=400, episode_steps=100, seed=11, progress=False)
     assert rep.steps == 14_400 and rep.episodes >= 36 * 4
     assert 0 < rep.max_creep < 20 and rep.max_vertical < 0.05
@@ -34,7 +34,7 @@ def test_soak_patterns_cover_the_adversarial_cases():
 
 
 def test_soak_reports_a_blow_up(monkeypatch):
-    import loco_env.soak as soak_mod
+    import loco_env.tools.soak as soak_mod
     monkeypatch.setattr(soak_mod, "MAX_CREEP", 1e-9)
     with pytest.raises(SoakFailure, match="creep"):
         soak(copies=6, steps=3, episode_steps=10, progress=False)
@@ -76,7 +76,7 @@ def test_env_state_stays_finite_for_any_action_sequence(actions, scenario, seed)
     for a in actions:
         obs, r, _, _, info = env.step(np.array(a, np.float32))
         assert np.all(np.isfinite(obs)) and np.isfinite(r) and env.observation_space.contains(obs)
-    assert np.all(np.isfinite(env.unwrapped.task.X))
+    assert np.all(np.isfinite(env.unwrapped.physics.X))
 
 
 # -- one simulated hour -----------------------------------------------------------------
@@ -160,10 +160,10 @@ def test_bad_parameters_raise(build, match):
 def test_bad_actions_raise_and_leave_the_state_alone(action, match):
     env = _env()
     env.reset(seed=0)
-    before = env.unwrapped.task.X.copy()
+    before = env.unwrapped.physics.X.copy()
     with pytest.raises(ValueError, match=match):
         env.step(action)
-    np.testing.assert_array_equal(env.unwrapped.task.X, before)
+    np.testing.assert_array_equal(env.unwrapped.physics.X, before)
 
 
 def test_unknown_names_raise():

@@ -1,7 +1,7 @@
 import numpy as np
 
 import loco_env as le
-from loco_env import demo
+from loco_env.tools import demo
 
 
 def test_demo_main_job_prints_a_summary(capsys):
@@ -23,7 +23,7 @@ def test_accessors_units():
 
 
 def test_validation_quick_writes_every_case(tmp_path):
-    from loco_env import validation
+    from loco_env.tools import validation
     cases = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
     assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 10)]
     text = (tmp_path / "validation.md").read_text()
@@ -35,7 +35,7 @@ def test_validation_quick_writes_every_case(tmp_path):
 
 def test_validation_agreement_is_computed_not_asserted():
     """Claims carry what the case computed, and the report prints that verdict."""
-    from loco_env import validation
+    from loco_env.tools import validation
     case = validation.case_polach(__import__("pathlib").Path("/tmp"), quick=True)
     assert case.claims[0].agrees  # our curves: the peak moves to lower creep with speed
     ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False)
@@ -44,7 +44,7 @@ def test_validation_agreement_is_computed_not_asserted():
 
 
 def test_perf_quick_prints_every_section():
-    from loco_env import perf
+    from loco_env.tools import perf
     text = perf.main(["--quick", "--output", "-"])
     for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor"):
         assert key in text, key

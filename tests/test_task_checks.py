@@ -63,9 +63,8 @@ def envelope(v: float, notch: int) -> float:
 
 def physical_state(env) -> tuple[np.ndarray, np.ndarray]:
     """(bogie frame speeds (2,) m/s, wheel angular speeds (6,) rad/s) of a single env."""
-    u = env.unwrapped
-    src = getattr(u, "physics", None) or u.task
-    return np.array(src.bogie_speed).reshape(-1)[:2], np.array(src.wheel_speed).reshape(-1)[:6]
+    ph = env.unwrapped.physics
+    return ph.bogie_speed[0], ph.wheel_speed[0]
 
 
 # -- reward ----------------------------------------------------------------------------------
@@ -195,7 +194,7 @@ def _sensor_run(only: tuple[str, ...], copies: int = 48, steps: int = 40):
     sensors = {**ALL_OFF, **{k: getattr(defaults, k) for k in only}}
     venv = gym.make_vec("LocoTraction-v0", num_envs=copies, sensors=sensors, scenario="thesis_medium_speed")
     u = venv.unwrapped
-    src = getattr(u, "physics", None) or u.task
+    src = u.physics
     scale = np.array(u.observation_scales[:6])
     obs, _ = venv.reset(seed=500)
     c, v, w = [], [], []

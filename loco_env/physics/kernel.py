@@ -28,14 +28,20 @@ from numba import njit, prange
 from .contact import polach_force
 from .wear import mass_loss_rate
 from .drive import tractive_envelope
-from .layout import (E_CREEP, E_DAMPER, E_GRADE, E_LIFT, E_MOTOR, E_RESIST, N_OUT, OUT_CREEP, OUT_ENVELOPE,
-                     OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL, OUT_POSITION, OUT_POWER_DENSITY,
-                     OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA, P_CR, P_ENERGY, P_F0, P_FADE,
-                     P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H, P_HERTZ, P_IB, P_IW, P_IXRES_LOCO, P_IXRES_TRAIN,
-                     P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW, P_N0, P_N_DOF, P_OFFSET, P_PB, P_PHI, P_PMAX,
-                     P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU, P_VFLOOR, P_VMAX, P_VMIN, P_VRAMP)
+from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER, E_GRADE, E_LIFT,
+                     E_MOTOR, E_RESIST, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL,
+                     OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA, P_CR,
+                     P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H, P_HERTZ, P_IB, P_IW,
+                     P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW, P_N0, P_N_DOF, P_OFFSET,
+                     P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU, P_VFLOOR, P_VMAX, P_VMIN,
+                     P_VRAMP)
+from .multibody import AXLE_STRIDE, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
 NEWTON_ITERATIONS = 4
+# Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
+(S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM) = range(0, 30, 3)
+S_TENV = 30  # 6 envelope torques
+N_SCRATCH = 36
 
 
 @njit(cache=True, inline="always")
@@ -73,7 +79,7 @@ def _axle_force(w, ve, q_wheel, stiff, fpar, ilo, ihi, lam):
 @njit(cache=True, inline="always")
 def _normal_load(x, n, j, P):
     """Linear wheel–rail normal load of axle j (may be negative = lift), N."""
-    iz = 9 + 2 * j
+    iz = WHEEL_Z0 + AXLE_STRIDE * j
     return P[P_N0 + j] - P[P_KR] * x[iz] - P[P_CR] * x[n + iz]
 
 
@@ -126,7 +132,7 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
     phi = P[P_PHI:P_PHI + 9]
     alpha = 1.0 if P[P_TAU] <= 0.0 else 1.0 - math.exp(-h / P[P_TAU])
     for j in range(6):
-        v_motor = x[n + 10 + 2 * j] * rw
+        v_motor = x[n + SPIN0 + AXLE_STRIDE * j] * rw
         env = tractive_envelope(v_motor, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
                                 P[P_VRAMP], P[P_VFLOOR], phi) * rw / 6.0
         tenv[j] = env
@@ -137,10 +143,11 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
 
 
 @njit(cache=True)
-def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy, tenv, out):
+def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
 
-    ``out`` (N_OUT, 6) receives the per-axle contact quantities of this step.
+    ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; ``out`` (N_OUT, 6) receives the
+    per-axle contact quantities of this step.
     """
     h = P[P_H]
     rw = P[P_RW]
@@ -151,23 +158,26 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy,
     mbx = P[P_MBX]
     beta = h * (1.0 / mbx + lbh * lbh / ib)
     a_spin = h * rw * rw / iw
-    tq = x[2 * n:2 * n + 6]
+    tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
+    mass_loss = x[2 * n + AFTER_MASS_LOSS:2 * n + AFTER_MASS_LOSS + 6]
+    energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
+    tenv = sc[S_TENV:S_TENV + 6]
     _drive_torques(x, n, comp, notch, P, tq, tenv)
-    w0 = np.empty(3)
-    wn = np.empty(3)
-    fz = np.empty(3)
-    dz = np.empty(3)
-    yy = np.empty(3)
-    qw = np.empty(3)
-    nl = np.empty(3)
-    st = np.empty(3)
-    ar = np.empty(3)
-    ilo = np.empty(3, np.int64)
-    ihi = np.empty(3, np.int64)
-    lam = np.empty(3)
+    w0 = sc[S_W0:S_W0 + 3]
+    wn = sc[S_WN:S_WN + 3]
+    fz = sc[S_FZ:S_FZ + 3]
+    dz = sc[S_DZ:S_DZ + 3]
+    yy = sc[S_YY:S_YY + 3]
+    qw = sc[S_QW:S_QW + 3]
+    nl = sc[S_NL:S_NL + 3]
+    st = sc[S_ST:S_ST + 3]
+    ar = sc[S_AR:S_AR + 3]
+    lam = sc[S_LAM:S_LAM + 3]
+    ilo = isc[0:3]
+    ihi = isc[3:6]
     for k in range(2):
-        ixb = 3 + 3 * k
-        itb = 5 + 3 * k
+        ixb = BOGIE_X0 + BOGIE_STRIDE * k
+        itb = BOGIE_THETA0 + BOGIE_STRIDE * k
         vb = x[n + ixb] + lbh * x[n + itb]
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
@@ -178,7 +188,7 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy,
             st[i], ar[i] = _patch(qw[i], P)
             out[OUT_POSITION, j] = x[ixb] - P[P_OFFSET + j]
             ilo[i], ihi[i], lam[i] = _segment(out[OUT_POSITION, j], fpos, ftrans)
-            w0[i] = x[n + 10 + 2 * j] * rw - vb
+            w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
             wn[i] = w0[i]
         # Newton on the three new slip velocities of this bogie:
         # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.
@@ -212,7 +222,7 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy,
         vb_new = x[n + ixb] + lbh * x[n + itb]
         for i in range(3):
             j = 3 * k + i
-            isp = n + 10 + 2 * j
+            isp = n + SPIN0 + AXLE_STRIDE * j
             om_old = x[isp]
             x[isp] += h * (tq[j] - rw * fz[i]) / iw
             w_new = x[isp] * rw - vb_new
@@ -254,25 +264,29 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy,
     for j in range(6):
         nlj = _normal_load(x, n, j, P)
         if nlj < 0.0:
-            iz = n + 9 + 2 * j
+            iz = n + WHEEL_Z0 + AXLE_STRIDE * j
             v = x[iz]
             x[iz] += h * (-nlj) / P[P_MW]
             energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
 
 
 @njit(cache=True)
-def advance_inplace(x, comp, notch, n_sub, P, mats, mdiag, iflex, fpos, fpar, ftrans, out):
-    """Advance state ``x`` in place by ``n_sub`` substeps of P[P_H] (one control period).
+def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
+    """Advance one copy's state ``x`` in place by ``n_sub`` substeps of P[P_H] (one control period).
 
-    comp: per-axle torque compensation, N·m; notch: integer −8…8.
+    comp: per-axle torque compensation, N·m; notch: integer −8…8; model: ``layout.Model``;
+    fpos (K,), fpar (K, 6), ftrans: this copy's row of the ``layout.Track``.
     Writes the per-axle quantities of the last substep into ``out`` (N_OUT, 6).
     """
+    P = model.P
+    mats = model.mats
+    mdiag = model.mdiag
+    iflex = model.iflex
     n = int(P[P_N_DOF])
-    nf = iflex.size
-    buf = np.empty(2 * nf)
-    tenv = np.empty(6)
-    mass_loss = x[2 * n + 6:2 * n + 12]
-    energy = x[2 * n + 12:2 * n + 18]
+    buf = np.empty(2 * iflex.size)
+    sc = np.empty(N_SCRATCH)
+    isc = np.empty(6, np.int64)
+    energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
     track = P[P_ENERGY] > 0.0
     e0 = _mech_energy(x, n, mats, mdiag, iflex) if track else 0.0
     _flow(x, n, mats[1], iflex, buf)
@@ -280,43 +294,38 @@ def advance_inplace(x, comp, notch, n_sub, P, mats, mdiag, iflex, fpos, fpar, ft
         if track:
             e1 = _mech_energy(x, n, mats, mdiag, iflex)
             energy[E_DAMPER] += e0 - e1
-        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, mass_loss, energy, tenv, out)
+        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out)
         if track:
             e0 = _mech_energy(x, n, mats, mdiag, iflex)
         _flow(x, n, mats[1] if it == n_sub - 1 else mats[0], iflex, buf)
     if track:
         energy[E_DAMPER] += e0 - _mech_energy(x, n, mats, mdiag, iflex)
-    x[2 * n + 18] += n_sub * P[P_H]
+    x[2 * n + AFTER_TIME] += n_sub * P[P_H]
 
 
 @njit(cache=True)
-def advance(x, comp, notch, n_sub, P, mats, mdiag, iflex, fpos, fpar, ftrans):
-    """Pure form: returns (new state, per-axle outputs (N_OUT, 6))."""
-    y = x.copy()
-    out = np.zeros((N_OUT, 6))
-    advance_inplace(y, comp, notch, n_sub, P, mats, mdiag, iflex, fpos, fpar, ftrans, out)
-    return y, out
+def advance(X, comp, notch, n_sub, model, track, out):
+    """Advance every row of X (B, state) in place, one after the other.
+
+    comp (B, 6) N·m, notch (B,) int, track: ``layout.Track`` of B rows, out (B, N_OUT, 6).
+    """
+    for b in range(X.shape[0]):
+        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
 
 
 @njit(cache=True, parallel=True)
-def advance_batch(X, comp, notch, n_sub, P, mats, mdiag, iflex, fpos, fpar, ftrans, out):
-    """Advance every row of X (B, state) in place, in parallel over rows.
-
-    comp (B, 6), notch (B,) int; fpos (B, K), fpar (B, K, 6), ftrans (B,)
-    (pad unused segments with +1e30 positions); out (B, N_OUT, 6).
-    """
+def advance_parallel(X, comp, notch, n_sub, model, track, out):
+    """``advance`` in parallel over rows (same arithmetic, bit-identical results)."""
     for b in prange(X.shape[0]):
-        advance_inplace(X[b], comp[b], notch[b], n_sub, P, mats, mdiag, iflex, fpos[b], fpar[b], ftrans[b],
-                        out[b])
+        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
 
 
 @njit(cache=True)
-def observe(x, comp, notch, P, mdiag, fpos, fpar, ftrans, out):
+def observe_row(x, notch, model, fpos, fpar, ftrans, out):
     """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length)."""
     y = x.copy()
-    Q = P.copy()
+    Q = model.P.copy()
     Q[P_H] = 1e-12
-    n = int(P[P_N_DOF])
-    tenv = np.empty(6)
-    _impulse(y, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, y[2 * n + 6:2 * n + 12], y[2 * n + 12:2 * n + 18],
-             tenv, out)
+    n = int(Q[P_N_DOF])
+    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, np.empty(N_SCRATCH),
+             np.empty(6, np.int64), out)

@@ -13,14 +13,17 @@ Offsets after 2n are relative: use ``StateLayout``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from ..params import GRAVITY, ModelParams
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
-from .multibody import Matrices, assemble, static_wheel_loads, transition_matrices
+from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
 
+# Offsets of the drive and bookkeeping blocks after the 2n coordinates and velocities.
+AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, N_AFTER = 0, 6, 12, 18, 19
 # Energy accumulator slots.
 E_MOTOR, E_CREEP, E_DAMPER, E_RESIST, E_GRADE, E_LIFT = range(6)
 # Per-axle outputs written by the kernel (rows of the (N_OUT, 6) output array).
@@ -32,36 +35,57 @@ N_OUT = 12
 (P_RW, P_IW, P_MBX, P_IB, P_LBH, P_RHO, P_KR, P_CR, P_MW, P_STIFF, P_HERTZ, P_QREF, P_AREA,
  P_VMIN, P_F0, P_PMAX, P_VMAX, P_FADE, P_FB, P_PB, P_VRAMP, P_VFLOOR, P_TAU,
  P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, P_RL1, P_RL2, P_RT0, P_RT1, P_RT2, P_GRADE_LOCO, P_GRADE_TRAIN,
- P_QC, P_KMILD, P_KSEV, P_H, P_ENERGY, P_N_DOF, P_RIGID) = range(40)
-P_N0 = 40  # 6 static axle loads, N
-P_OFFSET = 46  # 6 axle distances behind the leading axle, m
-P_PHI = 52  # 9 notch power fractions
-N_PARAMS = 61
+ P_QC, P_KMILD, P_KSEV, P_H, P_ENERGY, P_N_DOF) = range(39)
+P_N0 = 39  # 6 static axle loads, N
+P_OFFSET = 45  # 6 axle distances behind the leading axle, m
+P_PHI = 51  # 9 notch power fractions
+N_PARAMS = 60
 
 
 @dataclass(frozen=True)
 class StateLayout:
     n_dof: int
 
+    def velocity(self, dof: int) -> int:
+        """State index of the velocity of generalised coordinate ``dof``."""
+        return self.n_dof + dof
+
     @property
     def torque(self) -> slice:
-        return slice(2 * self.n_dof, 2 * self.n_dof + 6)
+        return slice(2 * self.n_dof + AFTER_TORQUE, 2 * self.n_dof + AFTER_TORQUE + 6)
 
     @property
     def mass_loss(self) -> slice:
-        return slice(2 * self.n_dof + 6, 2 * self.n_dof + 12)
+        return slice(2 * self.n_dof + AFTER_MASS_LOSS, 2 * self.n_dof + AFTER_MASS_LOSS + 6)
 
     @property
     def energy(self) -> slice:
-        return slice(2 * self.n_dof + 12, 2 * self.n_dof + 18)
+        return slice(2 * self.n_dof + AFTER_ENERGY, 2 * self.n_dof + AFTER_ENERGY + 6)
 
     @property
     def time(self) -> int:
-        return 2 * self.n_dof + 18
+        return 2 * self.n_dof + AFTER_TIME
 
     @property
     def size(self) -> int:
-        return 2 * self.n_dof + 19
+        return 2 * self.n_dof + N_AFTER
+
+
+class Model(NamedTuple):
+    """The kernel's model record (numba reads it as a tuple of arrays)."""
+
+    P: np.ndarray      # (N_PARAMS,) scalar parameters, slots P_*
+    mats: np.ndarray   # (3, 2nf, 2nf): Φ(h), Φ(h/2), K on the flexible DOFs (padded)
+    mdiag: np.ndarray  # (n_dof,) diagonal mass matrix, kg or kg·m²
+    iflex: np.ndarray  # (nf,) int64 indices of the flexible DOFs
+
+
+class Track(NamedTuple):
+    """The kernel's track record for B copies: friction segments padded to K entries."""
+
+    pos: np.ndarray    # (B, K) segment start positions, m (unused entries +1e30)
+    par: np.ndarray    # (B, K, 6) Polach parameters k_A, k_S, μ0, A, B and wear scale
+    trans: np.ndarray  # (B,) transition lengths, m
 
 
 def davis_coefficients(mass_t: float, n_vehicles: int) -> tuple[float, float, float]:
@@ -84,6 +108,12 @@ class PackedModel:
     iflex: np.ndarray  # (nf,) int64
     layout: StateLayout
     static_loads: np.ndarray  # (6,) N
+
+    def record(self, track_energy: bool = False) -> Model:
+        """The kernel's model record; ``track_energy`` turns on the damper / lift work accounting."""
+        P = self.P.copy()
+        P[P_ENERGY] = float(track_energy)
+        return Model(P, self.mats, self.mdiag, self.iflex)
 
 
 def pack_model(p: ModelParams) -> PackedModel:
@@ -111,9 +141,8 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_FB], P[P_PB], P[P_VRAMP], P[P_VFLOOR] = dr.brake_effort, dr.brake_power, dr.brake_ramp_speed, dr.envelope_min_speed
     P[P_TAU] = dr.torque_time_constant
     rigid = tr.coupler == "rigid"
-    P[P_RIGID] = float(rigid)
-    P[P_IXRES_LOCO] = 0
-    P[P_IXRES_TRAIN] = 0 if rigid else 21
+    P[P_IXRES_LOCO] = BODY_X
+    P[P_IXRES_TRAIN] = BODY_X if rigid else TRAIN_DOF
     if tr.resistance == "davis":
         P[P_RL0:P_RL2 + 1] = davis_coefficients(lo.total_mass / 1000.0, 1)
         P[P_RT0:P_RT2 + 1] = davis_coefficients(tr.wagon_mass / 1000.0, tr.n_wagons)

@@ -29,14 +29,20 @@ import scipy.linalg
 from ..params import GRAVITY, ModelParams
 
 N_AXLES = 6
+# Index of each generalised coordinate (the order above); the kernel, the physics layer and
+# the reference use these, never literal offsets.
+BODY_X, BODY_Z, BODY_THETA = 0, 1, 2
+BOGIE_X0, BOGIE_Z0, BOGIE_THETA0, BOGIE_STRIDE = 3, 4, 5, 3     # bogie k: BOGIE_X0 + BOGIE_STRIDE k, ...
+WHEEL_Z0, SPIN0, AXLE_STRIDE = 9, 10, 2                          # axle j: WHEEL_Z0 + AXLE_STRIDE j, ...
 BASE_DOF_NAMES: tuple[str, ...] = (
     "x_c", "z_c", "theta_c", "x_b1", "z_b1", "theta_b1", "x_b2", "z_b2", "theta_b2",
     *[n for j in range(1, 7) for n in (f"z_w{j}", f"phi_w{j}")],
 )
-SPIN_DOFS: tuple[int, ...] = tuple(10 + 2 * j for j in range(N_AXLES))
-WHEEL_Z_DOFS: tuple[int, ...] = tuple(9 + 2 * j for j in range(N_AXLES))
-BOGIE_X_DOFS: tuple[int, ...] = (3, 6)
-BOGIE_THETA_DOFS: tuple[int, ...] = (5, 8)
+SPIN_DOFS: tuple[int, ...] = tuple(SPIN0 + AXLE_STRIDE * j for j in range(N_AXLES))
+WHEEL_Z_DOFS: tuple[int, ...] = tuple(WHEEL_Z0 + AXLE_STRIDE * j for j in range(N_AXLES))
+BOGIE_X_DOFS: tuple[int, ...] = tuple(BOGIE_X0 + BOGIE_STRIDE * k for k in range(2))
+BOGIE_Z_DOFS: tuple[int, ...] = tuple(BOGIE_Z0 + BOGIE_STRIDE * k for k in range(2))
+BOGIE_THETA_DOFS: tuple[int, ...] = tuple(BOGIE_THETA0 + BOGIE_STRIDE * k for k in range(2))
 TRAIN_DOF = 21
 
 
@@ -72,12 +78,12 @@ def assemble(p: ModelParams) -> Matrices:
     names = BASE_DOF_NAMES + (("x_t",) if spring else ())
     n = len(names)
     mass = np.empty(n)
-    mass[0] = lo.body_mass + (0.0 if spring else tr.mass)  # rigid coupler: train moves with x_c
-    mass[1], mass[2] = lo.body_mass, lo.body_pitch_inertia
+    mass[BODY_X] = lo.body_mass + (0.0 if spring else tr.mass)  # rigid coupler: train moves with x_c
+    mass[BODY_Z], mass[BODY_THETA] = lo.body_mass, lo.body_pitch_inertia
     for k in range(2):
-        mass[3 + 3 * k] = lo.bogie_mass + 3 * lo.wheelset_mass  # wheelsets ride longitudinally with the bogie
-        mass[4 + 3 * k] = lo.bogie_mass
-        mass[5 + 3 * k] = lo.bogie_pitch_inertia
+        mass[BOGIE_X_DOFS[k]] = lo.bogie_mass + 3 * lo.wheelset_mass  # wheelsets ride longitudinally with the bogie
+        mass[BOGIE_Z_DOFS[k]] = lo.bogie_mass
+        mass[BOGIE_THETA_DOFS[k]] = lo.bogie_pitch_inertia
     for j in range(N_AXLES):
         mass[WHEEL_Z_DOFS[j]] = lo.wheelset_mass
         mass[SPIN_DOFS[j]] = lo.axle_inertia
@@ -95,15 +101,16 @@ def assemble(p: ModelParams) -> Matrices:
 
     L1, Lch = lo.half_bogie_distance, lo.body_pivot_drop
     for k, side in enumerate((1.0, -1.0)):
-        xb, zb, tb = 3 + 3 * k, 4 + 3 * k, 5 + 3 * k
-        element({0: 1.0, 2: Lch, xb: -1.0}, lo.secondary_longitudinal_stiffness, lo.secondary_longitudinal_damping)
-        element({1: 1.0, 2: side * L1, zb: -1.0}, lo.secondary_vertical_stiffness, lo.secondary_vertical_damping)
+        xb, zb, tb = BOGIE_X_DOFS[k], BOGIE_Z_DOFS[k], BOGIE_THETA_DOFS[k]
+        element({BODY_X: 1.0, BODY_THETA: Lch, xb: -1.0}, lo.secondary_longitudinal_stiffness,
+                lo.secondary_longitudinal_damping)
+        element({BODY_Z: 1.0, BODY_THETA: side * L1, zb: -1.0}, lo.secondary_vertical_stiffness, lo.secondary_vertical_damping)
         for i, lever in enumerate(axle_levers(p)):
             zw = WHEEL_Z_DOFS[3 * k + i]
             element({zb: 1.0, tb: lever, zw: -1.0}, lo.primary_stiffness, lo.primary_damping)
             element({zw: 1.0}, lo.contact_stiffness, lo.contact_damping)
     if spring:
-        element({0: 1.0, 2: tr.coupler_drop, TRAIN_DOF: -1.0}, tr.coupler_stiffness, tr.coupler_damping)
+        element({BODY_X: 1.0, BODY_THETA: tr.coupler_drop, TRAIN_DOF: -1.0}, tr.coupler_stiffness, tr.coupler_damping)
     return Matrices(names, mass, K, C)
 
 

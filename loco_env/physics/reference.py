@@ -19,6 +19,7 @@ from .drive import tractive_envelope_numpy
 from .layout import (P_GRADE_LOCO, P_GRADE_TRAIN, P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, PackedModel,
                      initial_state, pack_model)
 from .wear import mass_loss_rate_numpy
+from .multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
 
 
 @dataclass
@@ -42,12 +43,12 @@ def _axle_forces(pm: PackedModel, friction: FrictionMap, q, qd):
     out = np.zeros((6, 4))
     for j in range(6):
         k = j // 3
-        xb, tb = 3 + 3 * k, 5 + 3 * k
+        xb, tb = BOGIE_X_DOFS[k], BOGIE_THETA_DOFS[k]
         vb = qd[xb] + lo.bogie_rail_drop * qd[tb]
         ve = max(abs(vb), p.contact.min_speed)
-        iz = 9 + 2 * j
+        iz = WHEEL_Z_DOFS[j]
         nl = pm.static_loads[j] - lo.contact_stiffness * q[iz] - lo.contact_damping * qd[iz]
-        w = qd[10 + 2 * j] * r - vb
+        w = qd[SPIN_DOFS[j]] * r - vb
         s = w / ve
         pos = q[xb] - lo.axle_offsets()[j]
         conds, weights = _blend(friction, pos)
@@ -91,20 +92,20 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
         f = np.zeros(n)
         ax = _axle_forces(pm, friction, q, qd)
         # No compensation: the axle torque is the notch envelope at the wheel's surface speed.
-        torque = np.array([float(tractive_envelope_numpy(qd[10 + 2 * j] * r, notch, params.drive)) * r / 6.0
+        torque = np.array([float(tractive_envelope_numpy(qd[SPIN_DOFS[j]] * r, notch, params.drive)) * r / 6.0
                            for j in range(6)])
         dml = np.zeros(6)
         e_motor = e_creep = e_lift = 0.0
         for k in range(2):
-            xb, tb = 3 + 3 * k, 5 + 3 * k
+            xb, tb = BOGIE_X_DOFS[k], BOGIE_THETA_DOFS[k]
             fk = ax[3 * k:3 * k + 3, 0]
             tk = torque[3 * k:3 * k + 3]
             f[xb] += fk.sum()
             f[tb] += lo.bogie_rail_drop * fk.sum() + rho * tk.sum()
             for i in range(3):
                 j = 3 * k + i
-                f[10 + 2 * j] += tk[i] - r * fk[i]
-                e_motor += tk[i] * (qd[10 + 2 * j] + rho * qd[tb])
+                f[SPIN_DOFS[j]] += tk[i] - r * fk[i]
+                e_motor += tk[i] * (qd[SPIN_DOFS[j]] + rho * qd[tb])
                 e_creep += fk[i] * ax[j, 1]
                 # k0 scale blended like the force (as the kernel does in transitions)
                 conds, weights = _blend(friction, q[xb] - lo.axle_offsets()[j])
@@ -114,8 +115,8 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
                 _, area = _area(params, 0.5 * max(ax[j, 3], 0.0))
                 dml[j] = 2.0 * float(mass_loss_rate_numpy(pw, area, params.wear, scale))
                 if ax[j, 3] < 0:
-                    f[9 + 2 * j] += -ax[j, 3]
-                    e_lift += -ax[j, 3] * qd[9 + 2 * j]
+                    f[WHEEL_Z_DOFS[j]] += -ax[j, 3]
+                    e_lift += -ax[j, 3] * qd[WHEEL_Z_DOFS[j]]
         e_res = e_grade = 0.0
         for grp, ix_slot, g_slot in ((0, P_IXRES_LOCO, P_GRADE_LOCO), (1, P_IXRES_TRAIN, P_GRADE_TRAIN)):
             ix = int(P[ix_slot])

@@ -140,8 +140,20 @@ def write(directory: Path = GOLDEN_DIR) -> list[Path]:
     return paths
 
 
+def split_columns(data: dict[str, np.ndarray], key: str, columns: dict[str, int]) -> dict[str, np.ndarray]:
+    """``data`` with the named last-axis columns of ``key`` moved to keys ``key.name``."""
+    out = dict(data)
+    if key in out:
+        arr = out.pop(key)
+        rest = [c for c in range(arr.shape[-1]) if c not in columns.values()]
+        out[key] = arr[..., rest]
+        out.update({f"{key}.{name}": arr[..., c] for name, c in columns.items()})
+    return out
+
+
 def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict[str, float]:
-    """Largest relative deviation per key (0 = bit-identical; inf = shape, key or string mismatch)."""
+    """Largest deviation per key relative to the key's peak |value| (0 = bit-identical; inf =
+    shape, key or string mismatch)."""
     dev = {}
     for k in sorted(set(stored) | set(fresh)):
         if k == "__meta__":
@@ -157,9 +169,8 @@ def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict
         if np.array_equal(a, b):
             dev[k] = 0.0
             continue
-        scale = np.maximum(np.abs(a), np.abs(b))
-        diff = np.abs(a - b)
-        dev[k] = float(np.max(np.where(diff == 0, 0.0, diff / np.where(scale > 0, scale, 1.0))))
+        peak = max(float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+        dev[k] = float(np.max(np.abs(a - b))) / (peak if peak > 0 else 1.0)
     return dev
 
 
@@ -180,7 +191,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     worst = 0.0
     for case in CASES:
-        dev = compare(load(args.dir / f"{case.name}.npz"), record(case))
+        stored, fresh = load(args.dir / f"{case.name}.npz"), record(case)
+        cols = {"speed": int(stored["obs"].shape[-1]) - 3}
+        dev = compare(split_columns(stored, "obs", cols), split_columns(fresh, "obs", cols))
         k = max(dev, key=dev.get)
         worst = max(worst, dev[k])
         print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k})")

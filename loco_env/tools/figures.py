@@ -1,4 +1,4 @@
-"""Regenerate the figures of docs/model.md:  python -m loco_env.figures [--out docs/figures]."""
+"""Regenerate the figures of docs/model.md:  python -m loco_env.tools.figures [--out docs/figures]."""
 from __future__ import annotations
 
 import argparse
@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import DriveParams, LocomotiveParams
-from .physics.contact import adhesion_coefficient
-from .physics.drive import tractive_envelope_numpy
+from ..params import DriveParams, LocomotiveParams
+from ..physics.contact import adhesion_coefficient
+from ..physics.drive import tractive_envelope_numpy
 
 
 def envelope_figure(path: Path) -> None:

@@ -1,6 +1,6 @@
 """Main job until the benchmark exists: the thesis low-speed scenario, summarised.
 
-    python -m loco_env.demo [--duration 10] [--plot out.png]
+    python -m loco_env.tools.demo [--duration 10] [--plot out.png]
 
 Notch 8 from 10 km/h on dry rail, wet from where the locomotive reaches
 11 km/h, dry again where it reaches 12.5 km/h (thesis §4.2), with the notch
@@ -15,9 +15,9 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from .params import ModelParams
-from .scenarios import thesis_low_speed
-from .simulator import Simulator
+from ..params import ModelParams
+from ..scenarios import thesis_low_speed
+from ..simulator import Simulator
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,9 +1,9 @@
 """Soak test: many steps over many randomised scenarios with random, extreme and adversarial
 actions; every observation, reward and info value checked at every step.
 
-    python -m loco_env.soak                          # full size: 256 copies x 4000 steps = 1 024 000
+    python -m loco_env.tools.soak                          # full size: 256 copies x 4000 steps = 1 024 000
                                                      # steps, episodes of 1000 steps -> 1024 scenarios
-    python -m loco_env.soak --copies 32 --steps 600 --episode-steps 150     # CI size
+    python -m loco_env.tools.soak --copies 32 --steps 600 --episode-steps 150     # CI size
 
 Copy i plays action pattern i mod 6: ``random`` (uniform), ``extreme`` (uniform over the
 corners ±1), ``bang_bang`` (all axles +1 / −1, switching every 5 steps), ``all_max`` (+1),
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
-from .physics.multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, WHEEL_Z_DOFS
-from .vector import LocoTractionVectorEnv
+from ..physics.multibody import BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, WHEEL_Z_DOFS
+from ..vector import LocoTractionVectorEnv
 
 PATTERNS = ("random", "extreme", "bang_bang", "all_max", "all_min", "alternating")
 # Physical bounds a healthy state never leaves (a blow-up exceeds them by orders of magnitude).
@@ -79,8 +79,8 @@ def soak(copies: int = 256, steps: int = 4000, episode_steps: int = 1000, seed: 
          progress: bool = True, **env_kwargs) -> SoakReport:
     venv = LocoTractionVectorEnv(num_envs=copies, max_episode_steps=episode_steps, **env_kwargs)
     space = venv.single_observation_space
-    vert = [1, 4, 7, *WHEEL_Z_DOFS]
-    pitch = [2, *BOGIE_THETA_DOFS]
+    vert = [BODY_Z, *BOGIE_Z_DOFS, *WHEEL_Z_DOFS]
+    pitch = [BODY_THETA, *BOGIE_THETA_DOFS]
     rng = np.random.default_rng(seed)
     obs, _ = venv.reset(seed=seed)
     episodes = copies
@@ -98,9 +98,9 @@ def soak(copies: int = 256, steps: int = 4000, episode_steps: int = 1000, seed: 
             i, j = np.argwhere(out)[0]
             raise SoakFailure(f"step {step}: observation {venv.observation_names[j]} of copy {i} = {obs[i, j]} "
                               f"outside [{space.low[j]}, {space.high[j]}]")
-        x = venv.task.X
+        x = venv.physics.X
         _check(step, "state", x)
-        link = np.abs(x[:, [0]] - x[:, list(BOGIE_X_DOFS)])  # x_c − x_bk (pitch term is smaller)
+        link = np.abs(x[:, [BODY_X]] - x[:, list(BOGIE_X_DOFS)])  # x_c − x_bk (pitch term is smaller)
         now = np.array([np.abs(info["creep"]).max(), np.abs(x[:, vert]).max(), np.abs(x[:, pitch]).max(),
                         link.max()])
         peaks = np.maximum(peaks, now)

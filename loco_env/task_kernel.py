@@ -1,0 +1,263 @@
+"""The task's compiled step: kernel, sensors, observation, reward terms and info for B copies.
+
+One numba call per env step (``task_step`` serial, ``task_step_parallel`` over copies) runs,
+for every copy: the physics kernel (``physics/kernel.advance_row``), the sensor model
+(equations in ``loco_env/sensors.py``), the observation features, the latency buffer, the
+scaled observation, the reward terms (``loco_env/reward.py``) and one row of the info block.
+``task_reset_copy`` starts copy i's sensors, buffer, observation and info after a physics
+reset.  The NumPy implementation that the golden trajectories (tests/golden) were recorded
+from is the reference these functions are tested against, bit for bit.
+
+Radar noise is read from a per-copy block of standard normals drawn ahead from the copy's
+``numpy.random.Generator`` (``task.py`` keeps the Generator's stream exactly where drawing one
+at a time would leave it), so the trajectory is that of ``rng.normal(0, σ)`` per period.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from .physics.drive import tractive_envelope
+from .physics.kernel import advance_row
+from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
+                             OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
+                             P_VMAX, P_VRAMP)
+from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN0, AXLE_STRIDE
+
+# Per-axle observation feature codes (task.py names them).
+(F_CREEP, F_CREEP_RATE, F_ADHESION, F_ADHESION_RATE, F_TORQUE_RATIO, F_PREVIOUS_ACTION, F_POWER_DENSITY,
+ F_TRUE_MU0) = range(8)
+# Sensor-parameter slots.
+(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_DT, SP_R, SP_J, SP_AREA) = range(10)
+N_SP = 10
+# Reward-parameter slots.
+RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE = range(4)
+N_RP = 4
+# Info block of one copy: the N_OUT kernel output rows (6 each), mass loss (6), bogie pitch (2), scalars.
+I_OUT = 0
+I_MASS_LOSS = 6 * N_OUT
+I_BOGIE_PITCH = I_MASS_LOSS + 6
+(I_TOTAL_MASS_LOSS, I_TOTAL_FORCE, I_SPEED, I_POSITION, I_TIME, I_NOTCH, I_BODY_PITCH, I_REWARD_TRACTION,
+ I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE) = range(I_BOGIE_PITCH + 2, I_BOGIE_PITCH + 14)
+N_INFO = I_BOGIE_PITCH + 14
+
+
+class SensorState(NamedTuple):
+    """Sensor and observer state of B copies."""
+
+    bias: np.ndarray        # (B, 2) radar scale biases, -
+    diam: np.ndarray        # (B, 6) wheel-diameter errors, -
+    v_wheel: np.ndarray     # (B, 6) measured wheel surface speeds, m/s
+    accel: np.ndarray       # (B, 6) filtered wheel angular accelerations, rad/s²
+    radar: np.ndarray       # (B, 2) measured bogie speeds, m/s
+    creep: np.ndarray       # (B, 6) measured creep, -
+    mu: np.ndarray          # (B, 6) observer adhesion estimate, -
+    prev_creep: np.ndarray  # (B, 6) measured creep one period earlier
+    prev_mu: np.ndarray     # (B, 6)
+    z: np.ndarray           # (B, NZ) standard normals drawn ahead for the radar noise
+    z_used: np.ndarray      # (B,) int64 normals consumed
+
+
+@njit(cache=True)
+def _measure(i, first, x, n, ss, sp, q_static):
+    """New measurements of copy i from its state x (thesis eq. 3.24; loco_env/sensors.py)."""
+    r = sp[SP_R]
+    dt = sp[SP_DT]
+    for k in range(2):
+        v = x[n + BOGIE_X_DOFS[k]]
+        if sp[SP_ENABLED] > 0.0:
+            sd = sp[SP_NOISE_REL] * abs(v) + sp[SP_NOISE_ABS]
+            noise = 0.0 + sd * ss.z[i, ss.z_used[i]]
+            ss.z_used[i] += 1
+            ss.radar[i, k] = v * (1.0 + ss.bias[i, k]) + noise
+        else:
+            ss.radar[i, k] = v
+    gain = dt / (sp[SP_TAU] + dt)
+    q = sp[SP_TACHO]
+    for j in range(6):
+        om = x[n + SPIN0 + AXLE_STRIDE * j]
+        if sp[SP_ENABLED] > 0.0:
+            vw = om * r * (1.0 + ss.diam[i, j])
+            if q > 0.0:
+                vw = q * np.rint(vw / q)
+        else:
+            vw = om * r
+        if not first:
+            raw = (vw - ss.v_wheel[i, j]) / (r * dt)
+            ss.accel[i, j] += gain * (raw - ss.accel[i, j])
+        ss.v_wheel[i, j] = vw
+        va = ss.radar[i, j // 3]
+        ss.creep[i, j] = (vw - va) / max(abs(va), sp[SP_VMIN])
+        ss.mu[i, j] = (x[2 * n + AFTER_TORQUE + j] - sp[SP_J] * ss.accel[i, j]) / r / q_static[j]
+
+
+@njit(cache=True)
+def _features(i, x, n, out, notch, ss, sp, q_static, prev_action, codes, max_torque, raw):
+    """Physical value of every observation entry of copy i, before scaling (into ``raw``)."""
+    dt = sp[SP_DT]
+    c = 0
+    for f in codes:
+        for j in range(6):
+            if f == F_CREEP:
+                v = ss.creep[i, j]
+            elif f == F_CREEP_RATE:
+                v = (ss.creep[i, j] - ss.prev_creep[i, j]) / dt
+            elif f == F_ADHESION:
+                v = ss.mu[i, j]
+            elif f == F_ADHESION_RATE:
+                v = (ss.mu[i, j] - ss.prev_mu[i, j]) / dt
+            elif f == F_TORQUE_RATIO:
+                v = x[2 * n + AFTER_TORQUE + j] / max_torque
+            elif f == F_PREVIOUS_ACTION:
+                v = prev_action[i, j]
+            elif f == F_POWER_DENSITY:
+                slip = ss.v_wheel[i, j] - ss.radar[i, j // 3]
+                v = abs(0.5 * ss.mu[i, j] * q_static[j] * slip) / sp[SP_AREA]
+            else:
+                v = out[OUT_MU0, j]
+            raw[c] = v
+            c += 1
+    raw[c] = (ss.radar[i, 0] + ss.radar[i, 1]) / 2.0
+    env = 0.0
+    for j in range(6):
+        env += out[OUT_ENVELOPE, j]
+    raw[c + 1] = env / 6.0 / max_torque
+    raw[c + 2] = float(notch)
+
+
+@njit(cache=True)
+def _observation(raw, prev_action_row, pa_col, scales, obs):
+    """clip(raw / scale, ±5) as float32; the previous action is never delayed."""
+    for c in range(raw.size):
+        v = raw[c]
+        if pa_col >= 0 and pa_col <= c < pa_col + 6:
+            v = prev_action_row[c - pa_col]
+        obs[c] = np.float32(min(max(v / scales[c], -5.0), 5.0))
+
+
+@njit(cache=True)
+def _reward_info(x, n, out, notch, P, rp, info):
+    """Info row of one copy (kernel outputs, bookkeeping, reward terms); returns the scalar reward."""
+    for r in range(N_OUT):
+        for j in range(6):
+            info[I_OUT + 6 * r + j] = out[r, j]
+    total_ml = 0.0
+    total_f = 0.0
+    for j in range(6):
+        ml = x[2 * n + AFTER_MASS_LOSS + j]
+        info[I_MASS_LOSS + j] = ml
+        total_ml += ml
+        total_f += out[OUT_FORCE, j]
+    info[I_BOGIE_PITCH] = x[BOGIE_THETA_DOFS[0]]
+    info[I_BOGIE_PITCH + 1] = x[BOGIE_THETA_DOFS[1]]
+    speed = x[n + BODY_X]
+    info[I_TOTAL_MASS_LOSS] = total_ml
+    info[I_TOTAL_FORCE] = total_f
+    info[I_SPEED] = speed
+    info[I_POSITION] = x[BODY_X]
+    info[I_TIME] = x[2 * n + AFTER_TIME]
+    info[I_NOTCH] = notch
+    info[I_BODY_PITCH] = x[BODY_THETA]
+    # reward (loco_env/reward.py): traction = ΣF / F_env, wear = mean_j [p + κ max(0, p − 1)]
+    f_env = tractive_envelope(speed, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
+                              P[P_VRAMP], P[P_VFLOOR], P[P_PHI:P_PHI + 9])
+    traction = total_f / f_env if abs(f_env) >= rp[RP_MIN_ENVELOPE] else 0.0
+    wear = 0.0
+    above = 0.0
+    thr = rp[RP_THRESHOLD]
+    for j in range(6):
+        p = out[OUT_POWER_DENSITY, j] / thr
+        wear += p + rp[RP_EXCESS] * max(p - 1.0, 0.0)
+        if out[OUT_POWER_DENSITY, j] > thr:
+            above += 1.0
+    wear = wear / 6.0
+    reward_wear = -rp[RP_WEAR_WEIGHT] * wear
+    info[I_REWARD_TRACTION] = traction
+    info[I_REWARD_WEAR] = reward_wear
+    info[I_WEAR] = wear
+    info[I_COST] = above / 6.0
+    info[I_ENVELOPE_FORCE] = f_env
+    return traction + reward_wear
+
+
+@njit(cache=True)
+def _copy_step(i, act, active, n_sub, model, track, X, out, notch, comp, ss, sp, rp, codes, scales, pa_col, hist,
+               head, prev_action, max_torque, obs, info, reward):
+    x = X[i]
+    n = int(model.P[P_N_DOF])
+    for j in range(6):
+        comp[i, j] = act[i, j] * max_torque
+    advance_row(x, comp[i], notch[i], n_sub, model, track.pos[i], track.par[i], track.trans[i], out[i])
+    q_static = model.P[P_N0:P_N0 + 6]
+    for j in range(6):
+        ss.prev_creep[i, j] = ss.creep[i, j]
+        ss.prev_mu[i, j] = ss.mu[i, j]
+        prev_action[i, j] = act[i, j]
+    if active[i]:
+        _measure(i, False, x, n, ss, sp, q_static)
+    _features(i, x, n, out[i], notch[i], ss, sp, q_static, prev_action, codes, max_torque, hist[head, i])
+    oldest = (head + 1) % hist.shape[0]
+    _observation(hist[oldest, i], prev_action[i], pa_col, scales, obs[i])
+    reward[i] = _reward_info(x, n, out[i], notch[i], model.P, rp, info[i])
+
+
+@njit(cache=True)
+def _clip_actions(actions, act):
+    """act ← clip(actions, ±1); returns False (and leaves the state alone) on NaN or inf."""
+    for i in range(actions.shape[0]):
+        for j in range(6):
+            if not math.isfinite(actions[i, j]):
+                return False
+    for i in range(actions.shape[0]):
+        for j in range(6):
+            act[i, j] = min(max(actions[i, j], -1.0), 1.0)
+    return True
+
+
+@njit(cache=True)
+def task_step(actions, act, active, n_sub, model, track, X, out, notch, comp, ss, sp, rp, codes, scales, pa_col,
+              hist, head, prev_action, max_torque, obs, info, reward):
+    """One control period of every copy; returns −1 on non-finite actions (nothing moved), else
+    the number of copies whose block of radar-noise normals needs refilling."""
+    if not _clip_actions(actions, act):
+        return -1
+    for i in range(X.shape[0]):
+        _copy_step(i, act, active, n_sub, model, track, X, out, notch, comp, ss, sp, rp, codes, scales, pa_col,
+                   hist, head, prev_action, max_torque, obs, info, reward)
+    return np.sum(ss.z_used + 2 > ss.z.shape[1])
+
+
+@njit(cache=True, parallel=True)
+def task_step_parallel(actions, act, active, n_sub, model, track, X, out, notch, comp, ss, sp, rp, codes, scales,
+                       pa_col, hist, head, prev_action, max_torque, obs, info, reward):
+    """``task_step`` in parallel over copies (same arithmetic, bit-identical results)."""
+    if not _clip_actions(actions, act):
+        return -1
+    for i in prange(X.shape[0]):
+        _copy_step(i, act, active, n_sub, model, track, X, out, notch, comp, ss, sp, rp, codes, scales, pa_col,
+                   hist, head, prev_action, max_torque, obs, info, reward)
+    return np.sum(ss.z_used + 2 > ss.z.shape[1])
+
+
+@njit(cache=True)
+def task_reset_copy(i, model, X, out, notch, ss, sp, rp, codes, scales, pa_col, hist, prev_action, max_torque, obs,
+                    info):
+    """Copy i after a physics reset: sensors from rest, every latency slot, observation, info row."""
+    x = X[i]
+    n = int(model.P[P_N_DOF])
+    q_static = model.P[P_N0:P_N0 + 6]
+    for j in range(6):
+        ss.accel[i, j] = 0.0
+        prev_action[i, j] = 0.0
+    _measure(i, True, x, n, ss, sp, q_static)
+    for j in range(6):
+        ss.prev_creep[i, j] = ss.creep[i, j]
+        ss.prev_mu[i, j] = ss.mu[i, j]
+    _features(i, x, n, out[i], notch[i], ss, sp, q_static, prev_action, codes, max_torque, hist[0, i])
+    for s in range(1, hist.shape[0]):
+        hist[s, i] = hist[0, i]
+    _observation(hist[0, i], prev_action[i], pa_col, scales, obs[i])
+    return _reward_info(x, n, out[i], notch[i], model.P, rp, info[i])
