@@ -37,12 +37,14 @@ import numpy as np
 from tqdm import tqdm
 
 from agents.seeds import BENCHMARK_SEED
+from loco_env.params import WearParams
 from loco_env.scenarios import THESIS_CASES
+from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
 
 RANDOM = "random"
 SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
-PD_THRESHOLD = 34.0          # W/mm², Type II/III boundary (thesis §3.4)
+PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
 RANDOM_SEED_OFFSET = 1000    # random scenarios: BENCHMARK_SEED + 1000 + k
 
 # metric name -> (column header, format)
@@ -53,7 +55,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "mass_loss_g": ("mass loss (g)", ".3f"),
     "mean_pd": ("mean P/A (W/mm²)", ".1f"),
     "peak_pd": ("peak P/A (W/mm²)", ".0f"),
-    "time_above_s": ("time P/A>34 (s)", ".2f"),
+    "time_above_s": (f"time P/A>{PD_THRESHOLD:g} (s)", ".2f"),
     "peak_creep": ("peak creep", ".3f"),
     "slip_events": ("slips (creep>15 %)", ".1f"),
     "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
@@ -107,7 +109,7 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
     """All policies × episodes of one scenario in one batched env; returns (metrics per
     policy: dict of arrays over episodes, first-episode history per policy)."""
     kw = {**(env_kwargs or {}), "privileged": True}
-    dt = kw.get("control_period", 0.01)
+    dt = kw.get("control_period", DEFAULTS.control_period)
     n_steps = int(round(seconds / dt))
     n_ep = len(seeds)
     venv = LocoTractionVectorEnv(num_envs=len(policies) * n_ep, max_episode_steps=n_steps + 1, **kw)
@@ -164,7 +166,7 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
     """Run every policy on every (scenario, seeds) pair; utilisation against ``oracle``."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    n_steps = int(round(seconds / (env_kwargs or {}).get("control_period", 0.01)))
+    n_steps = int(round(seconds / (env_kwargs or {}).get("control_period", DEFAULTS.control_period)))
     with tqdm(total=n_steps * len(pairs), desc="benchmark", unit="step", disable=not progress) as bar:
         for scenario, seeds in pairs:
             bar.set_postfix_str(scenario)
@@ -264,7 +266,7 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 def markdown(rows: list[dict[str, Any]], header: str) -> str:
     """The overall ranking, then one table per scenario (mean ± std over episodes)."""
     lines = [header, "", "### Over the suite (ranked by mean reward)", "",
-             "| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>34 (s) |", "|---|---|---|---|---|---|"]
+             f"| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>{PD_THRESHOLD:g} (s) |", "|---|---|---|---|---|---|"]
     for r in overall(rows):
         lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
                      f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} |")
@@ -302,7 +304,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
     ap.add_argument("--episodes", type=int, default=4, help="episodes per thesis scenario")
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
-    ap.add_argument("--seconds", type=float, default=20.0, help="episode length, s")
+    ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration, help="episode length, s")
     ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode, 2 random scenarios")
     ap.add_argument("--output", default=None, help="output directory (default docs/benchmark, quick: runs/benchmark_quick)")
     ap.add_argument("--no-plots", action="store_true")

@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from loco_env.params import WearParams
+
 
 def _plt():
     import matplotlib
@@ -68,7 +70,7 @@ def history_figure(hist: dict[str, dict[str, np.ndarray]], scenario: str, path: 
     axes[0, 1].set(xlabel="time (s)", ylabel="axle-1 tractive force (kN)")
     axes[1, 0].set(xlabel="time (s)", ylabel="axle-1 P/A (W/mm²)")
     axes[1, 0].set_yscale("symlog", linthresh=10.0)
-    axes[1, 0].axhline(34.0, color="k", ls=":", lw=0.8)
+    axes[1, 0].axhline(WearParams().type3_power_density, color="k", ls=":", lw=0.8)
     axes[1, 1].set(xlabel="speed (km/h)", ylabel="total tractive force (kN)")
     for ax in axes.flat:
         ax.grid(alpha=0.3)

@@ -13,6 +13,7 @@ import platform
 import time
 
 from loco_env.scenarios import THESIS_CASES
+from loco_env.task import DEFAULTS
 
 from . import NAMES
 from .rollout import side_by_side
@@ -20,7 +21,7 @@ from .rollout import side_by_side
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--thesis-timing", action="store_true")
     args = ap.parse_args(argv)

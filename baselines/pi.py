@@ -13,7 +13,6 @@ from .base import Controller, ThresholdPI
 CREEP_THRESHOLD = 0.04   # §3.4: 4 %
 P_CREEP = 1.5e7          # §3.4, eq. 3.27, N·m per unit creep
 I_CREEP = 2e5            # §3.4, eq. 3.27, N·m per unit creep·s
-WEAR_THRESHOLD = 34.0    # §3.4: Type II/III boundary, W/mm² (Paper E: 35.7)
 P_WEAR = 1.25e7          # §3.4, eq. 3.28 (printed without units; see docs/model.md)
 I_WEAR = 8e3             # §3.4, eq. 3.28
 
@@ -60,8 +59,10 @@ class WearPI(Controller):
     name = "wear_pi"
 
     def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float = P_CREEP, ki: float = I_CREEP,
-                 wear_threshold: float = WEAR_THRESHOLD, kp_wear: float = P_WEAR, ki_wear: float = I_WEAR) -> None:
+                 wear_threshold: float | None = None, kp_wear: float = P_WEAR, ki_wear: float = I_WEAR) -> None:
         super().__init__(env)
+        if wear_threshold is None:  # the env's Type II/III boundary (WearParams.type3_power_density, §3.4)
+            wear_threshold = self.ctx.params.wear.type3_power_density
         if not (wear_threshold > 0 and kp_wear >= 0 and ki_wear >= 0):
             raise ValueError(f"wear_pi: need wear_threshold > 0 and gains >= 0, got {wear_threshold}, "
                              f"{kp_wear}, {ki_wear}")

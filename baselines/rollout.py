@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
 
 RECORD = ("time", "speed", "creep", "tractive_force", "normal_force", "power_density", "wear_index",
@@ -29,7 +30,7 @@ def side_by_side(policies: dict[str, Any], scenario: str | dict, seconds: float,
     from . import make
     kw = {"privileged": True, **(env_kwargs or {})}
     names = list(policies)
-    n_steps = int(round(seconds / kw.get("control_period", 0.01)))
+    n_steps = int(round(seconds / kw.get("control_period", DEFAULTS.control_period)))
     venv = LocoTractionVectorEnv(num_envs=len(names), max_episode_steps=n_steps + 1, **kw)
     built = []
     for spec in policies.values():

@@ -193,8 +193,8 @@ class ContactParams:
     """Poisson's ratio, - (RD §4)."""
     hertz_scaling: bool = False
     """If True, a and b scale as (Q/Q_ref)^(1/3) with the instantaneous wheel load."""
-    reference_wheel_load: float = 134_000.0 * GRAVITY / 12
-    """Wheel load at which a and b hold, N (static wheel load of the 134 t locomotive)."""
+    reference_wheel_load: float = LocomotiveParams.total_mass * GRAVITY / 12
+    """Wheel load at which a and b hold, N (static wheel load of the default locomotive, T1 134 t)."""
     min_speed: float = 0.1
     """v_min in s = (ωr − V)/max(|V|, v_min), m/s (see docs/model.md)."""
 
@@ -302,6 +302,10 @@ class WearParams:
 
     def __post_init__(self) -> None:
         _check_positive(self)
+
+
+DEFAULT_CONTROL_PERIOD = 0.01
+"""Default control period of the env and the physics layer, s (docs/model.md, interpretation list)."""
 
 
 @dataclass(frozen=True)

@@ -73,7 +73,7 @@ def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
 
 def thesis_low_speed(params: ModelParams | None = None, duration: float = 10.0) -> CoreScenario:
     """Notch 8 from 10 km/h; dry → wet where it reaches 11 km/h → dry at 12.5 km/h (thesis §4.2)."""
-    return replace(thesis_scenario("thesis_low_speed", params), duration=duration)
+    return thesis_scenario("thesis_low_speed", params, duration)
 
 
 # Thesis cases: (initial speed km/h, notch, [(switch speed km/h, condition), ...]).
@@ -97,7 +97,7 @@ def check_scenario_name(name: str) -> str:
 
 
 @lru_cache(maxsize=32)
-def thesis_scenario(name: str, params: ModelParams | None = None, duration: float = 20.0) -> CoreScenario:
+def thesis_scenario(name: str, params: ModelParams | None, duration: float) -> CoreScenario:
     """A named thesis case, its patches placed by ``adhesion_limited_map`` (cached per params)."""
     if name not in THESIS_CASES:
         raise ValueError(f"unknown thesis scenario {name!r}; valid: {list(THESIS_CASES)}")
@@ -117,7 +117,7 @@ RANDOM_LEAF_MU0 = (0.05, 0.12)
 RANDOM_PATCH_KINDS = ("wet", "fm", "oil", "leaf")
 
 
-def random_scenario(rng: np.random.Generator, duration: float = 20.0) -> CoreScenario:
+def random_scenario(rng: np.random.Generator, duration: float) -> CoreScenario:
     """Initial speed 5–110 km/h, notch 5–8, dry rail with μ0 × U(0.8, 1.2) and 1–3
     low-adhesion patches (wet, FM, oil or leaf-like μ0 0.05–0.12) of 5–300 m, starting
     where the locomotive will be within the first 80 % of the episode."""

@@ -37,8 +37,8 @@ class Simulator:
     """The coupled locomotive model (one copy) advanced in control periods of ``dt`` seconds."""
 
     def __init__(self, params: ModelParams | None = None, friction: FrictionMap | None = None,
-                 dt: float = 0.01, track_energy: bool = False) -> None:
-        self.physics = LocoPhysics(1, params, dt, track_energy, period_name="dt")
+                 dt: float | None = None, track_energy: bool = False) -> None:
+        self.physics = LocoPhysics(1, params, dt, track_energy, period_name="dt")  # dt None: the env's period
         self.params = self.physics.params
         self.dt, self.n_sub = self.physics.dt, self.physics.n_sub
         self.model, self.layout = self.physics.packed, self.physics.layout

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from gymnasium import spaces
 
-from .params import ModelParams
+from .params import DEFAULT_CONTROL_PERIOD, ModelParams
 from .physics.layout import (N_OUT, OUT_CREEP, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL, OUT_POSITION,
                              OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA)
 from .physics.loco import SERIAL_BELOW, LocoPhysics
@@ -55,7 +55,7 @@ class TaskConfig:
     """Arguments shared by the single and the vector env: the one list of their defaults."""
 
     params: ModelParams = field(default_factory=ModelParams)
-    control_period: float = 0.01
+    control_period: float = DEFAULT_CONTROL_PERIOD
     """Control period, s (a multiple of ``params.substep``)."""
     wear_weight: float = DEFAULT_WEAR_WEIGHT
     reward_mode: str = "scalar"

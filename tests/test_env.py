@@ -44,44 +44,6 @@ def test_gymnasium_and_sb3_checkers_pass_without_warnings():
         sb3_check_env(env)
 
 
-def test_seed_determinism_bit_for_bit():
-    env = gym.make("LocoTraction-v0")
-    acts = np.random.default_rng(0).uniform(-1, 1, (150, 6)).astype(np.float32)
-    o1, r1 = rollout(env, acts, seed=7)
-    o2, r2 = rollout(env, acts, seed=7)
-    o3, _ = rollout(env, acts, seed=8)
-    assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
-    assert not np.array_equal(o1, o3)
-
-
-@pytest.mark.parametrize("n", [3, 9])  # serial (< 8 copies) and parallel kernel paths of the task
-def test_vector_copy_matches_single_env_across_autoreset(n):
-    steps, horizon, seed = 110, 40, 11
-    venv = gym.make_vec("LocoTraction-v0", num_envs=n, max_episode_steps=horizon)
-    assert isinstance(venv.unwrapped, LocoTractionVectorEnv)
-    singles = [gym.make("LocoTraction-v0", max_episode_steps=horizon) for _ in range(n)]
-    vo, _ = venv.reset(seed=seed)
-    so = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
-    assert all(np.array_equal(vo[i], so[i]) for i in range(n))
-    rng = np.random.default_rng(1)
-    pending = [False] * n
-    n_resets = 0
-    for _ in range(steps):
-        a = rng.uniform(-1, 1, (n, 6)).astype(np.float32)
-        vo, vr, vterm, vtrunc, _ = venv.step(a)
-        for i, e in enumerate(singles):
-            if pending[i]:  # NEXT_STEP: this step resets copy i
-                o, r, term, trunc = e.reset()[0], 0.0, False, False
-                pending[i] = False
-                n_resets += 1
-            else:
-                o, r, term, trunc, _ = e.step(a[i])
-                pending[i] = term or trunc
-            assert np.array_equal(vo[i], o) and vr[i] == r
-            assert bool(vtrunc[i]) == trunc and bool(vterm[i]) == term
-    assert n_resets >= n * 2
-
-
 def test_reward_is_sum_of_terms_and_vector_mode():
     env = gym.make("LocoTraction-v0")
     env.reset(seed=3, options={"scenario": "thesis_low_speed"})
@@ -146,49 +108,6 @@ def test_action_scale_and_clipping():
     _, _, _, _, info = env.step(np.full(6, -0.5, np.float32))
     env_torque = info["envelope_force"] * 0.508 / 6
     assert np.allclose(info["axle_torque"], np.maximum(env_torque - 0.5 * u.max_torque, 0), rtol=0.02)
-
-
-@pytest.mark.parametrize("bad", [np.full(6, np.nan), np.array([0, 0, 0, np.inf, 0, 0]), np.zeros(5),
-                                 np.zeros((2, 6))])
-def test_bad_actions_raise(bad):
-    env = gym.make("LocoTraction-v0").unwrapped
-    env.reset(seed=0)
-    state = env.physics.X.copy()
-    with pytest.raises(ValueError, match="action"):
-        env.step(bad)
-    assert np.array_equal(state, env.physics.X)
-
-
-@pytest.mark.parametrize("options, match", [
-    ({"scenario": "thesis_everything"}, "thesis_low_speed"),
-    ({"bogus": 1}, "unknown reset options"),
-    ({"initial_speed": -3.0}, "initial_speed"),
-    ({"notch": 9}, "notch"),
-    ({"friction": [(5.0, "treacle")]}, "treacle"),
-    ({"friction": [(5.0, "wet"), (1.0, "dry")]}, "increase"),
-])
-def test_bad_reset_options_raise(options, match):
-    env = gym.make("LocoTraction-v0").unwrapped
-    with pytest.raises(ValueError, match=match):
-        env.reset(seed=0, options=options)
-
-
-@pytest.mark.parametrize("kwargs, match", [
-    ({"wear_weight": -1.0}, "wear_weight"), ({"wear_weight": float("nan")}, "wear_weight"),
-    ({"reward_mode": "both"}, "reward_mode"), ({"scenario": "nope"}, "scenario"),
-    ({"control_period": 0.0107}, "control_period"), ({"sensors": {"radar_noise_rel": -1}}, "radar_noise_rel"),
-    ({"sensors": {"colour": 1}}, "colour"), ({"render_mode": "ascii"}, "render_mode"),
-])
-def test_bad_constructor_arguments_raise(kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        loco_env.env.LocoTractionEnv(**kwargs)
-    with pytest.raises(ValueError, match=match):
-        LocoTractionVectorEnv(num_envs=2, **kwargs)
-
-
-def test_step_before_reset_raises():
-    with pytest.raises(RuntimeError):
-        loco_env.env.LocoTractionEnv().step(np.zeros(6))
 
 
 def test_info_contents():

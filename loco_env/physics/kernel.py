@@ -44,7 +44,7 @@ S_TENV = 30  # 6 envelope torques
 N_SCRATCH = 36
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _segment(pos, fpos, ftrans):
     """(segment lo, segment hi, blend weight of hi) at track position ``pos``."""
     k = fpos.size
@@ -60,7 +60,7 @@ def _segment(pos, fpos, ftrans):
     return i, i, 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _axle_force(w, ve, q_wheel, stiff, fpar, ilo, ihi, lam):
     """Creep force of one axle (two wheels), N, and dF/dw at fixed speed, N·s/m."""
     s = w / ve
@@ -76,14 +76,14 @@ def _axle_force(w, ve, q_wheel, stiff, fpar, ilo, ihi, lam):
     return 2.0 * f, 2.0 * d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _normal_load(x, n, j, P):
     """Linear wheel–rail normal load of axle j (may be negative = lift), N."""
     iz = WHEEL_Z0 + AXLE_STRIDE * j
     return P[P_N0 + j] - P[P_KR] * x[iz] - P[P_CR] * x[n + iz]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _patch(q_wheel, P):
     """(stiffness π G a b c11 / 4 in N, contact area π a b in mm²) at wheel load q_wheel."""
     if P[P_HERTZ] > 0.0:
@@ -92,7 +92,7 @@ def _patch(q_wheel, P):
     return P[P_STIFF], P[P_AREA]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mech_energy(x, n, mats, mdiag, iflex):
     """½ v·M v + ½ qᵀ K q over the flexible DOFs, J."""
     nf = iflex.size
@@ -107,7 +107,7 @@ def _mech_energy(x, n, mats, mdiag, iflex):
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _flow(x, n, phi, iflex, buf):
     """x ← Φ x on the flexible DOFs (exact spring–damper flow)."""
     nf = iflex.size
@@ -124,7 +124,7 @@ def _flow(x, n, phi, iflex, buf):
             x[n + iflex[a - nf]] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _drive_torques(x, n, comp, notch, P, tq, tenv):
     """Update the axle torques towards clip(envelope + compensation) (first-order lag)."""
     h = P[P_H]
@@ -142,12 +142,12 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
         tq[j] += alpha * (cmd - tq[j])
 
 
-@njit(cache=True)
-def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out):
+@njit(cache=True, error_model="numpy")
+def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, report):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
 
-    ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; ``out`` (N_OUT, 6) receives the
-    per-axle contact quantities of this step.
+    ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; with ``report`` the per-axle contact
+    quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).
     """
     h = P[P_H]
     rw = P[P_RW]
@@ -186,8 +186,9 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out):
             nl[i] = _normal_load(x, n, j, P)
             qw[i] = 0.5 * max(nl[i], 0.0)
             st[i], ar[i] = _patch(qw[i], P)
-            out[OUT_POSITION, j] = x[ixb] - P[P_OFFSET + j]
-            ilo[i], ihi[i], lam[i] = _segment(out[OUT_POSITION, j], fpos, ftrans)
+            pos = x[ixb] - P[P_OFFSET + j]
+            out[OUT_POSITION, j] = pos
+            ilo[i], ihi[i], lam[i] = _segment(pos, fpos, ftrans)
             w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
             wn[i] = w0[i]
         # Newton on the three new slip velocities of this bogie:
@@ -234,6 +235,8 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out):
             scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
             rate = 2.0 * mass_loss_rate(pw, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
             mass_loss[j] += rate * h
+            if not report:
+                continue
             out[OUT_CREEP, j] = w_new / ve
             out[OUT_FORCE, j] = fz[i]
             out[OUT_NORMAL, j] = max(nl[i], 0.0)
@@ -270,7 +273,7 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out):
             energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
     """Advance one copy's state ``x`` in place by ``n_sub`` substeps of P[P_H] (one control period).
 
@@ -294,7 +297,7 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
         if track:
             e1 = _mech_energy(x, n, mats, mdiag, iflex)
             energy[E_DAMPER] += e0 - e1
-        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out)
+        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, it == n_sub - 1)
         if track:
             e0 = _mech_energy(x, n, mats, mdiag, iflex)
         _flow(x, n, mats[1] if it == n_sub - 1 else mats[0], iflex, buf)
@@ -303,7 +306,7 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
     x[2 * n + AFTER_TIME] += n_sub * P[P_H]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(X, comp, notch, n_sub, model, track, out):
     """Advance every row of X (B, state) in place, one after the other.
 
@@ -313,14 +316,14 @@ def advance(X, comp, notch, n_sub, model, track, out):
         advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def advance_parallel(X, comp, notch, n_sub, model, track, out):
     """``advance`` in parallel over rows (same arithmetic, bit-identical results)."""
     for b in prange(X.shape[0]):
         advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe_row(x, notch, model, fpos, fpar, ftrans, out):
     """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length)."""
     y = x.copy()
@@ -328,4 +331,4 @@ def observe_row(x, notch, model, fpos, fpar, ftrans, out):
     Q[P_H] = 1e-12
     n = int(Q[P_N_DOF])
     _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, np.empty(N_SCRATCH),
-             np.empty(6, np.int64), out)
+             np.empty(6, np.int64), out, True)

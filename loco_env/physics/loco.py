@@ -18,7 +18,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from ..params import ModelParams
+from ..params import DEFAULT_CONTROL_PERIOD, ModelParams
 from ..track import FrictionMap
 from . import kernel
 from .drive import check_notch
@@ -45,12 +45,13 @@ def substeps_per_period(params: ModelParams, control_period: float, name: str = 
 class LocoPhysics:
     """n copies of the 21-DOF locomotive advanced in control periods of ``control_period`` s."""
 
-    def __init__(self, n: int = 1, params: ModelParams | None = None, control_period: float = 0.01,
+    def __init__(self, n: int = 1, params: ModelParams | None = None, control_period: float | None = None,
                  track_energy: bool = False, period_name: str = "control_period") -> None:
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"LocoPhysics needs n >= 1 copies, got {n!r}")
         self.n = int(n)
         self.params = params or ModelParams()
+        control_period = DEFAULT_CONTROL_PERIOD if control_period is None else control_period
         self.n_sub = substeps_per_period(self.params, control_period, period_name)
         self.dt = float(control_period)
         self.packed: PackedModel = pack_model(self.params)

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..params import ModelParams
 from ..physics.loco import LocoPhysics
+from ..task import DEFAULTS
 from ..physics.reference import simulate_reference
 from ..scenarios import thesis_low_speed
 
@@ -36,7 +37,7 @@ TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 500, "kernel_ms": 50.0}
 
 def kernel_run(params: ModelParams, sc, record: bool):
     """Wall time of ``LocoPhysics(1).step`` over the scenario (one call per 10 ms), optional samples."""
-    phys = LocoPhysics(1, params, 0.01)
+    phys = LocoPhysics(1, params)
     phys.reset_copy(0, sc.initial_speed, sc.notch, sc.friction)
     n = int(round(sc.duration / phys.dt))
     comp = np.zeros((1, 6))
@@ -124,7 +125,7 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0) -> flo
 
 def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int) -> list[str]:
     import numba
-    dt = 0.01
+    dt = DEFAULTS.control_period
     lines = [f"Env, random scenarios (seed 0), after warm-up (targets: single ≥ {TARGETS['single']:,}, vector ≥ "
              f"{TARGETS['vector']:,} env-steps/s)", "", "| env | actions | numba threads | steps/s | real-time factor |",
              "|---|---|---|---|---|"]

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import CONDITIONS, LocomotiveParams, ModelParams, TrainParams
+from ..params import CONDITIONS, ContactParams, LocomotiveParams, ModelParams, TrainParams
 from ..physics.contact import adhesion_coefficient
 from ..physics.drive import tractive_envelope_numpy
 from ..physics.multibody import modal_analysis
@@ -28,7 +28,7 @@ from ..track import FrictionMap
 
 KMH = 1 / 3.6
 EXACT_1MS = {"control_period": 1e-3, "sensors": False}
-AREA_MM2 = np.pi * 8.6 * 4.4           # contact area at the static wheel load, mm² (§3.2.2)
+AREA_MM2 = np.pi * ContactParams().semi_axis_a * ContactParams().semi_axis_b * 1e6  # at the static wheel load, mm² (§3.2.2)
 WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
@@ -154,7 +154,7 @@ NOTCH_SCHEDULE = ((0.0, 1), (4.0, 2), (8.0, 3))  # (time s, notch): thesis silen
 
 def acceleration_times(n_wagons: int, limit: float = 120.0) -> tuple[dict[float, float], dict[str, np.ndarray]]:
     p = ModelParams(train=TrainParams(n_wagons=n_wagons))
-    sim = Simulator(p, FrictionMap.uniform("dry"), dt=0.01)
+    sim = Simulator(p, FrictionMap.uniform("dry"))
     sim.reset(0.0, 1)
     times: dict[float, float] = {}
     hist = {"t": [], "v": [], "f": []}

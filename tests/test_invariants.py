@@ -1,0 +1,216 @@
+"""Invariants of every env configuration (in the style of dm_control's suite_test.py) and every
+class of bad input, in one place.
+
+Matrix: every scenario × {single env, vector env of 3 copies (serial path), of 9 (parallel
+path)} × reward mode: spaces, finiteness, determinism, vector ≡ single across autoresets,
+reward = sum of its terms.  Then bad inputs: a clear exception naming the bad value, the state
+untouched.  Then: the library never imports the scripts, baselines, agents or train.py.
+"""
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import loco_env as le
+from loco_env.scenarios import SCENARIO_NAMES
+from loco_env.vector import LocoTractionVectorEnv
+
+STEPS, HORIZON, SEED = 45, 20, 7
+KINDS = {"single": 0, "vector3": 3, "vector9": 9}
+
+
+def _actions(copies: int) -> np.ndarray:
+    rng = np.random.default_rng(42)
+    return rng.uniform(-1.3, 1.3, (STEPS, max(copies, 1), 6)).astype(np.float32)
+
+
+def _run_single(scenario, mode, seed, acts):
+    env = gym.make("LocoTraction-v0", scenario=scenario, reward_mode=mode, max_episode_steps=HORIZON,
+                   disable_env_checker=mode == "vector")
+    obs, info = env.reset(seed=seed)
+    rows = [(obs, None, info)]
+    pending = False
+    for a in acts:
+        if pending:  # what the NEXT_STEP vector env does on the step after a truncation
+            obs, info = env.reset()
+            rows.append((obs, 0.0 if mode == "scalar" else np.zeros(2), info))
+            pending = False
+            continue
+        obs, r, term, trunc, info = env.step(a)
+        rows.append((obs, r, info))
+        pending = term or trunc
+    return env, rows
+
+
+def _check_rows(space, rows, mode):
+    for obs, r, info in rows:
+        assert space.contains(obs)
+        assert all(np.all(np.isfinite(v)) for v in info.values() if isinstance(v, (float, np.ndarray)))
+        if r is None:
+            continue
+        terms = info["reward_traction"] + info["reward_wear"]
+        if mode == "scalar":
+            assert isinstance(r, float) and np.isfinite(r)
+            assert r == terms or r == 0.0  # 0 on an autoreset step
+        else:
+            assert r.shape == (2,) and np.all(np.isfinite(r))
+
+
+@pytest.mark.parametrize("mode", ["scalar", "vector"])
+@pytest.mark.parametrize("kind", list(KINDS))
+@pytest.mark.parametrize("scenario", SCENARIO_NAMES)
+def test_invariants(scenario, kind, mode):
+    copies = KINDS[kind]
+    acts = _actions(copies)
+    if not copies:
+        env, rows = _run_single(scenario, mode, SEED, acts[:, 0])
+        _check_rows(env.observation_space, rows, mode)
+        _, again = _run_single(scenario, mode, SEED, acts[:, 0])
+        for (o1, r1, _), (o2, r2, _) in zip(rows, again):  # determinism, bit for bit
+            assert np.array_equal(o1, o2) and np.array_equal(np.asarray(r1, float), np.asarray(r2, float), equal_nan=True)
+        return
+    venv = gym.make_vec("LocoTraction-v0", num_envs=copies, scenario=scenario, reward_mode=mode,
+                        max_episode_steps=HORIZON)
+    assert isinstance(venv.unwrapped, LocoTractionVectorEnv)
+    obs, info = venv.reset(seed=SEED)
+    singles = [_run_single(scenario, mode, SEED + i, acts[:, i])[1] for i in range(copies)]
+    for i in range(copies):
+        assert np.array_equal(obs[i], singles[i][0][0])
+    for k, a in enumerate(acts):
+        obs, r, term, trunc, info = venv.step(a)
+        assert venv.observation_space.contains(obs)
+        assert np.all(np.isfinite(r)) and not term.any()
+        for i in range(copies):  # copy i ≡ the single env seeded SEED + i, across autoresets
+            s_obs, s_r, s_info = singles[i][k + 1]
+            assert np.array_equal(obs[i], s_obs), (k, i)
+            assert np.array_equal(np.asarray(r[i], float), np.asarray(s_r, float)), (k, i)
+            assert info["speed"][i] == s_info["speed"] and np.array_equal(info["tractive_force"][i],
+                                                                          s_info["tractive_force"])
+        if mode == "scalar":
+            summed = info["reward_traction"] + info["reward_wear"]
+            assert np.all((r == summed) | (r == 0.0))
+
+
+# -- bad inputs: a clear exception naming the value, nothing moved ------------------------------
+BAD_ENV_KWARGS = [
+    ({"control_period": -0.01}, "control_period"), ({"control_period": float("nan")}, "control_period"),
+    ({"control_period": 0.0107}, "control_period"), ({"wear_weight": -1.0}, "wear_weight"),
+    ({"wear_weight": float("nan")}, "wear_weight"), ({"episode_duration": -1.0}, "episode_duration"),
+    ({"reward_mode": "both"}, "reward_mode"), ({"scenario": "nope"}, "unknown scenario 'nope'"),
+    ({"sensors": {"radar_noise_rel": -1.0}}, "radar_noise_rel"), ({"sensors": {"colour": 1}}, "colour"),
+    ({"sensors": "yes"}, "sensors"), ({"render_mode": "ascii"}, "render_mode"),
+]
+
+
+@pytest.mark.parametrize("kwargs,match", BAD_ENV_KWARGS)
+def test_bad_env_arguments_raise(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        le.env.LocoTractionEnv(**kwargs)
+    with pytest.raises(ValueError, match=match):
+        LocoTractionVectorEnv(num_envs=2, **kwargs)
+
+
+def test_unknown_env_argument_raises_type_error_naming_it():
+    with pytest.raises(TypeError, match="wear_wieght"):
+        gym.make("LocoTraction-v0", wear_wieght=0.3)
+    with pytest.raises(TypeError, match="wear_wieght"):
+        LocoTractionVectorEnv(num_envs=2, wear_wieght=0.3)
+
+
+BAD_OPTIONS = [
+    ({"scenario": "thesis_everything"}, "thesis_low_speed"), ({"bogus": 1}, "unknown reset options"),
+    ({"initial_speed": -3.0}, "initial_speed"), ({"initial_speed": float("nan")}, "initial_speed"),
+    ({"notch": 9}, "notch"), ({"notch": 2.5}, "notch"), ({"friction": [(5.0, "treacle")]}, "treacle"),
+    ({"friction": [(5.0, "wet"), (1.0, "dry")]}, "increase"), ({"friction": [(float("nan"), "dry")]}, "finite"),
+]
+
+
+@pytest.mark.parametrize("options,match", BAD_OPTIONS)
+def test_bad_reset_options_raise(options, match):
+    env = gym.make("LocoTraction-v0").unwrapped
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options=options)
+    venv = LocoTractionVectorEnv(num_envs=2)
+    with pytest.raises(ValueError, match=match):
+        venv.reset(seed=0, options=options)
+
+
+BAD_PARAMS = [
+    (lambda: le.ModelParams(substep=-1e-3), "substep"),
+    (lambda: le.LocomotiveParams(total_mass=float("nan")), "total_mass"),
+    (lambda: le.LocomotiveParams(wheel_radius=-0.5), "wheel_radius"),
+    (lambda: le.TrainParams(grade=0.5), "grade"),
+    (lambda: le.adhesion_coefficient(0.01, 1.0, 1e5, "dry", k_Z=1.0), "k_Z"),
+    (lambda: le.adhesion_coefficient(float("nan"), 1.0, 1e5), "creep"),
+    (lambda: le.physics.loco.LocoPhysics(0), "n >= 1"),
+    (lambda: le.Simulator(dt=0.0103), "dt"),
+    (lambda: gym.make_vec("LocoTraction-v0", num_envs=0), "num_envs"),
+    (lambda: LocoTractionVectorEnv(num_envs=2, max_episode_steps=0), "max_episode_steps"),
+]
+
+
+@pytest.mark.parametrize("build,match", BAD_PARAMS)
+def test_bad_parameters_raise(build, match):
+    with pytest.raises(ValueError, match=match):
+        build()
+
+
+BAD_ACTIONS = [(np.full(6, np.nan), "NaN"), (np.array([0, 0, 0, np.inf, 0, 0]), "inf"), (np.zeros(5), "shape"),
+               (np.zeros((2, 6)), "shape")]
+
+
+@pytest.mark.parametrize("action,match", BAD_ACTIONS)
+def test_bad_actions_raise_and_leave_the_state_alone(action, match):
+    env = gym.make("LocoTraction-v0")
+    env.reset(seed=0)
+    u = env.unwrapped
+    before = (u.physics.X.copy(), u.task.sensors.creep.copy(), u.task.hist.copy(), u.task.prev_action.copy())
+    with pytest.raises(ValueError, match=match):
+        env.step(action.astype(np.float32))
+    after = (u.physics.X, u.task.sensors.creep, u.task.hist, u.task.prev_action)
+    assert all(np.array_equal(a, b) for a, b in zip(before, after))
+    venv = LocoTractionVectorEnv(num_envs=9)
+    venv.reset(seed=0)
+    bad = np.zeros((9, 6))
+    bad[4, 2] = np.nan
+    x0 = venv.physics.X.copy()
+    with pytest.raises(ValueError, match="NaN"):
+        venv.step(bad)
+    np.testing.assert_array_equal(venv.physics.X, x0)
+
+
+def test_step_before_reset_and_unknown_names_raise():
+    import baselines
+    with pytest.raises(RuntimeError):
+        le.env.LocoTractionEnv().step(np.zeros(6))
+    with pytest.raises(RuntimeError):
+        LocoTractionVectorEnv(num_envs=2).step(np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="valid"):
+        baselines.make("nope", gym.make("LocoTraction-v0"))
+
+
+# -- the library stands alone ------------------------------------------------------------------------
+FORBIDDEN = ("baselines", "agents", "train", "loco_env.tools")
+
+
+def test_library_never_imports_scripts_baselines_or_agents():
+    root = Path(le.__file__).resolve().parent
+    for path in root.rglob("*.py"):
+        if "tools" in path.relative_to(root).parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else [])
+            for n in names:
+                assert not any(n == f or n.startswith(f + ".") for f in FORBIDDEN), f"{path}: imports {n}"
+            if isinstance(node, ast.ImportFrom) and node.level > 0:
+                assert not (node.module or "").startswith("tools"), f"{path}: imports .{node.module}"
+    code = ("import sys, numpy as np, gymnasium as gym, loco_env, loco_env.sb3, loco_env.render\n"
+            "e = gym.make('LocoTraction-v0'); e.reset(seed=0); e.step(np.zeros(6, np.float32))\n"
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('baselines', 'agents', 'train') "
+            "or m.startswith('loco_env.tools')]\nassert not bad, bad\n")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root.parent.parent)
