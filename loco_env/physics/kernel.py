@@ -37,7 +37,7 @@ from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, E_
                      P_VRAMP)
 from .multibody import AXLE_STRIDE, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
-NEWTON_ITERATIONS = 4
+NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)
 # Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
 (S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM) = range(0, 30, 3)
 S_TENV = 30  # 6 envelope torques
@@ -192,7 +192,9 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
             w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
             wn[i] = w0[i]
         # Newton on the three new slip velocities of this bogie:
-        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.
+        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
+        # moves no slip has reached the fixed point: every later one would repeat it exactly.
+        settled = False
         for it in range(NEWTON_ITERATIONS):
             sum_f = 0.0
             for i in range(3):
@@ -209,14 +211,21 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
                 d_y += dz[i] * yy[i]
                 d_z += dz[i] * beta / dd
             corr = d_y / (1.0 + d_z)
+            settled = True
             for i in range(3):
                 dd = max(1.0 + a_spin * dz[i], 1e-6)
-                wn[i] += yy[i] - beta / dd * corr
-        # Forces at the converged slips, then the velocity impulses.
-        sum_f = 0.0
-        for i in range(3):
-            fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-            sum_f += fz[i]
+                w_next = wn[i] + (yy[i] - beta / dd * corr)
+                if w_next != wn[i]:
+                    settled = False
+                wn[i] = w_next
+            if settled:
+                break
+        # Forces at the converged slips (already known if Newton settled), then the impulses.
+        if not settled:
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
         td_old = x[n + itb]
         x[n + ixb] += h * sum_f / mbx
         x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
