@@ -161,6 +161,8 @@ class TractionTask:
         self.scenario_names = np.array([""] * n, dtype=object)
         self._names_table = np.full((n, 8), "", dtype=object)
         self._step_fn = tk.task_step if n < SERIAL_BELOW else tk.task_step_parallel
+        self._step_entry = None  # the compiled overload for this task's argument types (skips dispatch)
+        self._names_list: list[list[str]] = [[] for _ in range(n)]
 
     @property
     def maps(self):
@@ -203,6 +205,7 @@ class TractionTask:
                 grown[:, :self._names_table.shape[1]] = self._names_table
                 self._names_table = grown
             self._names_table[i, :len(names)] = names
+            self._names_list[i] = names
             self.scenario_names[i] = sc.name
             if s.enabled:
                 ss.bias[i] = rng.uniform(-s.radar_bias_max, s.radar_bias_max, 2)
@@ -218,11 +221,24 @@ class TractionTask:
 
     # -- step --------------------------------------------------------------------
     def check_actions(self, actions) -> np.ndarray:
+        """Actions as a C-contiguous float64 (n, 6) array (shape checked; values checked in the step)."""
         a = np.asarray(actions, dtype=np.float64)
         want = (6,) if self.n == 1 and a.ndim == 1 else (self.n, 6)
         if a.shape != want:
             raise ValueError(f"action must have shape {want}, got {a.shape}")
-        return a.reshape(self.n, 6)
+        return np.ascontiguousarray(a.reshape(self.n, 6))
+
+    def _run_step(self, *args) -> int:
+        """The compiled step; after the first call through numba's dispatcher, its compiled
+        overload for these argument types is called directly (every argument is an array this
+        task owns, or C-contiguous float64 actions, so the types never change)."""
+        if self._step_entry is not None:
+            return self._step_entry(*args)
+        rc = self._step_fn(*args)
+        from numba import typeof
+        overload = self._step_fn.overloads.get(tuple(typeof(a) for a in args))
+        self._step_entry = overload.entry_point if overload is not None else None
+        return rc
 
     def step(self, actions: np.ndarray, rngs: list[np.random.Generator], active: np.ndarray | None = None) -> None:
         """Advance every copy one control period; actions (n, 6) are clipped to [-1, 1], NaN or inf
@@ -234,7 +250,7 @@ class TractionTask:
         obs = np.empty_like(self.obs)
         block = np.empty_like(self.block)
         reward = np.empty(self.n)
-        rc = self._step_fn(actions, self._act, self._all if active is None else active, ph.n_sub, ph.model,
+        rc = self._run_step(actions, self._act, self._all if active is None else active, ph.n_sub, ph.model,
                            ph.track, ph.X, ph.out, ph.notch, self._comp, self.sensors, self.sp, self.rp, self.codes,
                            self.scales, self.pa_col, self.hist, head, self.prev_action, self.max_torque, obs, block,
                            reward)
@@ -274,21 +290,23 @@ class TractionTask:
         return info
 
     def single_info(self, block: np.ndarray | None = None) -> dict:
-        """Copy 0's info in the single env's format: per-axle arrays, Python scalars, condition list."""
-        b = self.block if block is None else block
-        row = b[0]
-        o = tk.I_OUT
-        info = {k: row[o + 6 * row_:o + 6 * row_ + 6] for k, row_ in AXLE_INFO}
-        seg = row[o + 6 * OUT_SEGMENT:o + 6 * OUT_SEGMENT + 6].astype(np.int64)
-        names = self._names_table[0]
-        info["condition"] = [names[k] for k in seg]
-        info["mass_loss"] = row[tk.I_MASS_LOSS:tk.I_MASS_LOSS + 6]
+        """Copy 0's info in the single env's format: per-axle arrays (views of this step's block),
+        Python scalars, the condition list."""
+        row = (self.block if block is None else block)[0]
+        axles = row[tk.I_OUT:tk.I_OUT + 6 * N_OUT].reshape(N_OUT, 6)
         vals = row.tolist()
-        info.update({k: vals[c] for k, c in SCALAR_INFO_COLUMNS})
+        info = {k: axles[r] for k, r in AXLE_INFO}
+        names = self._names_list[0]
+        seg = tk.I_OUT + 6 * OUT_SEGMENT
+        info["condition"] = [names[int(vals[seg + j])] for j in range(6)]
+        info["mass_loss"] = row[tk.I_MASS_LOSS:tk.I_MASS_LOSS + 6]
+        for k, c in SCALAR_INFO_COLUMNS:
+            info[k] = vals[c]
         info["notch"] = int(self.physics.notch[0])
         info["scenario"] = self.scenario_names[0]
         info["bogie_pitch"] = row[tk.I_BOGIE_PITCH:tk.I_BOGIE_PITCH + 2]
-        info.update({k: vals[c] for k, c in TERM_COLUMNS})
+        for k, c in TERM_COLUMNS:
+            info[k] = vals[c]
         return info
 
     def rewards(self) -> np.ndarray:

@@ -11,8 +11,10 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
 2. the single env through ``gymnasium.make`` (default wrappers) with random actions and with
    the ``pi_creep`` baseline's actions: steps per second and real-time factor;
 3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s;
-4. SB3 PPO training with the default ``agents/ppo.yml`` configuration: timesteps per second.
-Targets (issue 7) are printed next to each figure.
+4. where one single-env step's time goes, per part, in µs (kernel, task layer, info, wrappers);
+5. SB3 PPO training with the default ``agents/ppo.yml`` configuration: timesteps per second, and
+   the share of PPO's own work (rollout policy calls and updates) next to the env's.
+Targets (issue 11) are printed next to each figure; they are goals, not assertions.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ from ..task import DEFAULTS
 from ..physics.reference import simulate_reference
 from ..scenarios import thesis_low_speed
 
-TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 500, "kernel_ms": 50.0}
+TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}
 
 
 def kernel_run(params: ModelParams, sc, record: bool):
@@ -145,8 +147,53 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int) -> 
     return lines
 
 
+def _best_us(f, n: int, repeats: int = 5) -> float:
+    """Best-of-``repeats`` wall time of ``f()``, µs per call over ``n`` calls."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            f()
+        best = min(best, (time.perf_counter() - t0) / n * 1e6)
+    return best
+
+
+def profile_table(n: int = 2000) -> list[str]:
+    """Where one step of ``gymnasium.make("LocoTraction-v0")`` spends its time (thesis_medium_speed,
+    zero actions, best of 5), by timing each layer and subtracting the one below."""
+    import gymnasium as gym
+    env = gym.make("LocoTraction-v0")
+    u = env.unwrapped
+    env.reset(seed=0, options={"scenario": "thesis_medium_speed", "initial_speed": 5.0})
+    a = np.zeros(6, np.float32)
+    task, ph = u.task, u.physics
+    acts = task.check_actions(a)
+    for _ in range(50):
+        env.step(a)
+    t_env = _best_us(lambda: env.step(a), n)
+    t_unwrapped = _best_us(lambda: u.step(a), n)
+    t_task = _best_us(lambda: task.step(acts, [u.np_random]), n)
+    t_info = _best_us(task.single_info, n)
+    t_phys = _best_us(lambda: ph.step(np.zeros((1, 6))), n)
+    n_sub, ph.n_sub = ph.n_sub, 0  # the task step without its kernel substeps
+    t_task0 = _best_us(lambda: task.step(acts, [u.np_random]), n)
+    ph.n_sub = n_sub
+    kernel = t_task - t_task0
+    rows = [("kernel: 20 substeps of 0.5 ms (inside the compiled task step)", kernel),
+            ("task step without the substeps: call, sensors, observation, reward, info row", t_task0),
+            ("info dict of the single env (`single_info`)", t_info),
+            ("rest of `LocoTractionEnv.step` (action check, reward, dict copy)", t_unwrapped - t_task - t_info),
+            ("Gymnasium wrappers (TimeLimit, OrderEnforcing, PassiveEnvChecker)", t_env - t_unwrapped)]
+    lines = [f"Where one single-env step goes (`thesis_medium_speed` from 5 km/h, zero actions, best of 5 × {n}): "
+             f"{t_env:.1f} µs in all; `LocoPhysics(1).step` alone (kernel + its Python call) {t_phys:.1f} µs.", "",
+             "| part | µs per step | share |", "|---|---|---|"]
+    lines += [f"| {name} | {us:.1f} | {us / t_env * 100:.0f} % |" for name, us in rows]
+    return lines
+
+
 def train_rate(timesteps: int) -> list[str]:
-    """Timesteps per second of ``train.py`` with the default hyperparameters (no evaluation)."""
+    """Timesteps per second of ``train.py`` with the default hyperparameters (no evaluation), and
+    the env's share of it (the same number of vector-env steps with random actions)."""
     root = Path(__file__).resolve().parents[2]
     sys.path.insert(0, str(root))
     import train
@@ -155,8 +202,14 @@ def train_rate(timesteps: int) -> list[str]:
         train.main(["-n", str(timesteps), "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                     "-o", tmp])
         meta = json.loads((Path(tmp) / "metadata.json").read_text())
+    env_rate = vector_env_rate(meta["n_envs"], env_steps=meta["timesteps"])
+    env_s = meta["timesteps"] / env_rate
+    wall = meta["wall_time_s"]
     return [f"SB3 PPO training, default `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} timesteps: "
-            f"{meta['steps_per_second']:,.0f} timesteps/s ({meta['wall_time_s']:.1f} s, incl. PPO updates)."]
+            f"{meta['steps_per_second']:,.0f} timesteps/s (target ≥ {TARGETS['train']:,}; {wall:.1f} s). Of that, "
+            f"stepping the env alone takes {env_s:.1f} s ({env_rate:,.0f} env-steps/s, {env_s / wall * 100:.0f} %); "
+            f"PPO's own work (policy calls during rollouts, VecNormalize, gradient updates) the other "
+            f"{wall - env_s:.1f} s ({(wall - env_s) / wall * 100:.0f} %)."]
 
 
 def main(argv: list[str] | None = None) -> str:
@@ -179,6 +232,7 @@ def main(argv: list[str] | None = None) -> str:
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
     lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000)
+    lines += [""] + profile_table(200 if quick else 2000)
     if not (quick or args.no_train):
         lines += [""] + train_rate(16384 * 6)
     lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]
