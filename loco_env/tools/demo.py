@@ -1,11 +1,11 @@
-"""Main job until the benchmark exists: the thesis low-speed scenario, summarised.
+"""The thesis low-speed scenario with the notch alone, summarised (no controller).
 
     python -m loco_env.tools.demo [--duration 10] [--plot out.png]
 
-Notch 8 from 10 km/h on dry rail, wet from where the locomotive reaches
-11 km/h, dry again where it reaches 12.5 km/h (thesis §4.2), with the notch
-alone (no adhesion controller yet).  Prints the per-axle summary and the
-kernel's speed (simulated seconds per wall second).
+Notch 8 from 10 km/h on dry rail, wet from where an ideal adhesion-limited run reaches
+11 km/h, dry again where it reaches 12.5 km/h (thesis §4.2; patch placement in
+``loco_env/scenarios.py``).  The notch alone slips on the wet patch.  Prints the per-axle
+summary and the physics' speed (simulated seconds per wall second).
 """
 from __future__ import annotations
 
