@@ -93,8 +93,11 @@ class LocoTractionEnv(gym.Env):
     ``gymnasium.make("LocoTraction-v0", control_period=0.01, wear_weight=0.2,
     reward_mode="scalar", scenario="random", sensors=None, privileged=False,
     power_density_estimate=True, params=None, episode_duration=20.0, render_mode=None)``
-    — ``scenario``: default when reset gives none; ``params``: a ``ModelParams``;
-    ``episode_duration``: seconds over which random patches are placed.
+    — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
+    takes the same); ``scenario``: default when reset gives none; ``params``: a
+    ``ModelParams``; ``episode_duration``: seconds over which random patches are placed, and
+    the number of periods of the registered TimeLimit.  ``env.unwrapped.physics`` is the
+    ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
     * v0: initial version (before its first release, ``info`` gained ``body_pitch`` and
@@ -102,6 +105,13 @@ class LocoTractionEnv(gym.Env):
       observations unchanged).  Golden trajectories (``tests/golden``, regenerated only
       with ``python -m loco_env.tools.golden``) recorded 2026-12-14 from this version;
       ``observation_scales``, ``friction`` (single) and ``friction_maps`` (vector) added.
+      Issue 11 (physics layer ``LocoPhysics``, the whole task step compiled): dynamics, reward,
+      info and the sensor streams unchanged, bit for bit against the golden trajectories; the
+      speed observation scale is now derived from ``DriveParams.max_speed`` (35.5555… m/s instead
+      of the typed 35.5556, 1.6e-6 relative), which moves the closed-loop benchmark of the
+      feedback policies within their episode spread (with the old scale it is reproduced
+      exactly).  Constructor arguments are ``TaskConfig``'s fields (one list of defaults);
+      an unknown one raises ``TypeError`` naming it.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}
