@@ -8,6 +8,7 @@ from gymnasium.envs.registration import register, registry
 from .params import (CONDITIONS, ContactCondition, ContactParams, DriveParams, LocomotiveParams, ModelParams,
                      TrainParams, WearParams)
 from .physics.contact import adhesion_coefficient
+from .physics.loco import LocoPhysics
 from .physics.multibody import modal_analysis
 from .sensors import SensorParams
 from .simulator import Simulator
@@ -20,6 +21,6 @@ if ENV_ID not in registry:
              vector_entry_point="loco_env.vector:LocoTractionVectorEnv", max_episode_steps=_DEFAULTS.episode_steps)
 
 __all__ = ["CONDITIONS", "ContactCondition", "ContactParams", "DriveParams", "LocomotiveParams", "ModelParams",
-           "TrainParams", "WearParams", "SensorParams", "adhesion_coefficient", "modal_analysis", "Simulator",
+           "TrainParams", "WearParams", "SensorParams", "adhesion_coefficient", "modal_analysis", "LocoPhysics", "Simulator",
            "FrictionMap", "ENV_ID"]
 __version__ = "0.1.0"

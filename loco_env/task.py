@@ -235,9 +235,11 @@ class TractionTask:
         if self._step_entry is not None:
             return self._step_entry(*args)
         rc = self._step_fn(*args)
-        from numba import typeof
-        overload = self._step_fn.overloads.get(tuple(typeof(a) for a in args))
-        self._step_entry = overload.entry_point if overload is not None else None
+        overloads = getattr(self._step_fn, "overloads", None)  # None under NUMBA_DISABLE_JIT
+        if overloads is not None:
+            from numba import typeof
+            overload = overloads.get(tuple(typeof(a) for a in args))
+            self._step_entry = overload.entry_point if overload is not None else None
         return rc
 
     def step(self, actions: np.ndarray, rngs: list[np.random.Generator], active: np.ndarray | None = None) -> None:

@@ -25,7 +25,8 @@ from .drive import check_notch
 from .layout import (N_OUT, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL,
                      OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_WEAR_INDEX, PackedModel, Track,
                      initial_state, pack_model)
-from .multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
+from .multibody import (BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, SPIN_DOFS,
+                        WHEEL_Z_DOFS)
 from .wear import wear_regime
 
 ENERGY_NAMES = ("motor", "creep", "damper", "resistance", "grade", "lift")
@@ -156,7 +157,7 @@ class LocoPhysics:
     @property
     def vertical_displacement(self) -> dict[str, np.ndarray]:
         """Vertical displacements from static equilibrium, m: body (n, 1), bogies (n, 2), wheelsets (n, 6)."""
-        return {"body": self.X[:, 1:2].copy(), "bogies": self.X[:, list(BOGIE_Z_DOFS)].copy(),
+        return {"body": self.X[:, [BODY_Z]].copy(), "bogies": self.X[:, list(BOGIE_Z_DOFS)].copy(),
                 "wheelsets": self.X[:, list(WHEEL_Z_DOFS)].copy()}
 
     @property

@@ -19,7 +19,7 @@ from .drive import tractive_envelope_numpy
 from .layout import (P_GRADE_LOCO, P_GRADE_TRAIN, P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, PackedModel,
                      initial_state, pack_model)
 from .wear import mass_loss_rate_numpy
-from .multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
+from .multibody import BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
 
 
 @dataclass
@@ -147,7 +147,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
         mech[i] = 0.5 * np.sum(m.mass * y[n:2 * n] ** 2) + 0.5 * y[:n] @ m.K @ y[:n]
     names = ("motor", "creep", "damper", "resistance", "grade", "lift")
     energy = {nm: Y[:, 2 * n + 6 + i] for i, nm in enumerate(names)}
-    return ReferenceResult(sol.t, Y[:, n], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech, sol.nfev)
+    return ReferenceResult(sol.t, Y[:, n + BODY_X], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech, sol.nfev)
 
 
 def _area(params: ModelParams, wheel_load: float) -> tuple[float, float]:
