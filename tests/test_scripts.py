@@ -48,3 +48,9 @@ def test_perf_quick_prints_every_section():
     text = perf.main(["--quick", "--output", "-"])
     for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor"):
         assert key in text, key
+
+
+def test_layout_probe_runs():
+    from loco_env.tools import layout_probe
+    text = layout_probe.main(["--copies", "4", "--reps", "2"])
+    assert "structure of arrays" in text and "float32" in text
