@@ -168,6 +168,11 @@ class TractionTask:
     def maps(self):
         return self.physics.maps
 
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_step_entry"] = None  # a compiled entry point does not pickle; found again on the first step
+        return state
+
     # -- radar-noise blocks ----------------------------------------------------
     def _sync_stream(self, i: int, rng: np.random.Generator) -> None:
         """Put ``rng`` where drawing the used normals one at a time would have left it."""
