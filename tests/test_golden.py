@@ -1,8 +1,9 @@
 """Golden trajectories: replay the recorded episodes of tests/golden/ and require equality.
 
 Regenerate with ``python -m loco_env.tools.golden`` only on purpose, and record why in the
-env's Version History (loco_env/env.py).  Each stored array must be bit-identical, except the
-keys listed in TOLERANCE, each with its relative bound and the reason the computation changed.
+env's Version History (loco_env/env.py).  Each stored array must match to the bound of
+ALL_KEYS (or of its entry in TOLERANCE), relative to the array's peak |value|; each bound
+says why the computation is no longer bit-identical to the recording.
 """
 import json
 
@@ -11,7 +12,11 @@ import pytest
 
 from loco_env.tools import golden
 
-# key -> (max deviation relative to the key's peak, reason).  Keys not listed must be bit-identical.
+# Every key: max deviation relative to the key's peak |value|, and why it is not zero.
+ALL_KEYS = (1e-15, "the kernel's Newton is warm-started and stops at a 1e-12 m/s residual since issue 11 (it ran "
+                   "exactly four iterations when the goldens were recorded): it reaches the same slips up to the "
+                   "last bits of values near zero (largest seen: 3.4e-19 of the peak)")
+# key -> (tolerance, reason) where a key needs more than ALL_KEYS.
 TOLERANCE: dict[str, tuple[float, str]] = {
     "obs.speed": (2e-6, "the speed scale is derived from DriveParams.max_speed = 128/3.6 m/s since issue 11; the "
                         "golden runs used the rounded 35.5556 (1.6e-6 relative)"),
@@ -37,7 +42,7 @@ def test_replay_matches_golden(case):
     assert json.loads(str(stored["__meta__"]))["case"]["name"] == case.name
     cols = {"speed": int(stored["obs"].shape[-1]) - 3}  # the scalar 'speed' entry (see TOLERANCE)
     dev = golden.compare(golden.split_columns(stored, "obs", cols), golden.split_columns(golden.record(case), "obs", cols))
-    bad = {k: d for k, d in dev.items() if d > TOLERANCE.get(k, (0.0, ""))[0]}
+    bad = {k: d for k, d in dev.items() if d > TOLERANCE.get(k, ALL_KEYS)[0]}
     assert not bad, f"{case.name}: deviations beyond tolerance (relative): {bad}"
 
 
