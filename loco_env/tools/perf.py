@@ -170,21 +170,29 @@ def profile_table(n: int = 2000) -> list[str]:
     acts = task.check_actions(a)
     for _ in range(50):
         env.step(a)
-    t_env = _best_us(lambda: env.step(a), n)
-    t_unwrapped = _best_us(lambda: u.step(a), n)
-    t_task = _best_us(lambda: task.step(acts, [u.np_random]), n)
-    t_info = _best_us(task.single_info, n)
-    t_phys = _best_us(lambda: ph.step(np.zeros((1, 6))), n)
-    n_sub, ph.n_sub = ph.n_sub, 0  # the task step without its kernel substeps
-    t_task0 = _best_us(lambda: task.step(acts, [u.np_random]), n)
-    ph.n_sub = n_sub
+    n_sub = ph.n_sub
+
+    def task_no_substeps():  # the task step without its kernel substeps
+        ph.n_sub = 0
+        task.step(acts, [u.np_random])
+        ph.n_sub = n_sub
+
+    parts = {"env": lambda: env.step(a), "unwrapped": lambda: u.step(a),
+             "task": lambda: task.step(acts, [u.np_random]), "info": task.single_info,
+             "phys": lambda: ph.step(np.zeros((1, 6))), "task0": task_no_substeps}
+    best = dict.fromkeys(parts, float("inf"))
+    for _ in range(7):  # interleaved, so that every part sees the same machine (its speed drifts)
+        for name, f in parts.items():
+            best[name] = min(best[name], _best_us(f, n // 4, repeats=1))
+    t_env, t_unwrapped, t_task, t_info, t_phys, t_task0 = (best[k] for k in parts)
     kernel = t_task - t_task0
     rows = [("kernel: 20 substeps of 0.5 ms (inside the compiled task step)", kernel),
             ("task step without the substeps: call, sensors, observation, reward, info row", t_task0),
             ("info dict of the single env (`single_info`)", t_info),
             ("rest of `LocoTractionEnv.step` (action check, reward, dict copy)", t_unwrapped - t_task - t_info),
             ("Gymnasium wrappers (TimeLimit, OrderEnforcing, PassiveEnvChecker)", t_env - t_unwrapped)]
-    lines = [f"Where one single-env step goes (`thesis_medium_speed` from 5 km/h, zero actions, best of 5 × {n}): "
+    lines = [f"Where one single-env step goes (`thesis_medium_speed` from 5 km/h, zero actions, best of 7 × "
+             f"{n // 4}, parts interleaved): "
              f"{t_env:.1f} µs in all; `LocoPhysics(1).step` alone (kernel + its Python call) {t_phys:.1f} µs.", "",
              "| part | µs per step | share |", "|---|---|---|"]
     lines += [f"| {name} | {us:.1f} | {us / t_env * 100:.0f} % |" for name, us in rows]
