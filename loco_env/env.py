@@ -95,8 +95,8 @@ class LocoTractionEnv(gym.Env):
     power_density_estimate=True, params=None, episode_duration=20.0, render_mode=None)``
     — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
     takes the same); ``scenario``: default when reset gives none; ``params``: a
-    ``ModelParams``; ``episode_duration``: seconds over which random patches are placed, and
-    the number of periods of the registered TimeLimit.  ``env.unwrapped.physics`` is the
+    ``ModelParams``; ``episode_duration``: seconds over which random patches are placed (the
+    registered TimeLimit is the default episode's 2000 periods, whatever the period).  ``env.unwrapped.physics`` is the
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History

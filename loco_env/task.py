@@ -64,7 +64,8 @@ class TaskConfig:
     privileged: bool = False
     power_density_estimate: bool = True
     episode_duration: float = 20.0
-    """Episode length, s: random patches are placed over it; the TimeLimit is its number of periods."""
+    """Episode length, s, over which random patches are placed; at the default period it is also
+    the registered TimeLimit (``DEFAULTS.episode_steps`` = 2000 periods)."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.wear_weight) and self.wear_weight >= 0):

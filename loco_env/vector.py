@@ -17,7 +17,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .env import reward_space
-from .task import TERM_COLUMNS, TaskConfig, TractionTask
+from .task import DEFAULTS, TERM_COLUMNS, TaskConfig, TractionTask
 
 
 class LocoTractionVectorEnv(VectorEnv):
@@ -36,7 +36,8 @@ class LocoTractionVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError(f"render_mode={render_mode!r}: LocoTractionVectorEnv does not render; render a single LocoTractionEnv")
         self.config = TaskConfig.from_kwargs(**kwargs)
-        max_episode_steps = self.config.episode_steps if max_episode_steps is None else max_episode_steps
+        # default: the registered TimeLimit of the single env (DEFAULTS' episode, whatever the period)
+        max_episode_steps = DEFAULTS.episode_steps if max_episode_steps is None else max_episode_steps
         if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
             raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         mode = AutoresetMode(autoreset_mode)
@@ -124,8 +125,8 @@ class LocoTractionVectorEnv(VectorEnv):
             final_obs = np.empty(self.num_envs, dtype=object)
             for i in done:
                 final_obs[i] = task.obs[i]
-            infos["final_obs"] = final_obs
             infos["final_info"] = dict(infos)
+            infos["final_obs"] = final_obs
             infos["_final_obs"] = infos["_final_info"] = mask
             step_block = task.block
             task.reset(done, self.rngs, [None] * done.size)

@@ -254,3 +254,18 @@ def test_sb3_adapter_same_step_reset():
     o, _ = single.reset(seed=4)
     venv.seed(3)
     assert np.array_equal(venv.reset()[1], o)
+
+
+def test_same_step_autoreset_reports_final_and_reset_state():
+    venv = LocoTractionVectorEnv(num_envs=3, max_episode_steps=4, autoreset_mode="SameStep")
+    venv.reset(seed=5)
+    for _ in range(4):
+        obs, rew, term, trunc, info = venv.step(np.full((3, 6), -0.2))
+    assert trunc.all() and info["_final_info"].all() and "final_obs" not in info["final_info"]
+    final = info["final_info"]
+    assert np.all(final["time"] == pytest.approx(0.04)) and np.all(info["time"] == 0.0)
+    for i in range(3):  # the final observation is the 4th step's, the returned one the next episode's
+        assert not np.array_equal(info["final_obs"][i], obs[i])
+    # the reward terms of reset copies stay those of the final step
+    np.testing.assert_array_equal(info["reward_traction"], final["reward_traction"])
+    np.testing.assert_array_equal(rew, final["reward_traction"] + final["reward_wear"])
