@@ -38,6 +38,7 @@ from tqdm import tqdm
 
 from agents.seeds import BENCHMARK_SEED
 from loco_env.params import WearParams
+from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from loco_env.scenarios import THESIS_CASES
 from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
@@ -249,9 +250,14 @@ def reward_matrix(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+GRINDING_REFERENCE = "pi_creep"  # the regrinding columns are relative to the thesis' creep controller
+
+
 def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per policy over the suite: mean of the per-scenario mean rewards and utilisations,
-    total mass loss per suite pass (sum over scenarios of the per-episode mean)."""
+    total mass loss per suite pass (sum over scenarios of the per-episode mean), and the rail
+    grinding interval and regrinding cost relative to ``pi_creep`` from that mass loss (thesis
+    Ch. VI, ``loco_env.physics.wear.grinding_interval_ratio``; NaN without a pi_creep row)."""
     out = []
     for pol in dict.fromkeys(r["policy"] for r in rows):
         sel = [r for r in rows if r["policy"] == pol]
@@ -260,16 +266,24 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "mass_loss_g": float(np.sum([r["mass_loss_g"] for r in sel])),
                     "slip_events": float(np.sum([r["slip_events"] for r in sel])),
                     "time_above_s": float(np.sum([r["time_above_s"] for r in sel]))})
+    ref = next((r["mass_loss_g"] for r in out if r["policy"] == GRINDING_REFERENCE), None)
+    for r in out:
+        ok = ref is not None and ref > 0 and r["mass_loss_g"] > 0
+        r["grinding_interval"] = float(grinding_interval_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
+        r["regrinding_cost"] = float(regrinding_cost_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
     return sorted(out, key=lambda r: -r["mean_reward"])
 
 
 def markdown(rows: list[dict[str, Any]], header: str) -> str:
     """The overall ranking, then one table per scenario (mean ± std over episodes)."""
     lines = [header, "", "### Over the suite (ranked by mean reward)", "",
-             f"| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>{PD_THRESHOLD:g} (s) |", "|---|---|---|---|---|---|"]
+             f"| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>{PD_THRESHOLD:g} (s) "
+             f"| grinding interval vs {GRINDING_REFERENCE} | regrinding cost vs {GRINDING_REFERENCE} |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in overall(rows):
         lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
-                     f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} |")
+                     f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} | {r['grinding_interval']:.2f}× "
+                     f"| {r['regrinding_cost'] * 100:.0f} % |")
     lines += ["", "### Mean reward per step, by scenario", "", *reward_matrix(rows)]
     for sc in dict.fromkeys(r["scenario"] for r in rows):
         sel = [r for r in rows if r["scenario"] == sc]

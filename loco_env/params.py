@@ -299,6 +299,10 @@ class WearParams:
     """Lewis–Olofsson regime I/II boundary of Tγ/A, N/mm² (RD §6)."""
     index_severe_limit: float = 77.2
     """Lewis–Olofsson regime II/III boundary of Tγ/A, N/mm² (RD §6)."""
+    grinding_exponent: float = 0.5
+    """e in "optimum grinding interval ∝ (wear growth rate)^−e", - (Ch. VI: its text says inversely
+    proportional, e = 1, but its 2.36× / 2.77× from mass-loss rates of 18 % / 13 % are e = 0.5;
+    docs/model.md interpretation 38)."""
 
     def __post_init__(self) -> None:
         _check_positive(self)

@@ -181,3 +181,16 @@ def test_shipped_agent_observation_layout_matches_env(name):
         feature, _, axle = n.rpartition("_")
         value = decoded[feature][int(axle) - 1] if axle.isdigit() else decoded[n]
         assert value == pytest.approx(scale, rel=2e-6), n
+
+
+def test_overall_regrinding_columns_are_relative_to_pi_creep():
+    rows = [{"policy": p, "scenario": s, "mean_reward": 0.5, "utilisation": 1.0, "mass_loss_g": m, "slip_events": 0.0,
+             "time_above_s": 0.0} for p, m in (("pi_creep", 1.0), ("wear_pi", 0.18)) for s in ("a", "b")]
+    out = {r["policy"]: r for r in benchmark.overall(rows)}
+    assert out["pi_creep"]["grinding_interval"] == 1.0 and out["pi_creep"]["regrinding_cost"] == 1.0
+    # Ch. VI: 18 % of the creep controller's wear → 2.36× the grinding interval, 42.4 % of the cost
+    assert out["wear_pi"]["grinding_interval"] == pytest.approx(2.357, abs=1e-3)
+    assert out["wear_pi"]["regrinding_cost"] == pytest.approx(0.424, abs=1e-3)
+    assert np.isnan(benchmark.overall([dict(rows[2], policy="x")])[0]["grinding_interval"])  # no reference row
+    assert "grinding interval vs pi_creep" in benchmark.markdown(benchmark.summarise(
+        [dict(r, **{k: 0.0 for k in benchmark.METRICS if k not in r}) for r in rows]), "h")

@@ -68,3 +68,17 @@ def test_friction_map_lookup_and_validation():
     assert pos[0] == -1e30 and table.shape == (3, 6)
     fm = FrictionMap.from_list([(0.0, "fm")]).packed(le.WearParams())[1]
     assert fm[1, 5] == pytest.approx(1 / 4.7)
+
+
+def test_regrinding_model_reproduces_the_thesis_figures():
+    """Ch. VI: wear control cuts the mass-loss rate to 18 % (dry) / 13 % (FM) of creep control →
+    grinding intervals 2.36× / 2.77× and regrinding cost 42.4 % / 36 % (interpretation 38)."""
+    from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
+    np.testing.assert_allclose(grinding_interval_ratio([0.18, 0.13], 1.0), [2.36, 2.77], atol=0.005)
+    np.testing.assert_allclose(regrinding_cost_ratio([0.18, 0.13], 1.0), [0.424, 0.36], atol=0.0015)
+    assert grinding_interval_ratio(2.0, 2.0) == 1.0
+    # the thesis' text ("inversely proportional", e = 1) would give 5.56× / 7.69× instead
+    e1 = le.WearParams(grinding_exponent=1.0)
+    np.testing.assert_allclose(grinding_interval_ratio([0.18, 0.13], 1.0, e1), [1 / 0.18, 1 / 0.13])
+    with pytest.raises(ValueError, match="mass losses"):
+        grinding_interval_ratio(0.0, 1.0)

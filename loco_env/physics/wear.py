@@ -6,6 +6,8 @@
     mass-loss rate          dm/dt = k0 μ N s V = k0 P (PE eq. 3), with the
         piecewise k0 of docs/model.md: k0_mild below q_c = 34 W/mm², the
         power above q_c at k0_severe; divided by 4.7 under friction modifier.
+    regrinding (Ch. VI)     grinding interval ∝ (wear growth rate)^−e, regrinding cost
+                            per tonne-km ∝ 1 / interval; relative to a reference policy.
 """
 from __future__ import annotations
 
@@ -38,3 +40,20 @@ def wear_regime(wear_index, w: WearParams | None = None) -> np.ndarray:
     w = w or WearParams()
     wi = np.asarray(wear_index, dtype=float)
     return 1 + (wi >= w.index_mild_limit).astype(int) + (wi >= w.index_severe_limit).astype(int)
+
+
+def grinding_interval_ratio(mass_loss, reference_mass_loss, w: WearParams | None = None):
+    """Rail grinding interval of a policy relative to a reference policy run on the same
+    traffic, - (thesis Ch. VI): (reference wear growth / this policy's)^e, the wear growth
+    rate taken as the mass-loss rate (any unit, the same for both)."""
+    w = w or WearParams()
+    m = np.asarray(mass_loss, dtype=float)
+    ref = np.asarray(reference_mass_loss, dtype=float)
+    if np.any(m <= 0) or np.any(ref <= 0):
+        raise ValueError(f"mass losses must be > 0, got {m!r} and reference {ref!r}")
+    return (ref / m) ** w.grinding_exponent
+
+
+def regrinding_cost_ratio(mass_loss, reference_mass_loss, w: WearParams | None = None):
+    """Regrinding cost of a policy relative to the reference, - (Ch. VI: cost ∝ 1 / interval)."""
+    return 1.0 / grinding_interval_ratio(mass_loss, reference_mass_loss, w)

@@ -23,6 +23,7 @@ from ..params import CONDITIONS, ContactParams, LocomotiveParams, ModelParams, T
 from ..physics.contact import adhesion_coefficient
 from ..physics.drive import tractive_envelope_numpy
 from ..physics.multibody import modal_analysis
+from ..physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from ..simulator import Simulator
 from ..track import FrictionMap
 
@@ -30,6 +31,7 @@ KMH = 1 / 3.6
 EXACT_1MS = {"control_period": 1e-3, "sensors": False}
 AREA_MM2 = np.pi * ContactParams().semi_axis_a * ContactParams().semi_axis_b * 1e6  # at the static wheel load, mm² (§3.2.2)
 WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N
+GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval × and regrinding cost vs creep ctrl
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
 
@@ -436,6 +438,26 @@ def case_wear(out: Path, quick: bool) -> Case:
             claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
                                 "" if ok else (why or "our P/A estimate, wear-PI reading (interpretation 24) and k0 "
                                                "calibration (interpretation 14) settle at a different creep")))
+        # Ch. VI regrinding model on our mass-loss ratio: interval (creep / wear)^e, cost its inverse
+        gi, gc = float(grinding_interval_ratio(ml, 1.0)), float(regrinding_cost_ratio(ml, 1.0))
+        t_gi, t_gc = GRINDING_THESIS[cond]
+        for what, th, ours, ok in (
+                ("grinding interval, wear / creep ctrl", f"× {t_gi} (Ch. VI)", f"× {gi:.2f}",
+                 abs(gi - t_gi) / t_gi <= 0.15),
+                ("regrinding cost, wear / creep ctrl", f"{t_gc * 100:.1f} % (Ch. VI)", f"{gc * 100:.1f} %",
+                 abs(gc - t_gc) / t_gc <= 0.15)):
+            claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
+                                "" if ok else f"follows from our mass-loss-rate ratio {ml * 100:.0f} % (thesis "
+                                              f"{t[3] * 100:.0f} %) through the thesis' own model"))
+    e1 = {c: 1.0 / thesis[c][3] for c in thesis}
+    claims.append(Claim("regrinding model: optimum grinding interval ∝ 1 / wear growth rate (Ch. VI text)",
+                        f"× {GRINDING_THESIS['dry'][0]} / × {GRINDING_THESIS['fm'][0]} from mass-loss rates "
+                        f"{thesis['dry'][3] * 100:.0f} % / {thesis['fm'][3] * 100:.0f} %",
+                        f"1 / rate gives × {e1['dry']:.2f} / × {e1['fm']:.2f}; the printed figures are "
+                        f"(1 / rate)^0.5 = × {grinding_interval_ratio(thesis['dry'][3], 1.0):.2f} / "
+                        f"× {grinding_interval_ratio(thesis['fm'][3], 1.0):.2f}", False,
+                        "thesis inconsistency: its text says inversely proportional, its numbers are the square "
+                        "root; we follow the numbers (WearParams.grinding_exponent = 0.5, interpretation 38)"))
     text += "\n".join(rows) + "\n\n"
     _history_plot(out / "wear_low_speed.png", low, "thesis_wear_low_speed, 1 ms, exact sensors")
     high = controlled({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_high_speed", sec)
