@@ -110,9 +110,7 @@ class LocoTractionEnv(gym.Env):
       speed observation scale is now derived from ``DriveParams.max_speed`` (35.5555… m/s instead
       of the typed 35.5556, 1.6e-6 relative), which moves the closed-loop benchmark of the
       feedback policies within their episode spread (with the old scale it is reproduced
-      exactly).  The kernel's Newton is warm-started and stops at a 1e-12 m/s residual: the golden
-      trajectories hold to 3.4e-19 of each signal's peak and the benchmark is unchanged.
-      Constructor arguments are ``TaskConfig``'s fields (one list of defaults); an unknown one
+      exactly).  Constructor arguments are ``TaskConfig``'s fields (one list of defaults); an unknown one
       raises ``TypeError`` naming it.
     """
 

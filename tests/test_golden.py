@@ -12,10 +12,8 @@ import pytest
 
 from loco_env.tools import golden
 
-# Every key: max deviation relative to the key's peak |value|, and why it is not zero.
-ALL_KEYS = (1e-15, "the kernel's Newton is warm-started and stops at a 1e-12 m/s residual since issue 11 (it ran "
-                   "exactly four iterations when the goldens were recorded): it reaches the same slips up to the "
-                   "last bits of values near zero (largest seen: 3.4e-19 of the peak)")
+# Every key: max deviation relative to the key's peak |value|, and why it is not zero (0: unchanged).
+ALL_KEYS = (0.0, "the computation is unchanged since the recording")
 # key -> (tolerance, reason) where a key needs more than ALL_KEYS.
 TOLERANCE: dict[str, tuple[float, str]] = {
     "obs.speed": (2e-6, "the speed scale is derived from DriveParams.max_speed = 128/3.6 m/s since issue 11; the "

@@ -14,8 +14,8 @@ Method (docs/model.md §6): Strang splitting with substep h,
     w_j = ω_j r − V_b solve
         w_j⁺ = w_j + h r T_j / I − h ρ L_bh ΣT / I_b − h (r²/I) F_j(w_j⁺) − h β Σ_k F_k(w_k⁺),
     β = 1/m_bx + L_bh²/I_b, by Newton's method (diagonal + rank-one Jacobian,
-    Sherman–Morrison; warm-started, stopped at a 1e-12 m/s residual), which removes the
-    stiff spin/creep time scale (up to ~10⁴ s⁻¹ at 1 km/h).  Creep uses the bogie contact speed V_b frozen over h.
+    Sherman–Morrison), which removes the stiff spin/creep time scale (up to
+    ~10⁴ s⁻¹ at 1 km/h).  Creep uses the bogie contact speed V_b frozen over h.
 Work accumulators use mid-step velocities, so the discrete energy balance closes.
 """
 from __future__ import annotations
@@ -37,13 +37,11 @@ from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, E_
                      P_VRAMP)
 from .multibody import AXLE_STRIDE, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
-NEWTON_MAX_ITERATIONS = 6
-NEWTON_TOL = 1e-12  # m/s: residual of the implicit slip equations at which Newton stops
+NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)
 # Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
 (S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM) = range(0, 30, 3)
 S_TENV = 30  # 6 envelope torques
-S_DW = 36  # 6 slip changes over the previous substep (Newton's warm start; zero at a period's start)
-N_SCRATCH = 42
+N_SCRATCH = 36
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -164,7 +162,6 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
     mass_loss = x[2 * n + AFTER_MASS_LOSS:2 * n + AFTER_MASS_LOSS + 6]
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
     tenv = sc[S_TENV:S_TENV + 6]
-    dw_prev = sc[S_DW:S_DW + 6]
     _drive_torques(x, n, comp, notch, P, tq, tenv)
     w0 = sc[S_W0:S_W0 + 3]
     wn = sc[S_WN:S_WN + 3]
@@ -194,39 +191,41 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
             ilo[i], ihi[i], lam[i] = _segment(pos, fpos, ftrans)
             w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
             wn[i] = w0[i]
-        # Newton on the three new slip velocities of this bogie: J = diag(1 + a d_i) + beta 1 d^T,
-        # solved by Sherman-Morrison; warm-started with this bogie's change over the previous
-        # substep, stopped once every residual is below NEWTON_TOL (the forces are then those at
-        # the converged slips).
-        for i in range(3):
-            wn[i] = w0[i] + dw_prev[3 * k + i]
-        for it in range(NEWTON_MAX_ITERATIONS + 1):
+        # Newton on the three new slip velocities of this bogie:
+        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
+        # moves no slip has reached the fixed point: every later one would repeat it exactly.
+        settled = False
+        for it in range(NEWTON_ITERATIONS):
             sum_f = 0.0
             for i in range(3):
                 fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
                 sum_f += fz[i]
-            if it == NEWTON_MAX_ITERATIONS:
-                break
             d_y = 0.0
             d_z = 0.0
-            worst = 0.0
             for i in range(3):
                 j = 3 * k + i
                 wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
                 res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
-                worst = max(worst, abs(res))
                 dd = max(1.0 + a_spin * dz[i], 1e-6)
                 yy[i] = -res / dd
                 d_y += dz[i] * yy[i]
                 d_z += dz[i] * beta / dd
-            if worst <= NEWTON_TOL:
-                break
             corr = d_y / (1.0 + d_z)
+            settled = True
             for i in range(3):
                 dd = max(1.0 + a_spin * dz[i], 1e-6)
-                wn[i] += yy[i] - beta / dd * corr
-        for i in range(3):
-            dw_prev[3 * k + i] = wn[i] - w0[i]
+                w_next = wn[i] + (yy[i] - beta / dd * corr)
+                if w_next != wn[i]:
+                    settled = False
+                wn[i] = w_next
+            if settled:
+                break
+        # Forces at the converged slips (already known if Newton settled), then the impulses.
+        if not settled:
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
         td_old = x[n + itb]
         x[n + ixb] += h * sum_f / mbx
         x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
@@ -297,7 +296,7 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
     iflex = model.iflex
     n = int(P[P_N_DOF])
     buf = np.empty(2 * iflex.size)
-    sc = np.zeros(N_SCRATCH)
+    sc = np.empty(N_SCRATCH)
     isc = np.empty(6, np.int64)
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
     track = P[P_ENERGY] > 0.0
@@ -340,5 +339,5 @@ def observe_row(x, notch, model, fpos, fpar, ftrans, out):
     Q = model.P.copy()
     Q[P_H] = 1e-12
     n = int(Q[P_N_DOF])
-    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, np.zeros(N_SCRATCH),
+    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, np.empty(N_SCRATCH),
              np.empty(6, np.int64), out, True)

@@ -4,7 +4,7 @@
     python -m loco_env.tools.validation --quick     # CI size: shorter runs, fewer thresholds, same claims
 
 Controller cases run the env at the thesis' timing (1 ms control period, exact
-measurements), as the thesis simulated its controllers (docs/model.md interpretation 27).
+measurements), as the thesis simulated its controllers (docs/model.md interpretation 25).
 Each case returns claims (claim, thesis value, ours, agrees?, why not) and a section of the
 report; ``agrees`` is decided by the stated tolerance, never edited by hand.
 """
@@ -110,14 +110,26 @@ def case_polach(out: Path, quick: bool) -> Case:
             at_ref = float(adhesion_coefficient(s_ref, v * KMH, q, c, p.contact))
             deg[c, v] = 1 - at_ref / peaks[c, v][1]
     thesis_deg = {("dry", 50.0): 0.07, ("wet", 50.0): 0.05, ("dry", 120.0): 0.16, ("wet", 120.0): 0.11}
+    def loss_at(c: str, kmh: float) -> float:
+        """Adhesion lost at ``kmh`` by holding the 10 km/h peak creep of condition c, -."""
+        s_ref = peaks[c, 10.0][0]
+        s_grid = np.linspace(1e-4, 0.4, 2000)
+        best = float(np.max(adhesion_coefficient(s_grid, kmh * KMH, q, c, p.contact)))
+        return 1 - float(adhesion_coefficient(s_ref, kmh * KMH, q, c, p.contact)) / best
+
     for (c, v), d in deg.items():
         ok = abs(d - thesis_deg[c, v]) <= 0.03
+        why = ""
+        if not ok:  # at which speed does the Polach law with the printed parameters lose the thesis' share?
+            grid = np.arange(50.0, 130.5, 2.5)
+            losses = np.array([loss_at(c, k) for k in grid])
+            k_match = float(np.interp(thesis_deg[c, v], losses, grid)) if losses[-1] > thesis_deg[c, v] else None
+            why = (f"the Polach law with the printed {c} parameters (Polach 2005 set) loses "
+                   f"{thesis_deg[c, v] * 100:.0f} % near {k_match:.0f} km/h" if k_match is not None else
+                   "the printed parameters never lose that much") + \
+                  (f"; Paper D never states the speed of its 'high speed' figure (data not printed)")
         claims.append(Claim(f"constant creep reference (10 km/h peak) loses adhesion at {v:.0f} km/h, {c}",
-                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok,
-                            "" if ok else f"ours falls off faster past the peak: the speed enters through the "
-                            f"slip velocity w = s V, and at {v:.0f} km/h and {peaks[c, 10.0][0] * 100:.0f} % creep "
-                            f"e^(−Bw) = {np.exp(-CONDITIONS[c].B * peaks[c, 10.0][0] * v * KMH):.2f}; Paper D's numbers imply a "
-                            "weaker decrease (its Fig. 4 data are not printed)"))
+                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok, why))
     rows = ["| condition | " + " | ".join(f"peak at {v:.0f} km/h (creep %, μ)" for v in speeds) + " |",
             "|---|---|---|---|"]
     for c in conds:
@@ -289,7 +301,7 @@ def case_pi_fuzzy(out: Path, quick: bool) -> Case:
                     f"fuzzy {f_fz / 1e3:.1f} kN vs PI {f_pi / 1e3:.1f} kN ({_rel(f_fz, f_pi) * 100:+.1f} %)",
                     f_fz >= f_pi,
                     "" if f_fz >= f_pi else "the thesis' membership functions are not printed (our ranges, "
-                    "interpretation 25); our fuzzy cuts torque earlier and restores it slower than the PI")]
+                    "interpretation 26); our fuzzy cuts torque earlier and restores it slower than the PI")]
     _history_plot(out / "pi_vs_fuzzy.png", hist, "thesis_low_speed, 1 ms, exact sensors")
     return Case("5. `pi_creep` vs `fuzzy`, low speed (Fig. 41–45)", claims,
                 "![PI vs fuzzy](validation/pi_vs_fuzzy.png)\n")
@@ -437,7 +449,7 @@ def case_wear(out: Path, quick: bool) -> Case:
         for what, th, ours, ok in checks:
             claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
                                 "" if ok else (why or "our P/A estimate, wear-PI reading (interpretation 24) and k0 "
-                                               "calibration (interpretation 14) settle at a different creep")))
+                                               "calibration (interpretation 17) settle at a different creep")))
         # Ch. VI regrinding model on our mass-loss ratio: interval (creep / wear)^e, cost its inverse
         gi, gc = float(grinding_interval_ratio(ml, 1.0)), float(regrinding_cost_ratio(ml, 1.0))
         t_gi, t_gc = GRINDING_THESIS[cond]
