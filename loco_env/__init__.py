@@ -3,7 +3,11 @@
 ``import loco_env`` registers ``LocoTraction-v0`` (single env ``loco_env.env``,
 native batched env ``loco_env.vector``).
 """
-from gymnasium.envs.registration import register, registry
+from ._cache_guard import clear_stale_caches
+
+clear_stale_caches()  # before any numba function is compiled or loaded from its cache
+
+from gymnasium.envs.registration import register, registry  # noqa: E402
 
 from .params import (CONDITIONS, ContactCondition, ContactParams, DriveParams, LocomotiveParams, ModelParams,
                      TrainParams, WearParams)

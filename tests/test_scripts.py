@@ -54,3 +54,18 @@ def test_layout_probe_runs():
     from loco_env.tools import layout_probe
     text = layout_probe.main(["--copies", "4", "--reps", "2"])
     assert "structure of arrays" in text and "float32" in text
+
+
+def test_cache_guard_clears_numba_caches_when_any_source_changes(tmp_path):
+    from loco_env._cache_guard import clear_stale_caches
+    pkg = tmp_path / "pkg"
+    (pkg / "physics" / "__pycache__").mkdir(parents=True)
+    (pkg / "physics" / "kernel.py").write_text("x = 1\n")
+    (pkg / "task_kernel.py").write_text("y = 2\n")
+    cache = pkg / "physics" / "__pycache__" / "task_kernel.task_step-1.py311.nbi"
+    cache.write_text("stale")
+    assert clear_stale_caches(pkg) and not cache.exists()          # first sight: cleared, stamped
+    cache.write_text("fresh")
+    assert not clear_stale_caches(pkg) and cache.exists()          # nothing changed: kept
+    (pkg / "physics" / "kernel.py").write_text("x = 3\n")          # the callee changes
+    assert clear_stale_caches(pkg) and not cache.exists()
