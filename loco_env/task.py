@@ -282,9 +282,9 @@ class TractionTask:
             out[name] = phys[..., base + k]
         return out
 
-    def info(self, block: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    def info(self) -> dict[str, np.ndarray]:
         """Per-copy info arrays (first axis: copy), views of the info block (fresh every step)."""
-        b = self.block if block is None else block
+        b = self.block
         o = tk.I_OUT
         info = {k: b[:, o + 6 * row:o + 6 * row + 6] for k, row in AXLE_INFO}
         seg = b[:, o + 6 * OUT_SEGMENT:o + 6 * OUT_SEGMENT + 6].astype(np.int64)
@@ -297,10 +297,10 @@ class TractionTask:
         info.update({k: b[:, c] for k, c in TERM_COLUMNS})
         return info
 
-    def single_info(self, block: np.ndarray | None = None) -> dict:
+    def single_info(self) -> dict:
         """Copy 0's info in the single env's format: per-axle arrays (views of this step's block),
         Python scalars, the condition list."""
-        row = (self.block if block is None else block)[0]
+        row = self.block[0]
         axles = row[tk.I_OUT:tk.I_OUT + 6 * N_OUT].reshape(N_OUT, 6)
         vals = row.tolist()
         info = {k: axles[r] for k, r in AXLE_INFO}

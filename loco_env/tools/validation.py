@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import CONDITIONS, ContactParams, LocomotiveParams, ModelParams, TrainParams
+from ..params import ContactParams, LocomotiveParams, ModelParams, TrainParams
 from ..physics.contact import adhesion_coefficient
 from ..physics.drive import tractive_envelope_numpy
 from ..physics.multibody import modal_analysis
