@@ -39,7 +39,7 @@ from tqdm import tqdm
 from agents.seeds import BENCHMARK_SEED
 from loco_env.params import WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
-from loco_env.scenarios import THESIS_CASES
+from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
 
@@ -149,7 +149,7 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
 def suite(episodes: int, n_random: int, scenarios: list[str] | None = None,
           seed: int = BENCHMARK_SEED) -> list[tuple[str, list[int]]]:
     """(scenario, seeds) pairs of the benchmark suite."""
-    names = scenarios or [*THESIS_CASES, RANDOM]
+    names = scenarios or [*THESIS_SUITE, RANDOM]
     out = []
     for name in names:
         if name == RANDOM:

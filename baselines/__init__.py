@@ -8,7 +8,7 @@
 |---|---|---|
 | notch | no compensation | — |
 | pi_creep | axle PI creep threshold, 4 %, P 1.5e7, I 2e5 | §3.3.1, §3.4 eq. 3.27; Paper D eq. 9 |
-| pi_creep_bogie | one PI per bogie on its largest creep | Paper A §2, Paper F §2.5 |
+| pi_creep_bogie | one PI per bogie on its largest creep, engaged above 4 %, target 3.5 %, output low-pass 2 ms | Paper A §2, Paper F §2.5 |
 | fuzzy | fuzzy torque increments from ds/dt, dμ/dt | §3.3.2 Table 3, eq. 3.18; Paper B |
 | fuzzy_smc | fuzzy creep reference + sliding mode | §3.3.3 eq. 3.19–3.25, Table 4; Paper C |
 | wear_pi | creep PI + P/A PI, smaller wins | §3.4 eq. 3.28; Paper E |

@@ -12,7 +12,7 @@ import argparse
 import platform
 import time
 
-from loco_env.scenarios import THESIS_CASES
+from loco_env.scenarios import THESIS_SUITE
 from loco_env.task import DEFAULTS
 
 from . import NAMES
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> None:
     print("| scenario | baseline | mean total force (kN) | mass loss, all wheels (mg) | axle-1 mass loss (mg) "
           "| reward (sum) | peak creep |")
     print("|---|---|---|---|---|---|---|")
-    for sc in THESIS_CASES:
+    for sc in THESIS_SUITE:
         hist = side_by_side({n: n for n in NAMES}, sc, args.seconds, seed=args.seed, env_kwargs=kw)
         for n, h in hist.items():
             print(f"| {sc} | {n} | {h['total_tractive_force'].mean() / 1e3:.1f} | "

@@ -5,7 +5,9 @@ within the drive envelope:
 
     s*_j = argmax_{s: F(s) ≤ F_env/6}  F(s)/F_env − (wear_weight/6) · g(P/A(s))
 
-(g as in ``loco_env/reward.py``; static axle load; speed = measured speed), tracked by
+(g as in ``loco_env/reward.py``; speed = measured speed; axle load N_j = the quasi-static
+weight transfer ``quasi_static_axle_loads`` at the observer's force estimates μ̂ Q_static,
+which unloads each bogie's leading axle by up to ≈ 78 kN at 600 kN), tracked by
 ``CreepTracker`` with the model force r F(s*) as feed-forward.
 """
 from __future__ import annotations
@@ -17,12 +19,14 @@ import numpy as np
 from loco_env.params import CONDITIONS, ContactCondition
 from loco_env.physics.contact import polach_force_numpy
 from loco_env.physics.drive import tractive_envelope_numpy
+from loco_env.physics.multibody import quasi_static_axle_loads
 from loco_env.reward import wear_term
 
 from .base import Controller, CreepTracker
 
 SPEED_GRID = np.linspace(0.0, 36.0, 145)  # m/s
 CREEP_GRID = np.concatenate([np.linspace(0.0, 0.05, 251)[1:], np.linspace(0.05, 0.3, 126)[1:]])
+LOAD_GRID = np.linspace(0.5, 1.5, 21)  # axle load / static axle load
 KNOWN = [c for c in CONDITIONS.values()]
 
 
@@ -60,15 +64,16 @@ class Oracle(Controller):
     def _control(self, x):
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
+        p = self.ctx.params
+        load = quasi_static_axle_loads(p, x["adhesion"] * self.ctx.static_load) / (p.loco.weight / 6)
         s_star = np.zeros_like(x["creep"])
         force = np.zeros_like(s_star)
         bound = np.zeros(s_star.shape, bool)
         for i in range(s_star.shape[0]):
             for j in range(6):
                 s_tab, f_tab, b_tab = self._table(round(float(x["true_mu0"][i, j]), 6), int(notch[i]))
-                s_star[i, j] = np.interp(v[i], SPEED_GRID, s_tab)
-                force[i, j] = np.interp(v[i], SPEED_GRID, f_tab)
-                bound[i, j] = np.interp(v[i], SPEED_GRID, b_tab) > 0.5
+                s_star[i, j], force[i, j], b = (_bilinear(t, load[i, j], v[i]) for t in (s_tab, f_tab, b_tab))
+                bound[i, j] = b > 0.5
         comp = self.tracker(x, s_star, feedforward=force * self.ctx.wheel_radius)
         # where the envelope is the optimum, pass the notch demand through unchanged
         self.tracker.reset(bound)
@@ -76,28 +81,36 @@ class Oracle(Controller):
 
     @lru_cache(maxsize=256)
     def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Reward-optimal creep, its force (N, per axle) and whether the envelope binds
-        (1/0), over SPEED_GRID."""
+        """Reward-optimal creep, its force (N, per axle) and whether the envelope binds (1/0),
+        over LOAD_GRID × SPEED_GRID."""
         p = self.ctx.params
         cond = identify(mu0)
-        q = p.loco.weight / 6
+        q = p.loco.weight / 6 * LOAD_GRID[:, None, None]
         area = np.pi * p.contact.semi_axis_a * p.contact.semi_axis_b * 1e6
-        s_opt = np.zeros(SPEED_GRID.size)
-        f_opt = np.zeros(SPEED_GRID.size)
-        b_opt = np.zeros(SPEED_GRID.size)
-        for k, v in enumerate(SPEED_GRID):
-            f_env = float(tractive_envelope_numpy(v, notch, p.drive))
-            if f_env <= 0:
-                continue
-            f = 2 * polach_force_numpy(CREEP_GRID, v, q / 2, cond, p.contact)
-            stop = int(np.argmax(f > f_env / 6)) if np.any(f > f_env / 6) else f.size
-            stop = max(stop, 1)
-            pd = np.abs(0.5 * f[:stop] * CREEP_GRID[:stop] * max(v, p.contact.min_speed)) / area
-            r = f[:stop] / f_env - self.wear_weight / 6 * wear_term(pd[:, None], p.wear.type3_power_density)
-            best = int(np.argmax(r))
-            if best == stop - 1 and stop < f.size:
-                # the envelope binds: ask for the creep just above the crossing, i.e. full envelope
-                s_opt[k], f_opt[k], b_opt[k] = CREEP_GRID[stop], f_env / 6, 1.0
-            else:
-                s_opt[k], f_opt[k] = CREEP_GRID[best], f[best]
-        return s_opt, f_opt, b_opt
+        v = SPEED_GRID[None, :, None]
+        f_env = tractive_envelope_numpy(SPEED_GRID, notch, p.drive)[None, :, None] * np.ones_like(q)
+        f = 2 * polach_force_numpy(CREEP_GRID[None, None, :], v, q / 2, cond, p.contact)
+        pd = np.abs(0.5 * f * CREEP_GRID * np.maximum(v, p.contact.min_speed)) / area
+        over = f > f_env / 6
+        stop = np.where(over.any(axis=-1), np.argmax(over, axis=-1), f.shape[-1])  # first creep above the share
+        stop = np.maximum(stop, 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = f / np.where(f_env > 0, f_env, np.inf) - self.wear_weight / 6 * wear_term(
+                pd[..., None], p.wear.type3_power_density)
+        r = np.where(np.arange(f.shape[-1]) < stop[..., None], r, -np.inf)
+        best = np.argmax(r, axis=-1)
+        binds = (best == stop - 1) & (stop < f.shape[-1])
+        li, vi = np.indices(best.shape)
+        # the envelope binds: ask for the creep just above the crossing, i.e. full envelope
+        s_opt = np.where(binds, CREEP_GRID[np.minimum(stop, f.shape[-1] - 1)], CREEP_GRID[best])
+        f_opt = np.where(binds, f_env[..., 0] / 6, f[li, vi, best])
+        live = f_env[..., 0] > 0
+        return np.where(live, s_opt, 0.0), np.where(live, f_opt, 0.0), np.where(live & binds, 1.0, 0.0)
+
+
+def _bilinear(table: np.ndarray, load: float, speed: float) -> float:
+    """``table`` (LOAD_GRID × SPEED_GRID) at (load fraction, speed m/s), clamped to the grids."""
+    k = float(np.clip(np.interp(load, LOAD_GRID, np.arange(LOAD_GRID.size)), 0, LOAD_GRID.size - 1))
+    lo = min(int(k), LOAD_GRID.size - 2)
+    w = k - lo
+    return ((1 - w) * np.interp(speed, SPEED_GRID, table[lo]) + w * np.interp(speed, SPEED_GRID, table[lo + 1]))

@@ -15,6 +15,8 @@ P_CREEP = 1.5e7          # §3.4, eq. 3.27, N·m per unit creep
 I_CREEP = 2e5            # §3.4, eq. 3.27, N·m per unit creep·s
 P_WEAR = 1.25e7          # §3.4, eq. 3.28 (printed without units; see docs/model.md)
 I_WEAR = 8e3             # §3.4, eq. 3.28
+BOGIE_TARGET_OFFSET = 0.005  # Paper F §2.5: target = threshold − 0.5 %
+BOGIE_FILTER_TAU = 0.002     # s, output low-pass "within the limitation of the motor" (Paper F §2.5; τ ours, 80 Hz)
 
 
 class PICreep(Controller):
@@ -40,16 +42,49 @@ class PICreep(Controller):
 
 
 class PICreepBogie(PICreep):
-    """``pi_creep_bogie``: the largest creep of each bogie's three axles drives one PI that
-    reduces all three (Paper A §2, Paper F §2.5)."""
+    """``pi_creep_bogie`` (Paper F §2.5, Paper A §2): one PI per bogie on the largest creep of
+    its three axles, reducing all three.  It engages when that creep exceeds the threshold and
+    then regulates it to the target threshold − 0.5 %: e = target − creep, u = min(0, kp e + ki ∫e),
+    until u would turn positive (the reduction is used up), when it goes idle and its integral
+    restarts.  Its output passes a first-order low-pass (time constant ``filter_tau``, s) that keeps
+    the torque excitation within the motor's bandwidth."""
 
     name = "pi_creep_bogie"
 
+    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float = P_CREEP, ki: float = I_CREEP,
+                 target_offset: float = BOGIE_TARGET_OFFSET, filter_tau: float = BOGIE_FILTER_TAU) -> None:
+        super().__init__(env, threshold, kp, ki)
+        if not (0 <= target_offset < threshold and filter_tau >= 0):
+            raise ValueError(f"pi_creep_bogie: need 0 <= target_offset < threshold and filter_tau >= 0, got "
+                             f"{target_offset}, {filter_tau}")
+        self.kp, self.ki = kp, ki
+        self.target = threshold - target_offset
+        self.alpha = 1.0 - np.exp(-self.ctx.dt / filter_tau) if filter_tau > 0 else 1.0  # exact first-order step
+        self.engaged = np.zeros((0, 6), bool)
+        self.integral = np.zeros((0, 6))
+        self.output = np.zeros((0, 6))
+
+    def _allocate(self, b):
+        self.engaged = np.zeros((b, 6), bool)
+        self.integral = np.zeros((b, 6))
+        self.output = np.zeros((b, 6))
+
+    def _reset(self, mask):
+        self.engaged[mask] = False
+        self.integral[mask] = 0.0
+        self.output[mask] = 0.0
+
     def _control(self, x):
         s = x["creep"]
-        worst = np.concatenate([np.repeat(s[:, :3].max(axis=1, keepdims=True), 3, axis=1),
-                                np.repeat(s[:, 3:].max(axis=1, keepdims=True), 3, axis=1)], axis=1)
-        return self.pi(self.threshold - worst)
+        worst = np.repeat(np.stack([s[:, :3].max(axis=1), s[:, 3:].max(axis=1)], axis=1), 3, axis=1)
+        self.engaged |= worst > self.threshold
+        e = self.target - worst
+        self.integral = np.where(self.engaged, self.integral + e * self.ctx.dt, 0.0)
+        u = self.kp * e + self.ki * self.integral
+        self.engaged &= u < 0  # the reduction is used up: idle, integral restarts at the next engagement
+        self.integral[~self.engaged] = 0.0
+        self.output += self.alpha * (np.where(self.engaged, u, 0.0) - self.output)
+        return self.output
 
 
 class WearPI(Controller):

@@ -75,10 +75,13 @@ class LocoTractionEnv(gym.Env):
     Static equilibrium at the scenario's initial speed, wheels rolling without creep,
     drive torque at the notch envelope from the first substep.  ``reset(options=...)``:
     ``{"scenario": NAME}`` with NAME in ``thesis_low_speed``, ``thesis_medium_speed``,
-    ``thesis_high_speed``, ``thesis_wear_low_speed``, ``thesis_wear_high_speed``,
-    ``random``; or a custom case ``{"friction": [(position_m, condition), ...],
-    "initial_speed": m_per_s, "notch": n}`` (positions from the leading axle at reset,
-    dry before the first; ``"transition_length"`` optional).  ``initial_speed`` and
+    ``thesis_high_speed`` (all axles switch when the car body reaches the thesis' speeds,
+    §4.2), ``thesis_wear_low_speed``, ``thesis_wear_high_speed`` (patches met axle by axle,
+    §4.3.2), ``thesis_*_speed_spatial`` (the §4.2 cases with spatial patches), ``random``; or
+    a custom case ``{"friction": [(position_m, condition), ...], "initial_speed": m_per_s,
+    "notch": n}`` (positions from the leading axle at reset, dry before the first;
+    ``"transition_length"`` optional; a ``FrictionMap`` also takes ``trigger="time"`` or
+    ``"speed"`` for all-axle changes).  ``initial_speed`` and
     ``notch`` also override a named scenario.  Default: a random scenario from
     ``self.np_random`` (``loco_env/scenarios.py``: 5–110 km/h, notch 5–8, dry μ0 ±20 %,
     1–3 patches of wet/FM/oil/leaf-like rail of 5–300 m).
@@ -112,6 +115,17 @@ class LocoTractionEnv(gym.Env):
       feedback policies within their episode spread (with the old scale it is reproduced
       exactly).  Constructor arguments are ``TaskConfig``'s fields (one list of defaults); an unknown one
       raises ``TypeError`` naming it.
+      Issue 12 (thesis fidelity; dynamics and scenarios changed, golden trajectories regenerated):
+      (1) the motor reaction torque now pitches the bogie by default
+      (``LocomotiveParams.motor_reaction_on_bogie=True``: the thesis' motors are fixed on the bogie,
+      §3.2.1, and its App. B bogie-pitch lever is r_w + L_bh), which quadruples the weight transfer
+      (lead axle −78.5 kN at 600 kN instead of −19.9 kN); (2) ``thesis_low_speed``,
+      ``thesis_medium_speed`` and ``thesis_high_speed`` switch all axles at once when the car body
+      first reaches the thesis' speeds (``FrictionMap(trigger="speed")``, new; also ``"time"``), the
+      former spatial versions are ``thesis_*_speed_spatial``; the wear cases keep their spatial,
+      axle-by-axle patches; (3) the secondary longitudinal damping is 4.09e4 N·s/m (from thesis Table 5
+      mode 3; was an assumed 2e4); (4) the friction map's trigger is stored in the golden files.  Reward,
+      observations, sensors and the random scenarios are unchanged.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}

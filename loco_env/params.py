@@ -68,9 +68,10 @@ class LocomotiveParams:
     secondary_longitudinal_stiffness: float = 5.188e6
     """Body–bogie longitudinal stiffness per bogie, N/m: central pivot 5e6 +
     longitudinal shear 0.188e6 (T1); this sum reproduces Table 5 mode 3."""
-    secondary_longitudinal_damping: float = 2e4
-    """Body–bogie longitudinal damping per bogie, N·s/m (not in T1: assumed equal
-    to the secondary vertical damping)."""
+    secondary_longitudinal_damping: float = 4.09e4
+    """Body–bogie longitudinal damping per bogie, N·s/m.  Not in T1; from thesis Table 5 mode 3
+    (out-of-phase bogie longitudinal, λ = −1.6874 ± 20.644i, seed line 697) on one bogie of mass
+    m_b: c = 2 σ m_b = 2 · 1.6874 · 12 121 = 4.09e4 (k = m_b (ω² + σ²) = 5.2e6, T1's pivot + shear)."""
     contact_stiffness: float = 2.4e9
     """Wheel–rail vertical contact stiffness per axle, N/m (T1)."""
     contact_damping: float = 1e6
@@ -86,9 +87,11 @@ class LocomotiveParams:
     bogie_rail_drop: float = 0.127
     """L_bh: vertical lever of the rail force about the bogie centre of mass, m
     (T1 "vertical distance between bogie bottom and wheel top"; PD App. A)."""
-    motor_reaction_on_bogie: bool = False
-    """If True the motor reaction torque pitches the bogie (PD App. B lever
-    r_w + L_bh); False follows PD App. A (B_m: lever L_bh only)."""
+    motor_reaction_on_bogie: bool = True
+    """If True (default) the motor reaction torque −T pitches the bogie: the thesis states the
+    motors are fixed on the bogie (§3.2.1, seed line 338; Papers B, D), and quasi-statically
+    (T = F r_w) this gives PD App. B's bogie-pitch lever r_w + L_bh (lines 2207, 2213).  False:
+    the rail force pitches the bogie with lever L_bh only (docs/model.md interpretation 6)."""
 
     def __post_init__(self) -> None:
         _check_positive(self, allow_zero=("primary_damping", "secondary_vertical_damping",

@@ -1,16 +1,19 @@
-"""Thesis scenarios expressed as friction maps along the track.
+"""Thesis scenarios expressed as friction maps, and the random scenario generator.
 
 The thesis switches the contact condition when the locomotive reaches a given
-speed (§4.2: dry → wet at 11 km/h, → dry at 12.5 km/h), separately for each
-controller.  A track map, the same for every policy, needs positions:
-``adhesion_limited_map`` finds them by a quasi-static run in which every axle
-delivers min(its share of the notch envelope, the peak of its Polach curve under
-the condition at its own position) — what an ideal adhesion controller achieves.
-The first patch starts where the leading axle is when the car body reaches the
-first speed, and so on; each axle then meets each patch at its own position
-(thesis §4.3.2).  A good controller meets the switches near the thesis speeds;
-the notch alone, slipping, meets them later.  ``scenario_from_options`` turns the env's
-reset options into a scenario.
+speed.  §4.2 and Papers B, C and F switch **all axles at once** ("the change of
+contact conditions is considered to be triggered by speed", dry → wet at 11 km/h,
+→ dry at 12.5 km/h; Fig. 32 "simultaneous change"): those cases use a
+speed-triggered ``FrictionMap`` (``trigger="speed"``), so every policy meets the
+change at the thesis' speed.  §4.3.2 (Paper E, the wear cases) switches "the first
+axle at a certain speed and sequentially the rest of axles": those use spatial
+patches placed by ``adhesion_limited_map`` — a quasi-static run in which every axle
+delivers min(its share of the notch envelope, the peak of its Polach curve under the
+condition at its own position), i.e. what an ideal adhesion controller achieves; the
+first patch starts where the leading axle is when the body reaches the first speed,
+and each axle then meets it at its own position.  The same spatial placement of the
+§4.2 cases is kept as ``thesis_*_speed_spatial``.  ``scenario_from_options`` turns the
+env's reset options into a scenario.
 """
 from __future__ import annotations
 
@@ -72,21 +75,29 @@ def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
 
 
 def thesis_low_speed(params: ModelParams | None = None, duration: float = 10.0) -> CoreScenario:
-    """Notch 8 from 10 km/h; dry → wet where it reaches 11 km/h → dry at 12.5 km/h (thesis §4.2)."""
+    """Notch 8 from 10 km/h; all axles dry → wet when the body reaches 11 km/h, → dry at 12.5 km/h (§4.2)."""
     return thesis_scenario("thesis_low_speed", params, duration)
 
 
-# Thesis cases: (initial speed km/h, notch, [(switch speed km/h, condition), ...]).
-# Speeds: §4.2 / Papers C, D (dry → wet); Paper E / §4.3.2 (dry → FM).  Initial speeds
-# of the medium and high cases are not printed; 50 and 119 km/h reach the first switch
-# after ≈ 6–7 s (docs/model.md, interpretation list).
-THESIS_CASES: dict[str, tuple[float, int, tuple[tuple[float, str], ...]]] = {
-    "thesis_low_speed": (10.0, 8, ((11.0, "wet"), (12.5, "dry"))),
-    "thesis_medium_speed": (50.0, 8, ((51.0, "wet"), (52.5, "dry"))),
-    "thesis_high_speed": (119.0, 8, ((119.5, "wet"), (120.0, "dry"))),
-    "thesis_wear_low_speed": (10.0, 8, ((11.0, "fm"), (12.5, "dry"))),
-    "thesis_wear_high_speed": (119.0, 8, ((119.5, "fm"), (120.0, "dry"))),
+# Thesis cases: (initial speed km/h, notch, [(switch speed km/h, condition), ...], trigger).
+# Speeds: §4.2 / Papers B, C, F (dry → wet, all axles at once: trigger "speed"); Paper E / §4.3.2
+# (dry → FM, axle after axle: "position", patches placed by adhesion_limited_map).  Initial speeds
+# of the medium and high cases are not printed; 50 and 119 km/h reach the first switch after
+# ≈ 6–7 s (docs/model.md, interpretation list).
+_LOW, _MEDIUM, _HIGH = ((11.0, "wet"), (12.5, "dry")), ((51.0, "wet"), (52.5, "dry")), ((119.5, "wet"), (120.0, "dry"))
+THESIS_CASES: dict[str, tuple[float, int, tuple[tuple[float, str], ...], str]] = {
+    "thesis_low_speed": (10.0, 8, _LOW, "speed"),
+    "thesis_medium_speed": (50.0, 8, _MEDIUM, "speed"),
+    "thesis_high_speed": (119.0, 8, _HIGH, "speed"),
+    "thesis_wear_low_speed": (10.0, 8, ((11.0, "fm"), (12.5, "dry")), "position"),
+    "thesis_wear_high_speed": (119.0, 8, ((119.5, "fm"), (120.0, "dry")), "position"),
+    # the §4.2 cases with spatial patches (each axle meets the wet patch at its own position)
+    "thesis_low_speed_spatial": (10.0, 8, _LOW, "position"),
+    "thesis_medium_speed_spatial": (50.0, 8, _MEDIUM, "position"),
+    "thesis_high_speed_spatial": (119.0, 8, _HIGH, "position"),
 }
+# The thesis' cases as the thesis ran them (the benchmark suite); the *_spatial variants are extra.
+THESIS_SUITE: tuple[str, ...] = tuple(n for n in THESIS_CASES if not n.endswith("_spatial"))
 SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + ("random",)
 
 
@@ -98,12 +109,15 @@ def check_scenario_name(name: str) -> str:
 
 @lru_cache(maxsize=32)
 def thesis_scenario(name: str, params: ModelParams | None, duration: float) -> CoreScenario:
-    """A named thesis case, its patches placed by ``adhesion_limited_map`` (cached per params)."""
+    """A named thesis case: all-axle speed-triggered changes, or spatial patches placed by
+    ``adhesion_limited_map`` (cached per params)."""
     if name not in THESIS_CASES:
         raise ValueError(f"unknown thesis scenario {name!r}; valid: {list(THESIS_CASES)}")
     params = params or ModelParams()
-    v0, notch, switches = THESIS_CASES[name]
-    fmap = adhesion_limited_map(params, v0 * KMH, notch, [(v * KMH, c) for v, c in switches])
+    v0, notch, switches, trigger = THESIS_CASES[name]
+    changes = [(v * KMH, c) for v, c in switches]
+    fmap = (FrictionMap.from_list(changes, trigger="speed") if trigger == "speed"
+            else adhesion_limited_map(params, v0 * KMH, notch, changes))
     return CoreScenario(name, v0 * KMH, notch, duration, fmap)
 
 

@@ -190,7 +190,8 @@ def _copy_step(i, act, active, n_sub, model, track, X, out, notch, comp, ss, sp,
     n = int(model.P[P_N_DOF])
     for j in range(6):
         comp[i, j] = act[i, j] * max_torque
-    advance_row(x, comp[i], notch[i], n_sub, model, track.pos[i], track.par[i], track.trans[i], out[i])
+    advance_row(x, comp[i], notch[i], n_sub, model, track.pos[i], track.par[i], track.trans[i], track.trigger[i],
+                out[i])
     q_static = model.P[P_N0:P_N0 + 6]
     for j in range(6):
         ss.prev_creep[i, j] = ss.creep[i, j]

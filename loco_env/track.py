@@ -1,10 +1,17 @@
-"""Friction conditions along the track.
+"""Friction conditions along the track, or changes triggered for all axles at once.
 
 A ``FrictionMap`` is a sequence of segments: segment i holds condition c_i
-from position p_i (m, track coordinate of the leading axle at reset = 0) up
-to p_{i+1}.  Within ``transition_length`` centred on each boundary the creep
-force is blended linearly between the two conditions (a mixed contact patch).
-Every axle reads the map at its own position, so a patch is met axle by axle.
+from p_i up to p_{i+1}.  What p is depends on the map's ``trigger``:
+
+* ``"position"`` (default): track position, m (the leading axle at reset = 0).  Every
+  axle reads the map at its own position, so a patch is met axle by axle (thesis §4.3.2).
+* ``"time"``: time since reset, s; every axle changes at once.
+* ``"speed"``: car-body speed, m/s; every axle changes at once, the first time the body
+  reaches p_i (a latch on the peak speed since reset), as the thesis' §4.2 and Papers B, C
+  and F switch conditions ("triggered by speed", e.g. dry → wet at 11 km/h, → dry at 12.5).
+
+Within ``transition_length`` (in p's unit) centred on each boundary the creep force is
+blended linearly between the two conditions (a mixed contact patch).
 """
 from __future__ import annotations
 
@@ -19,6 +26,8 @@ from .params import ContactCondition, WearParams
 # Columns of the packed parameter table.
 K_A, K_S, MU0, A_P, B_P, WEAR_SCALE = range(6)
 LUBRICATED = ("fm", "oil")
+TRIGGERS = ("position", "time", "speed")  # index = the kernel's trigger code (layout.Track.trigger)
+TRIGGER_UNITS = {"position": "m", "time": "s", "speed": "m/s"}
 
 
 def _as_condition(c: str | ContactCondition) -> ContactCondition:
@@ -31,13 +40,16 @@ def _as_condition(c: str | ContactCondition) -> ContactCondition:
 
 @dataclass(frozen=True)
 class FrictionMap:
-    """Piecewise contact conditions over track position (m)."""
+    """Piecewise contact conditions over track position (m), time (s) or peak body speed (m/s)."""
 
     positions: tuple[float, ...]
     conditions: tuple[ContactCondition, ...]
     transition_length: float = 0.0
+    trigger: str = "position"
 
     def __post_init__(self) -> None:
+        if self.trigger not in TRIGGERS:
+            raise ValueError(f"unknown friction trigger {self.trigger!r}; valid: {list(TRIGGERS)}")
         if len(self.positions) != len(self.conditions) or not self.positions:
             raise ValueError("FrictionMap needs one start position per condition (at least one)")
         for i, p in enumerate(self.positions):
@@ -50,7 +62,7 @@ class FrictionMap:
         gaps = np.diff(self.positions[1:])
         if gaps.size and self.transition_length > gaps.min():
             raise ValueError(f"transition_length={self.transition_length} exceeds the shortest segment "
-                             f"({gaps.min():.3f} m)")
+                             f"({gaps.min():.3f} {TRIGGER_UNITS[self.trigger]})")
 
     @classmethod
     def uniform(cls, condition: str | ContactCondition = "dry") -> "FrictionMap":
@@ -58,18 +70,25 @@ class FrictionMap:
 
     @classmethod
     def from_list(cls, items: Iterable[tuple[float, str | ContactCondition]], *,
-                  before: str | ContactCondition = "dry", transition_length: float = 0.0) -> "FrictionMap":
-        """From ``[(position_m, condition), ...]``; ``before`` holds ahead of the first position."""
+                  before: str | ContactCondition = "dry", transition_length: float = 0.0,
+                  trigger: str = "position") -> "FrictionMap":
+        """From ``[(start, condition), ...]`` (start in the trigger's unit: m, s or m/s);
+        ``before`` holds ahead of the first start."""
         items = list(items)
         for it in items:
             if not (isinstance(it, (tuple, list)) and len(it) == 2):
                 raise ValueError(f"friction entries must be (position_m, condition) pairs, got {it!r}")
         pos = [-math.inf] + [float(p) for p, _ in items]
         cond = [_as_condition(before)] + [_as_condition(c) for _, c in items]
-        return cls(tuple(pos), tuple(cond), float(transition_length))
+        return cls(tuple(pos), tuple(cond), float(transition_length), trigger)
+
+    @property
+    def trigger_code(self) -> int:
+        """The kernel's code of ``trigger`` (0 position, 1 time, 2 speed)."""
+        return TRIGGERS.index(self.trigger)
 
     def condition_at(self, position: float) -> ContactCondition:
-        """The condition holding at ``position`` (m), ignoring the transition blend."""
+        """The condition holding at ``position`` (the trigger's coordinate), ignoring the transition blend."""
         i = int(np.searchsorted(np.asarray(self.positions), position, side="right")) - 1
         return self.conditions[max(i, 0)]
 

@@ -82,3 +82,58 @@ def test_regrinding_model_reproduces_the_thesis_figures():
     np.testing.assert_allclose(grinding_interval_ratio([0.18, 0.13], 1.0, e1), [1 / 0.18, 1 / 0.13])
     with pytest.raises(ValueError, match="mass losses"):
         grinding_interval_ratio(0.0, 1.0)
+
+
+def test_friction_trigger_validation_and_lookup():
+    fmap = FrictionMap.from_list([(2.0, "wet"), (3.0, "dry")], trigger="speed")
+    assert fmap.trigger == "speed" and fmap.trigger_code == 2
+    assert fmap.condition_at(2.5).name == "wet"
+    with pytest.raises(ValueError, match="unknown friction trigger 'distance'"):
+        FrictionMap.from_list([(2.0, "wet")], trigger="distance")
+    with pytest.raises(ValueError, match=r"shortest segment \(1.000 m/s\)"):
+        FrictionMap.from_list([(2.0, "wet"), (3.0, "dry")], trigger="speed", transition_length=1.5)
+
+
+def test_time_trigger_switches_every_axle_in_the_same_substep():
+    """A time-triggered change reaches all six axles at once, at the substep the time passes it."""
+    sim = le.Simulator(le.ModelParams(), FrictionMap.from_list([(0.123, "oil")], trigger="time"))
+    sim.reset(5.0, 8)
+    seen = []
+    for _ in range(30):
+        sim.step()
+        seen.append((sim.time, set(sim.condition_under_axle)))
+    before = [c for t, c in seen if t < 0.123 - 1e-9]
+    after = [c for t, c in seen if t >= 0.125]
+    assert all(c == {"dry"} for c in before) and all(c == {"oil"} for c in after)
+
+
+def test_speed_trigger_latches_on_the_peak_body_speed():
+    """Dry → wet at 5.2 m/s and back to dry at 1e3 m/s: once reached, wet stays even when the
+    body slows below 5.2 m/s again (braking with notch −8)."""
+    sim = le.Simulator(le.ModelParams(), FrictionMap.from_list([(5.2, "wet"), (1e3, "dry")], trigger="speed"))
+    sim.reset(5.0, 8)
+    while sim.speed < 5.2:
+        sim.step()
+    sim.step()
+    assert set(sim.condition_under_axle) == {"wet"}
+    for _ in range(800):  # 270 kN of dynamic braking on 4 634 t: −0.06 m/s²
+        sim.step(notch=-8)
+    assert sim.speed < 5.0 and set(sim.condition_under_axle) == {"wet"}
+
+
+def test_single_axle_model_matches_f_equals_ma_without_slip():
+    """The 1/6 model at a constant notch on dry rail (creep well below the peak): v(t) follows
+    m dv/dt = F, F the axle's envelope share, within 0.1 %."""
+    from loco_env.physics.drive import tractive_envelope_numpy
+    from loco_env.physics.single_axle import simulate_single_axle
+    p = le.ModelParams()
+    r = simulate_single_axle(p, FrictionMap.uniform("dry"), 10 / 3.6, 2, 2.0)
+    m = p.loco.total_mass / 6
+    v, t = 10 / 3.6, 0.0
+    for t_next in r.time:  # integrate the envelope share with the model's own wheel speed (≈ v)
+        v += (t_next - t) * float(tractive_envelope_numpy(v, 2, p.drive)) / 6 / (m + p.loco.axle_inertia / p.loco.wheel_radius ** 2)
+        t = t_next
+    assert np.max(r.creep) < 0.01
+    assert r.speed[-1] == pytest.approx(v, rel=1e-3)
+    coast = simulate_single_axle(p, FrictionMap.uniform("dry"), 10 / 3.6, 0, 0.5)
+    assert np.max(np.abs(coast.creep)) < 1e-12 and coast.speed[-1] == pytest.approx(10 / 3.6, rel=1e-12)

@@ -126,28 +126,50 @@ def test_info_contents():
     assert info["total_mass_loss"] > 0 and info["time"] == pytest.approx(0.5)
 
 
-@pytest.mark.parametrize("name", [n for n in THESIS_CASES if "low" not in n])
-def test_thesis_scenarios_meet_patches_at_thesis_speeds(name):
-    """Envelope-limited cases: the notch alone meets the patches at the thesis speeds
-    (low-speed cases need a creep controller: tests/test_baselines.py)."""
-    v0, _, switches = THESIS_CASES[name]
-    env = gym.make("LocoTraction-v0")
+def _condition_changes(name: str, steps: int = 2000, **kwargs):
+    """(axle, new condition, speed before, speed after) at every change under any axle, notch alone."""
+    env = gym.make("LocoTraction-v0", **kwargs)
     _, info = env.reset(seed=0, options={"scenario": name})
-    assert info["speed"] == pytest.approx(v0 * KMH)
-    changes = []  # (axle, new condition, speed) at every change of the condition under an axle
-    last = list(info["condition"])
-    for _ in range(2000):
+    assert info["speed"] == pytest.approx(THESIS_CASES[name][0] * KMH)
+    changes = []
+    last, v_last = list(info["condition"]), info["speed"]
+    for _ in range(steps):
         *_, info = env.step(np.zeros(6, np.float32))
-        for j in (0, 5):
-            if info["condition"][j] != last[j]:
-                changes.append((j, info["condition"][j], info["speed"]))
-        last = list(info["condition"])
-    (v1, c1), (v2, _) = switches
-    lead = [(c, v) for j, c, v in changes if j == 0]
+        changes += [(j, info["condition"][j], v_last, info["speed"]) for j in range(6)
+                    if info["condition"][j] != last[j]]
+        last, v_last = list(info["condition"]), info["speed"]
+    return changes, info
+
+
+@pytest.mark.parametrize("name", [n for n in THESIS_CASES if THESIS_CASES[n][3] == "position" and "low" not in n])
+def test_spatial_thesis_scenarios_meet_patches_at_thesis_speeds(name):
+    """Envelope-limited cases with spatial patches: the notch alone meets them at the thesis speeds
+    with the leading axle and later with the last (low-speed cases need a creep controller:
+    tests/test_baselines.py)."""
+    changes, info = _condition_changes(name)
+    (v1, c1), (v2, _) = THESIS_CASES[name][2]
+    lead = [(c, v) for j, c, _, v in changes if j == 0]
     assert [c for c, _ in lead] == [c1, "dry"]
     assert lead[0][1] == pytest.approx(v1 * KMH, abs=0.02 * KMH)
     assert lead[1][1] == pytest.approx(v2 * KMH, abs=0.05 * KMH)
-    assert [c for j, c, _ in changes if j == 5] == [c1, "dry"]  # the last axle meets the patch later
+    last = [(c, v) for j, c, _, v in changes if j == 5]
+    assert [c for c, _ in last] == [c1, "dry"] and last[0][1] > lead[0][1]  # the last axle meets it later
+    assert info["condition"] == ["dry"] * 6
+
+
+@pytest.mark.parametrize("name", [n for n in THESIS_CASES if THESIS_CASES[n][3] == "speed"])
+def test_speed_triggered_thesis_scenarios_switch_all_axles_at_the_thesis_speeds(name):
+    """§4.2 / Papers B, C, F: all six axles change together, in the control period in which the
+    car body first reaches each switch speed (the notch alone, even in gross slip)."""
+    changes, info = _condition_changes(name, steps=1500, control_period=0.01)
+    switches = THESIS_CASES[name][2]
+    assert [c for _, c, _, _ in changes] == [c for _, c in switches for _ in range(6)]
+    for k, (v, _) in enumerate(switches):
+        group = changes[6 * k:6 * k + 6]
+        assert sorted(j for j, *_ in group) == list(range(6))
+        assert len({(vb, va) for *_, vb, va in group}) == 1  # one and the same period
+        _, _, v_before, v_after = group[0]  # body speeds at the ends of that period bracket the switch speed
+        assert v_before < v * KMH < v_after + 1e-3  # (1 mm/s: the latch is the peak within the period)
     assert info["condition"] == ["dry"] * 6
 
 

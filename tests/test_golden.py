@@ -15,10 +15,7 @@ from loco_env.tools import golden
 # Every key: max deviation relative to the key's peak |value|, and why it is not zero (0: unchanged).
 ALL_KEYS = (0.0, "the computation is unchanged since the recording")
 # key -> (tolerance, reason) where a key needs more than ALL_KEYS.
-TOLERANCE: dict[str, tuple[float, str]] = {
-    "obs.speed": (2e-6, "the speed scale is derived from DriveParams.max_speed = 128/3.6 m/s since issue 11; the "
-                        "golden runs used the rounded 35.5556 (1.6e-6 relative)"),
-}
+TOLERANCE: dict[str, tuple[float, str]] = {}
 
 
 def test_every_case_is_stored_and_small():
@@ -32,6 +29,9 @@ def test_every_case_is_stored_and_small():
     assert {bool(c.copies) for c in cases} == {True, False}
     assert {c.sensors for c in cases} == {True, False}
     assert {c.drive_lag for c in cases} == {True, False}
+    for c in cases:  # each thesis case reaches its first friction change within its recorded steps
+        if c.scenario in golden.THESIS:
+            assert set(golden.load(golden.GOLDEN_DIR / f"{c.name}.npz")["info.condition"].ravel()) - {"dry"}, c.name
 
 
 @pytest.mark.parametrize("case", golden.CASES, ids=lambda c: c.name)

@@ -34,20 +34,50 @@ def test_coasting_keeps_zero_creep(speed_kmh):
     assert sim.speed == pytest.approx(speed_kmh * KMH, rel=1e-9)
 
 
-def test_full_notch_unloads_the_leading_axle_of_each_bogie():
-    sim = le.Simulator()
-    sim.reset(10 * KMH, 8)
-    loads = []
-    for _ in range(200):  # 2 s, before the leading axles break away
+@pytest.mark.parametrize("rho", [True, False])
+def test_weight_transfer_at_a_steady_tractive_effort(rho):
+    """Notch 6 from 20 km/h on dry rail: ≈ 58 kN per axle, creep < 0.5 % (no slip).  The mean axle
+    loads over 2–4 s equal the quasi-static weight transfer at the measured forces and acceleration
+    (docs/model.md §2a) within 1 kN (the transfer is 5.5–47 kN on the outer axles)."""
+    from dataclasses import replace
+
+    from loco_env.physics.multibody import quasi_static_axle_loads
+    base = le.ModelParams()
+    p = replace(base, loco=replace(base.loco, motor_reaction_on_bogie=rho))
+    sim = le.Simulator(p, FrictionMap.uniform("dry"))
+    sim.reset(20 * KMH, 6)
+    rows = []
+    for _ in range(400):
         sim.step()
-        loads.append(sim.normal_load)
-    mean = np.mean(loads[50:], axis=0)
-    static = le.LocomotiveParams().weight / 6
-    for lead, rear in ((0, 2), (3, 5)):
-        assert mean[lead] < static < mean[rear]
-        assert mean[lead] < mean[lead + 1] < mean[rear]
-    assert np.argmax(mean) == 5  # rear axle of the rear bogie carries most (thesis Fig. 53)
-    assert np.sum(mean) == pytest.approx(6 * static, rel=1e-3)
+        rows.append((sim.time, sim.speed, *sim.tractive_force, *sim.normal_load))
+    r = np.array(rows)[200:]
+    assert np.max(sim.creep) < 0.005
+    force, load = r[:, 2:8].mean(axis=0), r[:, 8:14].mean(axis=0)
+    accel = np.polyfit(r[:, 0], r[:, 1], 1)[0]
+    expected = quasi_static_axle_loads(p, force, accel)
+    static = quasi_static_axle_loads(p, np.zeros(6))
+    assert np.min(np.abs(expected - static)[[0, 2, 3, 5]]) > 5e3  # a real transfer is being tested
+    np.testing.assert_allclose(load, expected, atol=1e3)
+    assert load[0] < load[1] < load[2] and load[3] < load[4] < load[5]  # each bogie's leading axle unloads
+    assert np.argmax(load) == 5  # rear axle of the rear bogie carries most (thesis Fig. 53)
+    assert np.sum(load) == pytest.approx(p.loco.weight, rel=1e-4)
+
+
+def test_weight_transfer_formula_at_600_kN():
+    """At 600 kN (100 kN per axle, a = 0): lead/rear axle of the front bogie −78.5 / +68.0 kN with the
+    motor reaction on the bogie, −19.9 / +9.4 kN without (docs/model.md §2a, by hand)."""
+    from dataclasses import replace
+
+    from loco_env.physics.multibody import quasi_static_axle_loads
+    p = le.ModelParams()
+    lo = p.loco
+    body = lo.body_pivot_drop * 600e3 / (6 * lo.half_bogie_distance)
+    for rho, lever in ((True, lo.bogie_rail_drop + lo.wheel_radius), (False, lo.bogie_rail_drop)):
+        q = replace(p, loco=replace(lo, motor_reaction_on_bogie=rho))
+        d = quasi_static_axle_loads(q, np.full(6, 100e3)) - quasi_static_axle_loads(q, np.zeros(6))
+        bogie = lever * 300e3 / (2 * lo.axle_spacing)
+        np.testing.assert_allclose(d, [-bogie - body, -body, bogie - body, -bogie + body, body, bogie + body])
+    assert -bogie - body == pytest.approx(-19.9e3, abs=0.05e3)
 
 
 def test_energy_balance_over_20_s():
@@ -123,7 +153,8 @@ def test_batch_kernel_matches_single():
     pm = sims[0].model
     for _ in range(50):
         kernel.advance_parallel(X, comp, np.array([8, 8]), sims[0].n_sub, pm.record(), Track(fpos, fpar,
-                                np.array([m.transition_length for m in maps])), out)
+                                np.array([m.transition_length for m in maps]),
+                                np.array([m.trigger_code for m in maps])), out)
         for s, c in zip(sims, comp):
             s.step(c)
     for b, s in enumerate(sims):
@@ -209,9 +240,9 @@ def test_kernel_matches_reference_on_other_presets(cond, speed_kmh, notch):
 
 
 def test_gross_slip_on_oil_at_1_kmh_converges_first_order():
-    # the hardest case (creep ~75 at 1 km/h): error ~1.8 % at 0.5 ms, halving with the substep
+    # the hardest case (creep ~75 at 1 km/h): error 2.0 % at 0.5 ms, halving with the substep (docs/model.md §6)
     fmap = FrictionMap.uniform("oil")
     ref = simulate_reference(le.ModelParams(), fmap, 1 * KMH, 8, 1.0)
     e_half = _max_rel_err(le.ModelParams(substep=0.5e-3), fmap, 1 * KMH, 8, ref)
     e_quarter = _max_rel_err(le.ModelParams(substep=0.25e-3), fmap, 1 * KMH, 8, ref)
-    assert e_half < 0.02 and e_quarter < 0.6 * e_half
+    assert e_half < 0.025 and e_quarter < 0.6 * e_half

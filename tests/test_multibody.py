@@ -83,6 +83,7 @@ def test_kernel_impulse_matches_input_matrix():
     fpos, fpar = FrictionMap.uniform("dry").packed(p.wear)
     out = np.zeros((12, 6))
     y = x.copy()
-    kernel._impulse(y, 21, np.zeros(6), 0, pm.P, pm.mdiag, fpos, fpar, 0.0, np.empty(kernel.N_SCRATCH), np.empty(6, np.int64), out, True)
+    kernel._impulse(y, 21, np.zeros(6), 0, pm.P, pm.mdiag, fpos, fpar, 0.0, 0, 0.0, np.empty(kernel.N_SCRATCH),
+                    np.empty(6, np.int64), out, True)
     dv = (y - x)[:42]
     np.testing.assert_allclose(dv, p.substep * input_matrix(p) @ out[1], rtol=1e-9, atol=1e-12)

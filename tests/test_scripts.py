@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 import loco_env as le
 from loco_env.tools import demo
@@ -25,11 +26,17 @@ def test_accessors_units():
 def test_validation_quick_writes_every_case(tmp_path):
     from loco_env.tools import validation
     cases = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
-    assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 10)]
+    assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 11)]
     text = (tmp_path / "validation.md").read_text()
-    assert "| claim | thesis (section/figure) | ours | agrees? | why not |" in text
+    assert "| claim | thesis (section/figure) | ours | agrees? | class | why (not) |" in text
     assert all(c.claims for c in cases)
-    for fig in ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png"):
+    kinds = {validation.REPRODUCED, validation.BY_CONSTRUCTION, validation.MODEL_DEFECT,
+             validation.THESIS_INCONSISTENCY, validation.NOT_PRINTED, validation.DISAGREES}
+    for c in (c for case in cases for c in case.claims):
+        assert c.kind in kinds and (c.kind != validation.REPRODUCED or c.agrees)
+        assert c.kind in (validation.REPRODUCED, validation.DISAGREES) or c.why, c.claim  # a class has its reason
+    for fig in ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png",
+                "oil_transients.png"):
         assert (tmp_path / "validation" / fig).is_file(), fig
 
 
@@ -41,6 +48,12 @@ def test_validation_agreement_is_computed_not_asserted():
     ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False)
     assert "| yes |" in validation.report([validation.Case("1. t", [ok], "")], "h")
     assert "| **no** |" in validation.report([validation.Case("1. t", [bad], "")], "h")
+    # a claim that holds by construction is not counted as one that could have failed
+    taut = validation.Claim("x", "y", "z", True, "input = output", validation.BY_CONSTRUCTION)
+    assert "1 of 1 claims that could have failed are reproduced" in validation.report(
+        [validation.Case("1. t", [ok, taut], "")], "h")
+    with pytest.raises(ValueError, match="marked reproduced but does not agree"):
+        validation.Claim("x", "y", "z", False, kind=validation.REPRODUCED)
 
 
 def test_perf_quick_prints_every_section():

@@ -28,14 +28,14 @@ from numba import njit, prange
 from .contact import polach_force
 from .wear import mass_loss_rate
 from .drive import tractive_envelope
-from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER, E_GRADE, E_LIFT,
+from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_PEAK_SPEED, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER, E_GRADE, E_LIFT,
                      E_MOTOR, E_RESIST, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL,
                      OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA, P_CR,
                      P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H, P_HERTZ, P_IB, P_IW,
                      P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW, P_N0, P_N_DOF, P_OFFSET,
                      P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU, P_VFLOOR, P_VMAX, P_VMIN,
                      P_VRAMP)
-from .multibody import AXLE_STRIDE, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
+from .multibody import AXLE_STRIDE, BODY_X, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
 NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)
 # Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
@@ -46,7 +46,7 @@ N_SCRATCH = 36
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _segment(pos, fpos, ftrans):
-    """(segment lo, segment hi, blend weight of hi) at track position ``pos``."""
+    """(segment lo, segment hi, blend weight of hi) at ``pos`` (the friction map's trigger coordinate)."""
     k = fpos.size
     i = 0
     while i + 1 < k and fpos[i + 1] <= pos:
@@ -143,9 +143,11 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
 
 
 @njit(cache=True, error_model="numpy")
-def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, report):
+def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
 
+    The friction segment under axle j is looked up at its track position when ``ftrig`` is 0
+    (``track.TRIGGERS``), else at ``coord`` for all axles at once (time, s, or peak body speed, m/s).
     ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; with ``report`` the per-axle contact
     quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).
     """
@@ -188,7 +190,7 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
             st[i], ar[i] = _patch(qw[i], P)
             pos = x[ixb] - P[P_OFFSET + j]
             out[OUT_POSITION, j] = pos
-            ilo[i], ihi[i], lam[i] = _segment(pos, fpos, ftrans)
+            ilo[i], ihi[i], lam[i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
             w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
             wn[i] = w0[i]
         # Newton on the three new slip velocities of this bogie:
@@ -282,12 +284,23 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, repo
             energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _trigger_coordinate(x, n, ftrig, t):
+    """All-axle friction trigger coordinate: time t (s) or the peak car-body speed (m/s), which is
+    latched here (a speed-triggered change fires the first time the body reaches its speed)."""
+    if ftrig == 2:
+        i = 2 * n + AFTER_PEAK_SPEED
+        x[i] = max(x[i], x[n + BODY_X])
+        return x[i]
+    return t
+
+
 @njit(cache=True, error_model="numpy")
-def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
+def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out):
     """Advance one copy's state ``x`` in place by ``n_sub`` substeps of P[P_H] (one control period).
 
     comp: per-axle torque compensation, N·m; notch: integer −8…8; model: ``layout.Model``;
-    fpos (K,), fpar (K, 6), ftrans: this copy's row of the ``layout.Track``.
+    fpos (K,), fpar (K, 6), ftrans, ftrig: this copy's row of the ``layout.Track``.
     Writes the per-axle quantities of the last substep into ``out`` (N_OUT, 6).
     """
     P = model.P
@@ -306,7 +319,8 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, out):
         if track:
             e1 = _mech_energy(x, n, mats, mdiag, iflex)
             energy[E_DAMPER] += e0 - e1
-        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, sc, isc, out, it == n_sub - 1)
+        coord = _trigger_coordinate(x, n, ftrig, x[2 * n + AFTER_TIME] + it * P[P_H])
+        _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub - 1)
         if track:
             e0 = _mech_energy(x, n, mats, mdiag, iflex)
         _flow(x, n, mats[1] if it == n_sub - 1 else mats[0], iflex, buf)
@@ -322,22 +336,25 @@ def advance(X, comp, notch, n_sub, model, track, out):
     comp (B, 6) N·m, notch (B,) int, track: ``layout.Track`` of B rows, out (B, N_OUT, 6).
     """
     for b in range(X.shape[0]):
-        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
+        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b],
+                    track.trigger[b], out[b])
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def advance_parallel(X, comp, notch, n_sub, model, track, out):
     """``advance`` in parallel over rows (same arithmetic, bit-identical results)."""
     for b in prange(X.shape[0]):
-        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b], out[b])
+        advance_row(X[b], comp[b], notch[b], n_sub, model, track.pos[b], track.par[b], track.trans[b],
+                    track.trigger[b], out[b])
 
 
 @njit(cache=True, error_model="numpy")
-def observe_row(x, notch, model, fpos, fpar, ftrans, out):
+def observe_row(x, notch, model, fpos, fpar, ftrans, ftrig, out):
     """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length)."""
     y = x.copy()
     Q = model.P.copy()
     Q[P_H] = 1e-12
     n = int(Q[P_N_DOF])
-    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, np.empty(N_SCRATCH),
+    coord = _trigger_coordinate(y, n, ftrig, y[2 * n + AFTER_TIME])
+    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, np.empty(N_SCRATCH),
              np.empty(6, np.int64), out, True)

@@ -23,7 +23,7 @@ from .drive import POWER_FRACTIONS
 from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
 
 # Offsets of the drive and bookkeeping blocks after the 2n coordinates and velocities.
-AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, N_AFTER = 0, 6, 12, 18, 19
+AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, N_AFTER = 0, 6, 12, 18, 19, 20
 # Energy accumulator slots.
 E_MOTOR, E_CREEP, E_DAMPER, E_RESIST, E_GRADE, E_LIFT = range(6)
 # Per-axle outputs written by the kernel (rows of the (N_OUT, 6) output array).
@@ -67,6 +67,11 @@ class StateLayout:
         return 2 * self.n_dof + AFTER_TIME
 
     @property
+    def peak_speed(self) -> int:
+        """Highest car-body speed since reset, m/s (the latch of speed-triggered friction changes)."""
+        return 2 * self.n_dof + AFTER_PEAK_SPEED
+
+    @property
     def size(self) -> int:
         return 2 * self.n_dof + N_AFTER
 
@@ -85,7 +90,8 @@ class Track(NamedTuple):
 
     pos: np.ndarray    # (B, K) segment start positions, m (unused entries +1e30)
     par: np.ndarray    # (B, K, 6) Polach parameters k_A, k_S, μ0, A, B and wear scale
-    trans: np.ndarray  # (B,) transition lengths, m
+    trans: np.ndarray  # (B,) transition lengths, in the trigger's unit (m, s or m/s)
+    trigger: np.ndarray  # (B,) int64: what the segment starts are (track.TRIGGERS: position, time, speed)
 
 
 def davis_coefficients(mass_t: float, n_vehicles: int) -> tuple[float, float, float]:
@@ -168,4 +174,5 @@ def initial_state(pm: PackedModel, speed: float) -> np.ndarray:
             x[n + i] = speed
         elif name.startswith("phi_w"):
             x[n + i] = speed / pm.params.loco.wheel_radius
+    x[pm.layout.peak_speed] = speed
     return x

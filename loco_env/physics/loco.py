@@ -61,7 +61,8 @@ class LocoPhysics:
         self.X = np.zeros((self.n, self.layout.size))
         self.out = np.zeros((self.n, N_OUT, 6))
         self.notch = np.zeros(self.n, np.int64)
-        self.track = Track(np.full((self.n, 8), PAD_POSITION), np.zeros((self.n, 8, 6)), np.zeros(self.n))
+        self.track = Track(np.full((self.n, 8), PAD_POSITION), np.zeros((self.n, 8, 6)), np.zeros(self.n),
+                           np.zeros(self.n, np.int64))
         self.maps: list[FrictionMap | None] = [None] * self.n
         for i in range(self.n):
             self.reset_copy(i, 0.0, 0, FrictionMap.uniform("dry"))
@@ -93,6 +94,7 @@ class LocoPhysics:
         self.track.par[i] = par[-1]
         self.track.par[i, :pos.size] = par
         self.track.trans[i] = friction.transition_length
+        self.track.trigger[i] = friction.trigger_code
         self.maps[i] = friction
 
     def _grow(self, k: int) -> None:
@@ -100,12 +102,12 @@ class LocoPhysics:
         pos = np.full((self.n, k), PAD_POSITION)
         par = np.repeat(old.par[:, -1:], k, axis=1)
         pos[:, :old.pos.shape[1]], par[:, :old.pos.shape[1]] = old.pos, old.par
-        self.track = Track(pos, par, old.trans)
+        self.track = Track(pos, par, old.trans, old.trigger)
 
     def observe(self, i: int) -> None:
         """Refresh copy i's per-axle outputs at its current state without moving it."""
         kernel.observe_row(self.X[i], int(self.notch[i]), self.model, self.track.pos[i], self.track.par[i],
-                           float(self.track.trans[i]), self.out[i])
+                           float(self.track.trans[i]), int(self.track.trigger[i]), self.out[i])
 
     def step(self, compensation: np.ndarray) -> None:
         """Advance every copy one control period; compensation (n, 6) N·m per axle (finite)."""

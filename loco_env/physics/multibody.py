@@ -151,6 +151,38 @@ def static_wheel_loads(p: ModelParams, m: Matrices | None = None) -> np.ndarray:
     return -lo.contact_stiffness * z_full[list(WHEEL_Z_DOFS)]
 
 
+def quasi_static_axle_loads(p: ModelParams, axle_forces, acceleration: float = 0.0) -> np.ndarray:
+    """Axle normal loads, N (…, 6), under steady tractive forces ``axle_forces`` (N, …, 6) at a
+    constant ``acceleration`` (m/s²) of the whole train: the static loads plus the weight transfer
+    (docs/model.md §2a).  Per bogie k with rail forces ΣF_k:
+
+        bogie pitch moment  M_k = (L_bh + ρ r_w) ΣF_k + ρ 3 I_w a / r_w     (rail force + motor reaction)
+        pivot force         P_k = ΣF_k − (m_b + 3 m_w) a                   (acts L_ch below the body centre)
+        body pitch moment   M_c = L_ch (P_1 + P_2) − h_cp D                (D: drawbar force, spring coupler only)
+        ΔN_j = −l_j M_k / (2 L2²) ∓ M_c / (6 L1)     (l_j = +L2, 0, −L2; − front bogie, + rear)
+
+    exact for the model's linear statics (three equal primary/contact chains under a rigid bogie,
+    equal secondary springs at ±L1); the wheelset spin inertia's torque is the ρ 3 I_w a / r_w term."""
+    lo, tr = p.loco, p.train
+    f = np.asarray(axle_forces, dtype=float)
+    rho = float(lo.motor_reaction_on_bogie)
+    L1, L2 = lo.half_bogie_distance, lo.axle_spacing
+    levers = np.array(axle_levers(p) * 2)
+    out = np.broadcast_to(static_wheel_loads(p), f.shape).copy()
+    pivot = np.zeros(f.shape[:-1])
+    for k in range(2):
+        fk = f[..., 3 * k:3 * k + 3].sum(axis=-1)
+        m_k = (lo.bogie_rail_drop + rho * lo.wheel_radius) * fk + rho * 3 * lo.axle_inertia * acceleration / lo.wheel_radius
+        out[..., 3 * k:3 * k + 3] -= levers[3 * k:3 * k + 3] * m_k[..., None] / (2 * L2 ** 2)
+        pivot = pivot + fk - (lo.bogie_mass + 3 * lo.wheelset_mass) * acceleration
+    m_c = lo.body_pivot_drop * pivot
+    if tr.coupler == "spring":
+        m_c = m_c - tr.coupler_drop * (f.sum(axis=-1) - lo.total_mass * acceleration)
+    out[..., :3] -= (m_c / (6 * L1))[..., None]
+    out[..., 3:] += (m_c / (6 * L1))[..., None]
+    return out
+
+
 def state_matrix(m: Matrices) -> np.ndarray:
     """A of ẋ = A x on the flexible DOFs (spins removed): thesis A_modal."""
     f = m.flex_dofs

@@ -35,8 +35,14 @@ class ReferenceResult:
     nfev: int
 
 
-def _axle_forces(pm: PackedModel, friction: FrictionMap, q, qd):
-    """Per-axle rows (force N, slip velocity m/s, creep, linear normal load N) for one state."""
+def _coordinate(friction: FrictionMap, t: float, qd, pos: float) -> float:
+    """Where the friction map is read: the axle's track position, the time (s) or the car-body
+    speed (m/s; the kernel latches its peak, the same while the body accelerates)."""
+    return {"position": pos, "time": t, "speed": qd[BODY_X]}[friction.trigger]
+
+
+def _axle_forces(pm: PackedModel, friction: FrictionMap, t: float, q, qd):
+    """Per-axle rows (force N, slip velocity m/s, creep, linear normal load N) for one state at time t."""
     p = pm.params
     lo = p.loco
     r = lo.wheel_radius
@@ -51,7 +57,7 @@ def _axle_forces(pm: PackedModel, friction: FrictionMap, q, qd):
         w = qd[SPIN_DOFS[j]] * r - vb
         s = w / ve
         pos = q[xb] - lo.axle_offsets()[j]
-        conds, weights = _blend(friction, pos)
+        conds, weights = _blend(friction, _coordinate(friction, t, qd, pos))
         f = sum(wt * 2.0 * float(polach_force_numpy(s, ve, 0.5 * max(nl, 0.0), c, p.contact))
                 for c, wt in zip(conds, weights))
         out[j] = (f, w, s, nl)
@@ -90,7 +96,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
     def rhs(t, y):
         q, qd = y[:n], y[n:2 * n]
         f = np.zeros(n)
-        ax = _axle_forces(pm, friction, q, qd)
+        ax = _axle_forces(pm, friction, t, q, qd)
         # No compensation: the axle torque is the notch envelope at the wheel's surface speed.
         torque = np.array([float(tractive_envelope_numpy(qd[SPIN_DOFS[j]] * r, notch, params.drive)) * r / 6.0
                            for j in range(6)])
@@ -108,7 +114,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
                 e_motor += tk[i] * (qd[SPIN_DOFS[j]] + rho * qd[tb])
                 e_creep += fk[i] * ax[j, 1]
                 # k0 scale blended like the force (as the kernel does in transitions)
-                conds, weights = _blend(friction, q[xb] - lo.axle_offsets()[j])
+                conds, weights = _blend(friction, _coordinate(friction, t, qd, q[xb] - lo.axle_offsets()[j]))
                 scale = sum(wt * (1.0 / params.wear.fm_ratio if c.name in LUBRICATED else 1.0)
                             for c, wt in zip(conds, weights))
                 pw = abs(0.5 * fk[i] * ax[j, 1])
@@ -142,7 +148,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
     normal = np.empty((Y.shape[0], 6))
     mech = np.empty(Y.shape[0])
     for i, y in enumerate(Y):
-        ax = _axle_forces(pm, friction, y[:n], y[n:2 * n])
+        ax = _axle_forces(pm, friction, sol.t[i], y[:n], y[n:2 * n])
         force[i], creep[i], normal[i] = ax[:, 0], ax[:, 2], np.maximum(ax[:, 3], 0.0)
         mech[i] = 0.5 * np.sum(m.mass * y[n:2 * n] ** 2) + 0.5 * y[:n] @ m.K @ y[:n]
     names = ("motor", "creep", "damper", "resistance", "grade", "lift")

@@ -23,6 +23,7 @@ import numpy as np
 
 import loco_env  # noqa: F401  (registers the env)
 from loco_env.params import DriveParams, ModelParams
+from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "tests" / "golden"
 DRIVE_LAG = 0.02  # s: the "lagged drive" setting (DriveParams.torque_time_constant; default 0 = ideal)
@@ -53,19 +54,27 @@ class Case:
         return gym.make("LocoTraction-v0", **kw)
 
 
-THESIS = ("thesis_low_speed", "thesis_medium_speed", "thesis_high_speed", "thesis_wear_low_speed",
-          "thesis_wear_high_speed")
+THESIS = THESIS_SUITE
 # Lengths keep the files small (≈ 0.7 kB per copy and step) while each thesis case meets its
-# first patch: thesis_low_speed at the default 10 ms (wet under axles 1…6 after 2.2–3.0 s), the
-# others at a 50 ms control period (first patch after 2.2 s at low speed, 5.7–7.2 s above).
+# first friction change: the speed-triggered cases (all axles at once when the body reaches the
+# switch speed) start 0.1 km/h below it, the spatial wear cases at the thesis' speed; the
+# default 10 ms period for thesis_low_speed, 50 ms for the others.
 COARSE = {"control_period": 0.05}
+SPEED_MARGIN_KMH = 0.1
+
+
+def _thesis_options(name: str) -> dict:
+    _, _, switches, trigger = THESIS_CASES[name]
+    return {"initial_speed": (switches[0][0] - SPEED_MARGIN_KMH) / 3.6} if trigger == "speed" else {}
+
+
 CASES: tuple[Case, ...] = (
-    Case("single_thesis_low_speed", "thesis_low_speed", 1, 300),
-    *(Case(f"single_{s}", s, 1, 145, env_kwargs=COARSE) for s in THESIS[1:]),
+    Case("single_thesis_low_speed", "thesis_low_speed", 1, 300, options=_thesis_options("thesis_low_speed")),
+    *(Case(f"single_{s}", s, 1, 145, env_kwargs=COARSE, options=_thesis_options(s)) for s in THESIS[1:]),
     *(Case(f"single_random_{k}", "random", 1000 + k, 80) for k in range(3)),
     Case("single_random_exact", "random", 1003, 100, sensors=False),
     Case("single_thesis_low_speed_exact_lagged_drive", "thesis_low_speed", 3, 100, sensors=False, drive_lag=True,
-         env_kwargs=COARSE),
+         env_kwargs=COARSE),  # from 10 km/h: meets the wet change within its 5 s
     # the top-speed fade of the notch envelope (no thesis or random case reaches it)
     Case("single_top_speed_fade", "random", 5, 60, options={"initial_speed": 126.5 / 3.6, "notch": 7}),
     Case("single_random_privileged_latency", "random", 1004, 80,
@@ -116,6 +125,7 @@ def record(case: Case) -> dict[str, np.ndarray]:
         pos, table = fmap.packed(loco_env.WearParams())
         out[f"friction{i}.positions"], out[f"friction{i}.table"] = pos, table
         out[f"friction{i}.names"] = np.array(fmap.names())
+        out[f"friction{i}.trigger"] = np.array(fmap.trigger)
     return out
 
 

@@ -19,12 +19,11 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import ContactParams, LocomotiveParams, ModelParams, TrainParams
-from ..physics.contact import adhesion_coefficient
+from ..params import ContactParams, LocomotiveParams, ModelParams
+from ..physics.contact import adhesion_coefficient, kalker_c11
 from ..physics.drive import tractive_envelope_numpy
 from ..physics.multibody import modal_analysis
 from ..physics.wear import grinding_interval_ratio, regrinding_cost_ratio
-from ..simulator import Simulator
 from ..track import FrictionMap
 
 KMH = 1 / 3.6
@@ -35,13 +34,31 @@ GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
 
+# What a claim's verdict means (issue 12): only "reproduced" counts as agreement that could have failed.
+REPRODUCED, BY_CONSTRUCTION, MODEL_DEFECT, THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES = (
+    "reproduced", "holds by construction", "model defect", "thesis inconsistency", "data not printed",
+    "disagrees (unexplained)")
+
+
 @dataclass
 class Claim:
+    """One thesis claim; ``kind`` classifies it: a claim that agrees is ``reproduced`` unless it holds
+    by construction; one that does not agree is a model defect, a thesis inconsistency or a case whose
+    data the thesis does not print — each with its reason (line, equation or table) in ``why``."""
+
     claim: str
     thesis: str
     ours: str
     agrees: bool
     why: str = ""
+    kind: str = ""
+
+    def __post_init__(self) -> None:
+        self.agrees = bool(self.agrees)
+        if not self.kind:
+            self.kind = REPRODUCED if self.agrees else DISAGREES
+        if self.kind == REPRODUCED and not self.agrees:
+            raise ValueError(f"claim {self.claim!r} is marked reproduced but does not agree")
 
 
 @dataclass
@@ -64,13 +81,16 @@ def _rel(a: float, b: float) -> float:
 
 # -- rollouts ------------------------------------------------------------------------
 RECORD = ("time", "speed", "creep", "tractive_force", "normal_force", "power_density", "wear_index",
-          "mass_loss_rate", "mass_loss", "total_tractive_force", "condition", "body_pitch", "bogie_pitch")
+          "mass_loss_rate", "mass_loss", "total_tractive_force", "condition", "body_pitch", "bogie_pitch",
+          "axle_torque")
 
 
-def controlled(policies: dict, scenario: str, seconds: float) -> dict[str, dict[str, np.ndarray]]:
-    """Side-by-side rollouts at thesis timing (1 ms, exact sensors)."""
+def controlled(policies: dict, scenario: str | dict, seconds: float,
+               params: ModelParams | None = None) -> dict[str, dict[str, np.ndarray]]:
+    """Side-by-side rollouts at thesis timing (1 ms, exact sensors); ``scenario``: a name or reset options."""
     from baselines.rollout import side_by_side
-    return side_by_side(policies, scenario, seconds, env_kwargs=EXACT_1MS, record=RECORD)
+    kw = {**EXACT_1MS, **({"params": params} if params is not None else {})}
+    return side_by_side(policies, scenario, seconds, env_kwargs=kw, record=RECORD)
 
 
 def window(h: dict[str, np.ndarray], condition: str, axle: int = 0, skip: float = 0.5) -> np.ndarray:
@@ -101,7 +121,9 @@ def case_polach(out: Path, quick: bool) -> Case:
     moves = all(peaks[c, 10.0][0] > peaks[c, 50.0][0] > peaks[c, 120.0][0] for c in ("dry", "wet", "dry_tian", "fm"))
     claims = [Claim("adhesion peak moves to lower creep as speed rises (dry, wet, FM)", "Fig. 34–36, Paper D Fig. 4",
                     ", ".join(f"{c}: " + " → ".join(f"{peaks[c, v][0] * 100:.1f}" for v in speeds) + " %"
-                              for c in ("dry", "wet", "fm")), moves)]
+                              for c in ("dry", "wet", "fm")), moves,
+                    "implied by the printed law: μ falls with the slip velocity w = s V (B > 0), eq. 3.7",
+                    BY_CONSTRUCTION if moves else "")]
     # constant creep reference at the low-speed peak, used at 50 and 120 km/h (Paper D §2.2, Polach 2005 sets)
     deg = {}
     for c in ("dry", "wet"):
@@ -127,9 +149,10 @@ def case_polach(out: Path, quick: bool) -> Case:
             why = (f"the Polach law with the printed {c} parameters (Polach 2005 set) loses "
                    f"{thesis_deg[c, v] * 100:.0f} % near {k_match:.0f} km/h" if k_match is not None else
                    "the printed parameters never lose that much") + \
-                  (f"; Paper D never states the speed of its 'high speed' figure (data not printed)")
+                  ("; Paper D never states the speed of its 'high speed' figure (data not printed)")
         claims.append(Claim(f"constant creep reference (10 km/h peak) loses adhesion at {v:.0f} km/h, {c}",
-                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok, why))
+                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok, why,
+                            "" if ok else NOT_PRINTED))
     rows = ["| condition | " + " | ".join(f"peak at {v:.0f} km/h (creep %, μ)" for v in speeds) + " |",
             "|---|---|---|---|"]
     for c in conds:
@@ -151,12 +174,14 @@ def case_envelopes(out: Path, quick: bool) -> Case:
     power = f8[band] * v[band]
     brake = float(np.min(tractive_envelope_numpy(v, -8, d)))
     claims = [
-        Claim("notch-8 starting tractive effort", "600 kN (GT46C-ACe, §4.1.3 Fig. 37)", f"{start / 1e3:.0f} kN",
-              abs(start - 600e3) < 15e3),
+        Claim("notch-8 starting tractive effort", "600 kN (GT46C-ACe, RD §5; Fig. 37a shows GT46MAC data, 540 kN)",
+              f"{start / 1e3:.0f} kN", abs(start - 600e3) < 15e3, "the envelope's input parameter (DriveParams)",
+              BY_CONSTRUCTION),
         Claim("constant-power region of notch 8 (40–100 km/h)", "≈ 3.2 MW traction (GT46C-ACe 4300 hp)",
-              f"{power.min() / 1e6:.2f}–{power.max() / 1e6:.2f} MW", bool(np.all(np.abs(power - 3.2e6) < 0.2e6))),
+              f"{power.min() / 1e6:.2f}–{power.max() / 1e6:.2f} MW", bool(np.all(np.abs(power - 3.2e6) < 0.2e6)),
+              "the envelope's input parameter (DriveParams)", BY_CONSTRUCTION),
         Claim("peak dynamic-braking effort", "≈ 270 kN (GT46MAC; Fig. 38 shape)", f"{-brake / 1e3:.0f} kN",
-              abs(-brake - 270e3) < 20e3),
+              abs(-brake - 270e3) < 20e3, "the envelope's input parameter (DriveParams)", BY_CONSTRUCTION),
     ]
     text = "![Envelopes](validation/envelopes.png)\n"
     return Case("2. Notch traction and dynamic-braking envelopes", claims, text)
@@ -164,61 +189,64 @@ def case_envelopes(out: Path, quick: bool) -> Case:
 
 # -- case 3: acceleration test -----------------------------------------------------------------
 NOTCH_SCHEDULE = ((0.0, 1), (4.0, 2), (8.0, 3))  # (time s, notch): thesis silent; raised every 4 s
+# §4.1.3 (seed line 780): the 1/6 model, m = 134 t / 6, "GT46MAC mass and traction effort data" (Fig. 37a):
+# 540 kN starting effort, 4000 hp gross ≈ 3.0 MW (RD §5); start at 0.01 km/h on dry rail (Table 2 set)
+GT46MAC_EFFORT, GT46MAC_POWER, START_KMH = 540e3, 3.0e6, 0.01
 
 
-def acceleration_times(n_wagons: int, limit: float = 120.0) -> tuple[dict[float, float], dict[str, np.ndarray]]:
-    p = ModelParams(train=TrainParams(n_wagons=n_wagons))
-    sim = Simulator(p, FrictionMap.uniform("dry"))
-    sim.reset(0.0, 1)
-    times: dict[float, float] = {}
-    hist = {"t": [], "v": [], "f": []}
-    while sim.time < limit and len(times) < 3:
-        notch = [n for t0, n in NOTCH_SCHEDULE if sim.time >= t0 - 1e-9][-1]
-        sim.step(notch=notch)
-        hist["t"].append(sim.time)
-        hist["v"].append(sim.speed)
-        hist["f"].append(sim.tractive_force.sum())
-        for target in (10.0, 20.0, 30.0):
-            if target not in times and sim.speed >= target * KMH:
-                times[target] = sim.time
-    return times, {k: np.array(x) for k, x in hist.items()}
+def gt46mac_params() -> ModelParams:
+    from dataclasses import replace
+    p = ModelParams()
+    return replace(p, drive=replace(p.drive, starting_tractive_effort=GT46MAC_EFFORT, rated_power=GT46MAC_POWER))
+
+
+def single_axle_acceleration(interval: float, seconds: float) -> tuple[dict[float, float], object]:
+    """Times to 10/20/30 km/h of the 1/6 model, notch 1 → 2 → 3 every ``interval`` s."""
+    from ..physics.single_axle import simulate_single_axle
+    def notch(t: float) -> int:
+        return min(3, 1 + int(t // interval))
+    r = simulate_single_axle(gt46mac_params(), FrictionMap.uniform("dry_tian"), START_KMH * KMH, notch, seconds)
+    times = {v: float(r.time[np.argmax(r.speed >= v * KMH)]) for v in (10.0, 20.0, 30.0) if r.speed.max() >= v * KMH}
+    return times, r
 
 
 def case_acceleration(out: Path, quick: bool) -> Case:
     thesis_data = {10.0: 6.52, 20.0: 11.54, 30.0: 17.54}
     thesis_model = {10.0: 6.96, 20.0: 12.08, 30.0: 18.0}
-    light, hist = acceleration_times(0)
-    train, _ = acceleration_times(TrainParams().n_wagons, limit=60.0 if quick else 300.0)
+    interval = NOTCH_SCHEDULE[1][0]
+    times, r = single_axle_acceleration(interval, 20.0)
+    # the notch-up interval is not printed: which interval would reproduce 0 → 10 km/h?
+    fits = {} if quick else {k: single_axle_acceleration(k, 8.0)[0].get(10.0, np.inf) for k in (1.0, 2.0, 3.0, 4.0, 6.0)}
     plt, path = _fig(out, "acceleration.png")
     fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(hist["t"], hist["v"] * 3.6, label="speed (km/h), light engine")
+    ax.plot(r.time, r.speed * 3.6, label="speed (km/h)")
     ax2 = ax.twinx()
-    ax2.plot(hist["t"], hist["f"] / 1e3, "tab:orange", label="total tractive force (kN)")
+    ax2.plot(r.time, r.force * 6 / 1e3, "tab:orange", label="axle force × 6 (kN)")
     ax.set(xlabel="time (s)", ylabel="speed (km/h)")
-    ax2.set_ylabel("total tractive force (kN)")
+    ax2.set_ylabel("axle force × 6 (kN)")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
-    rows = ["| speed range | [106] data (s) | thesis model (s) | ours, light engine (s) | ours, with 4 500 t train (s) |",
-            "|---|---|---|---|---|"]
+    rows = ["| speed range | [106] data (s) | thesis model (s) | ours, 1/6 model, GT46MAC (s) |", "|---|---|---|---|"]
     claims = []
     for v in (10.0, 20.0, 30.0):
-        ours = light.get(v, float("nan"))
-        tr = train.get(v)
-        rows.append(f"| 0→{v:.0f} km/h | {thesis_data[v]} | {thesis_model[v]} | {ours:.2f} | "
-                    f"{'%.1f' % tr if tr else 'not reached'} |")
+        ours = times.get(v, float("nan"))
+        rows.append(f"| 0→{v:.0f} km/h | {thesis_data[v]} | {thesis_model[v]} | {ours:.2f} |")
         ok = bool(np.isfinite(ours) and abs(ours - thesis_data[v]) / thesis_data[v] < 0.15)
-        claims.append(Claim(f"acceleration time 0→{v:.0f} km/h, notch 1→3", f"{thesis_data[v]} s data, "
-                            f"{thesis_model[v]} s model (Table 7)", f"{ours:.2f} s (light engine)", ok,
+        claims.append(Claim(f"acceleration time 0→{v:.0f} km/h, notch 1→3, 1/6 model with GT46MAC data",
+                            f"{thesis_data[v]} s data, {thesis_model[v]} s model (Table 7, §4.1.3)", f"{ours:.2f} s", ok,
                             "" if ok else f"ours is {abs(ours / thesis_data[v] - 1) * 100:.0f} % "
-                            f"{'faster' if ours < thesis_data[v] else 'slower'}; load case and notch timing are not "
-                            "given (inferred: light engine, notch up every 4 s, interpretation 31) and a later notch-up "
-                            "or a heavier consist lengthens the times"))
-    text = ("Load case inferred: the locomotive alone (no trailing train). With the 4 500 t train, "
-            "notches 1–3 give 0.03–0.2 m/s² at best, and the times run to minutes, far from Table 7. Notch "
-            f"schedule (thesis silent): {', '.join(f'notch {n} from {t:g} s' for t, n in NOTCH_SCHEDULE)}; "
-            "dry rail, start from rest.\n\n" + "\n".join(rows) + "\n\n![Acceleration](validation/acceleration.png)\n")
+                            f"{'faster' if ours < thesis_data[v] else 'slower'}; the notch timing (ours: up every "
+                            f"{interval:g} s) and the GT46MAC notch power fractions are not printed", "" if ok else NOT_PRINTED))
+    fit_txt = ("; 0 → 10 km/h with a notch-up every " + ", ".join(f"{k:g} s: {t:.2f} s" for k, t in fits.items())
+               if fits else "")
+    text = ("The thesis' own load case (§4.1.3, seed line 780): the simplified 1/6 model — one axle carrying "
+            f"134 t / 6, no structural dynamics (`physics/single_axle.py`) — with the GT46MAC traction data of Fig. 37a "
+            f"({GT46MAC_EFFORT / 1e3:.0f} kN starting effort, {GT46MAC_POWER / 1e6:.1f} MW, our notch power fractions), from "
+            f"{START_KMH} km/h on dry rail (Table 2 set). Notch schedule (thesis silent): "
+            f"{', '.join(f'notch {n} from {t:g} s' for t, n in NOTCH_SCHEDULE)}{fit_txt}.\n\n"
+            + "\n".join(rows) + "\n\n![Acceleration](validation/acceleration.png)\n")
     return Case("3. Acceleration test (Table 7)", claims, text)
 
 
@@ -257,12 +285,14 @@ def case_modes(out: Path, quick: bool) -> Case:
         vals = [float(x) for t in th for x in t.replace("—", "").split("/") if x.strip()]
         ok = bool(ours) and any(abs(min(ours) - v) / v < 0.15 for v in vals)
         claims.append(Claim(f"{name} mode frequency", " / ".join(th) + " Hz (Table 5 / A,F / C / D)", f"{txt} Hz", ok,
-                            "" if ok else "no single parameter set reproduces the four thesis tables; ours follows "
-                            "Table 1 (docs/model.md §7 explains each family)"))
+                            "" if ok else "the thesis' four modal tables (Table 5, Paper A/F Table 1, Paper C Table 1, "
+                            "Paper D Table 2) disagree with each other for the 'same' Table 1 model; ours follows Table 1 "
+                            "(docs/model.md §7 explains each family)", "" if ok else THESIS_INCONSISTENCY))
     stable = bool(np.all(m.eigenvalues.real < 0))
     claims.append(Claim("all vertical/pitch modes stable, one longitudinal rigid-body mode", "§4.1.1",
                         f"max Re λ = {m.eigenvalues.real.max():.3g} 1/s, {m.rigid_body_modes} rigid mode(s)",
-                        stable and m.rigid_body_modes == 1))
+                        stable and m.rigid_body_modes == 1, "K and C are symmetric and positive semi-definite by "
+                        "construction (docs/model.md §2): a passive system cannot have an unstable mode", BY_CONSTRUCTION))
     text = "\n".join(rows) + "\n\nWhy the families differ: docs/model.md §7.\n"
     return Case("4. Eigenmodes", claims, text)
 
@@ -280,31 +310,56 @@ def _mean(h, key, mask, axis=None):
     return float(v.mean()) if axis is None else v.mean(axis=axis)
 
 
+FUZZY_PI_THRESHOLD = 0.03  # Fig. 45 / Paper B Fig. 8: "the creep values have been limited at 0.03" (PI threshold)
+# §4.2 / Paper B: the Tian sets of Table 2 (Paper B Table 1), all axles dry → wet at 11 km/h, → dry at 12.5 km/h
+TIAN_LOW_SPEED = {"scenario": "thesis_low_speed", "friction": FrictionMap.from_list(
+    [(11.0 * KMH, "wet_tian"), (12.5 * KMH, "dry_tian")], before="dry_tian", trigger="speed")}
+
+
 def case_pi_fuzzy(out: Path, quick: bool) -> Case:
+    from baselines import make
     sec = QUICK_SECONDS if quick else 12.0
-    hist = controlled({"pi_creep": "pi_creep", "fuzzy": "fuzzy"}, "thesis_low_speed", sec)
+    thr = FUZZY_PI_THRESHOLD
+    hist = controlled({"pi_creep": lambda env: make("pi_creep", env, threshold=thr), "fuzzy": "fuzzy"},
+                      TIAN_LOW_SPEED, sec)
     pi, fz = hist["pi_creep"], hist["fuzzy"]
     devs = []
     for j in range(6):  # as tests/test_baselines.py: from 1 s after the controller first acts on the wet patch
-        wet_j = pi["condition"][:, j] == "wet"
-        active = wet_j & (pi["creep"][:, j] > 0.04)
+        wet_j = pi["condition"][:, j] == "wet_tian"
+        active = wet_j & (pi["creep"][:, j] > thr)
         if active.any():
             settled = wet_j & (pi["time"] > pi["time"][np.argmax(active)] + 1.0)
             if settled.sum() > 100:
-                devs.append(float(np.max(np.abs(pi["creep"][settled, j] - 0.04))))
+                devs.append(float(np.max(np.abs(pi["creep"][settled, j] - thr))))
     dev = max(devs) if devs else float("nan")
-    f_pi, f_fz = _mean(pi, "total_tractive_force", window(pi, "wet")), _mean(fz, "total_tractive_force", window(fz, "wet"))
-    claims = [Claim("pi_creep holds creep at the 4 % threshold on wet rail", "creep limited at threshold (Fig. 42/45)",
-                    f"max deviation from 4 %, from 1 s after activation: {dev * 100:.2f} % ({len(devs)} axles "
-                    "with a settled stretch)", bool(dev <= 0.005)),
-              Claim("fuzzy gives slightly more force than PI on wet rail", "slightly higher (Fig. 43/44)",
-                    f"fuzzy {f_fz / 1e3:.1f} kN vs PI {f_pi / 1e3:.1f} kN ({_rel(f_fz, f_pi) * 100:+.1f} %)",
-                    f_fz >= f_pi,
-                    "" if f_fz >= f_pi else "the thesis' membership functions are not printed (our ranges, "
-                    "interpretation 26); our fuzzy cuts torque earlier and restores it slower than the PI")]
-    _history_plot(out / "pi_vs_fuzzy.png", hist, "thesis_low_speed, 1 ms, exact sensors")
-    return Case("5. `pi_creep` vs `fuzzy`, low speed (Fig. 41–45)", claims,
-                "![PI vs fuzzy](validation/pi_vs_fuzzy.png)\n")
+    w_pi, w_fz = window(pi, "wet_tian"), window(fz, "wet_tian")
+    f_pi, f_fz = _mean(pi, "total_tractive_force", w_pi), _mean(fz, "total_tractive_force", w_fz)
+    s_fz = float(np.mean(_mean(fz, "creep", w_fz, 0)))
+    grid = np.linspace(1e-4, 0.3, 3000)
+    curve = adhesion_coefficient(grid, 11.5 * KMH, WHEEL_LOAD, "wet_tian", ModelParams().contact)
+    s_peak = float(grid[np.argmax(curve)])  # of the wet_tian curve at 11.5 km/h, static wheel load
+    claims = [Claim(f"pi_creep holds creep at its {thr * 100:.0f} % threshold on wet rail (Tian set)",
+                    f"creep limited at {thr:.2f} (Fig. 45a, Paper B Fig. 8)",
+                    f"max deviation from {thr * 100:.0f} %, from 1 s after activation: {dev * 100:.2f} % ({len(devs)} "
+                    "axles with a settled stretch)" if devs else "no axle reaches the threshold on wet",
+                    bool(devs) and dev <= 0.005,
+                    "" if devs and dev <= 0.005 else f"3 % lies beyond the wet_tian peak ({s_peak * 100:.1f} %), on the "
+                    "falling side of the curve, where the creep loop is open-loop unstable; the thesis' continuous-time "
+                    "gains at 1 ms hold it only this closely (our PI, interpretation 25)",
+                    "" if devs and dev <= 0.005 else MODEL_DEFECT),
+              Claim("fuzzy gives slightly more force than PI on wet rail (Tian set, PI at 3 %)",
+                    "slightly higher (Fig. 43/44, Paper B)",
+                    f"fuzzy {f_fz / 1e3:.1f} kN vs PI {f_pi / 1e3:.1f} kN ({_rel(f_fz, f_pi) * 100:+.1f} %); fuzzy mean "
+                    f"creep {s_fz * 100:.2f} %, wet_tian peak at {s_peak * 100:.2f} %", f_fz >= f_pi,
+                    "" if f_fz >= f_pi else f"our fuzzy controller is not sound on the Tian sets: it settles at "
+                    f"{s_fz * 100:.2f} % creep, left of the wet_tian peak at {s_peak * 100:.1f} %, where a sound one "
+                    "would sit (the 3 % PI is right of it); its membership ranges are ours (Fig. 27 is not printed, "
+                    "interpretation 26) and were tuned on the Polach sets", "" if f_fz >= f_pi else MODEL_DEFECT)]
+    _history_plot(out / "pi_vs_fuzzy.png", hist, "thesis_low_speed on the Tian sets (all axles at 11 / 12.5 km/h), "
+                  "PI at 3 %, 1 ms, exact sensors")
+    return Case("5. `pi_creep` (3 %) vs `fuzzy`, low speed, Tian friction sets (Fig. 41–45, Paper B)", claims,
+                "Thesis setting: PI threshold 3 % (Fig. 45 \"limited at 0.03\"), the Tian dry/wet sets of Table 2 "
+                "(Paper B Table 1), all axles switched at 11 / 12.5 km/h.\n\n![PI vs fuzzy](validation/pi_vs_fuzzy.png)\n")
 
 
 def _history_plot(path: Path, hist: dict, title: str, pitch: bool = False) -> None:
@@ -333,32 +388,52 @@ def _history_plot(path: Path, hist: dict, title: str, pitch: bool = False) -> No
     plt.close(fig)
 
 
+PAPER_C_PATCH = 6e-3  # Paper C: contact patch a = b = 6 mm (c11 ≈ 4.30)
+
+
 def case_smc(out: Path, quick: bool) -> Case:
+    from dataclasses import replace
     claims = []
-    text = ""
+    base = ModelParams()
+    params = replace(base, contact=replace(base.contact, semi_axis_a=PAPER_C_PATCH, semi_axis_b=PAPER_C_PATCH))
+    text = (f"Paper C's contact patch a = b = {PAPER_C_PATCH * 1e3:.0f} mm (c11 = {kalker_c11(PAPER_C_PATCH, PAPER_C_PATCH, params.contact.poisson_ratio):.2f}); "
+            "all axles switched by speed.\n\n")
     for sc, label in (("thesis_low_speed", "10 km/h"), ("thesis_high_speed", "120 km/h")):
-        sec = QUICK_SECONDS if quick else 12.0
-        hist = controlled({"pi_creep": "pi_creep", "fuzzy_smc": "fuzzy_smc"}, sc, sec)
+        sec = (QUICK_SECONDS if sc == "thesis_low_speed" else 8.0) if quick else 12.0  # high: wet after ≈ 6 s
+        hist = controlled({"pi_creep": "pi_creep", "fuzzy_smc": "fuzzy_smc"}, sc, sec, params)
         pi, smc = hist["pi_creep"], hist["fuzzy_smc"]
         wet_pi, wet_smc = window(pi, "wet"), window(smc, "wet")
         f_pi, f_smc = _mean(pi, "total_tractive_force", wet_pi), _mean(smc, "total_tractive_force", wet_smc)
         s_pi, s_smc = _mean(pi, "creep", wet_pi, 0)[0], _mean(smc, "creep", wet_smc, 0)[0]
         pitch = float(np.max(np.abs(smc["bogie_pitch"] - pi["bogie_pitch"])))
         load = float(np.max(np.abs(smc["normal_force"] - pi["normal_force"]).mean(axis=0)))
+        idle = bool(np.array_equal(smc["axle_torque"], pi["axle_torque"]))  # neither controller ever acts
+        same = ("neither controller acts (identical torques): the claim cannot fail", BY_CONSTRUCTION) if idle else ("", "")
         if sc == "thesis_low_speed":
             claims.append(Claim("fuzzy SMC runs a higher creep than PI at low speed, ~same force",
                                 "creep ≈ 4.5 % vs 4 %, force within ≈ 1 % (Fig. 46/47, Paper C)",
                                 f"wet: creep {s_smc * 100:.2f} % vs {s_pi * 100:.2f} %, force {_rel(f_smc, f_pi) * 100:+.1f} %",
                                 bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03),
                                 "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else
-                                "our fuzzy reference generator (Table 4 ranges chosen by us) settles elsewhere"))
+                                "Table 4's membership ranges and the SMC gains γ, D_c, K_s are not printed (ours: "
+                                "interpretation 27); our reference generator settles elsewhere",
+                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else NOT_PRINTED))
         else:
             claims.append(Claim("fuzzy SMC and PI give the same force and creep at high speed",
                                 "almost the same (Fig. 50/51)", f"force {_rel(f_smc, f_pi) * 100:+.2f} %, creep "
-                                f"{s_smc * 100:.2f} % vs {s_pi * 100:.2f} %", abs(_rel(f_smc, f_pi)) < 0.01))
+                                f"{s_smc * 100:.2f} % vs {s_pi * 100:.2f} %", abs(_rel(f_smc, f_pi)) < 0.01,
+                                *(same if idle or abs(_rel(f_smc, f_pi)) < 0.01 else (
+                                    "fuzzy_smc acts where the envelope binds (its reference generator and gains are "
+                                    "ours: Table 4's ranges, γ, D_c, K_s are not printed, interpretation 27)", NOT_PRINTED))))
         claims.append(Claim(f"bogie pitch and axle loads similar with both controllers, {label}",
                             "similar (Fig. 48/49, 52/53)", f"max pitch difference {pitch * 1e3:.2f} mrad, mean "
-                            f"axle-load difference {load / 1e3:.2f} kN", bool(load < 0.02 * 219e3)))
+                            f"axle-load difference {load / 1e3:.2f} kN", bool(load < 0.02 * 219e3),
+                            *(same if idle or load < 0.02 * 219e3 else (
+                                f"with the motors on the bogie (the thesis' stated physics, interpretation 6) each axle's "
+                                f"load follows its own torque (−78 kN on a leading axle at 600 kN): the two controllers' "
+                                f"different axle forces ({_rel(f_smc, f_pi) * 100:+.1f} % in total) move the loads apart; "
+                                "the thesis' similar loads and creeps (§4.2.3) imply a far smaller weight transfer than its "
+                                "own App. B lever r_w + L_bh", THESIS_INCONSISTENCY))))
         name = f"smc_vs_pi_{sc}.png"
         _history_plot(out / name, hist, f"{sc}, 1 ms, exact sensors", pitch=True)
         text += f"![{sc}](validation/{name})\n\n"
@@ -390,7 +465,7 @@ def case_threshold_sweep(out: Path, quick: bool) -> Case:
                             "" if ok else f"Tγ/A = F s / A with A = π a b = {AREA_MM2:.0f} mm² (a = 8.6, b = 4.4 mm, "
                             f"§3.2.2): at {thr * 100:.0f} % creep and F/Q ≈ 0.45 it is ≈ "
                             f"{0.45 * WHEEL_LOAD * thr / AREA_MM2:.0f} N/mm²; 60 N/mm² needs a smaller area or more "
-                            "creep than the threshold (the thesis' area for Tγ/A is not stated)"))
+                            "creep than the threshold (the thesis' area for Tγ/A is not stated)", "" if ok else NOT_PRINTED))
     h = med["3 %"]
     s_max = float(h["creep"].max())
     ti_max = float(h["wear_index"][:, 0].max())
@@ -448,8 +523,10 @@ def case_wear(out: Path, quick: bool) -> Case:
                    f"{ml * 100:.0f} %", abs(ml - t[3]) <= 0.10))
         for what, th, ours, ok in checks:
             claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
-                                "" if ok else (why or "our P/A estimate, wear-PI reading (interpretation 24) and k0 "
-                                               "calibration (interpretation 17) settle at a different creep")))
+                                "" if ok else (why or "Vuong's per-regime k0, the units of eq. 3.28's wear gain and "
+                                               "the contact area behind the thesis' P/A are not printed (ours: "
+                                               "interpretations 17, 24); our wear loop settles at a different creep"),
+                                "" if ok else NOT_PRINTED))
         # Ch. VI regrinding model on our mass-loss ratio: interval (creep / wear)^e, cost its inverse
         gi, gc = float(grinding_interval_ratio(ml, 1.0)), float(regrinding_cost_ratio(ml, 1.0))
         t_gi, t_gc = GRINDING_THESIS[cond]
@@ -460,7 +537,7 @@ def case_wear(out: Path, quick: bool) -> Case:
                  abs(gc - t_gc) / t_gc <= 0.15)):
             claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
                                 "" if ok else f"follows from our mass-loss-rate ratio {ml * 100:.0f} % (thesis "
-                                              f"{t[3] * 100:.0f} %) through the thesis' own model"))
+                                              f"{t[3] * 100:.0f} %) through the thesis' own model", "" if ok else NOT_PRINTED))
     e1 = {c: 1.0 / thesis[c][3] for c in thesis}
     claims.append(Claim("regrinding model: optimum grinding interval ∝ 1 / wear growth rate (Ch. VI text)",
                         f"× {GRINDING_THESIS['dry'][0]} / × {GRINDING_THESIS['fm'][0]} from mass-loss rates "
@@ -469,74 +546,192 @@ def case_wear(out: Path, quick: bool) -> Case:
                         f"(1 / rate)^0.5 = × {grinding_interval_ratio(thesis['dry'][3], 1.0):.2f} / "
                         f"× {grinding_interval_ratio(thesis['fm'][3], 1.0):.2f}", False,
                         "thesis inconsistency: its text says inversely proportional, its numbers are the square "
-                        "root; we follow the numbers (WearParams.grinding_exponent = 0.5, interpretation 38)"))
+                        "root; we follow the numbers (WearParams.grinding_exponent = 0.5, interpretation 38)",
+                        THESIS_INCONSISTENCY))
     text += "\n".join(rows) + "\n\n"
     _history_plot(out / "wear_low_speed.png", low, "thesis_wear_low_speed, 1 ms, exact sensors")
     high = controlled({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_high_speed", sec)
     d = float(np.max(np.abs(high["wear_pi"]["total_tractive_force"] - high["pi_creep"]["total_tractive_force"]))
               / np.mean(high["pi_creep"]["total_tractive_force"]))
+    idle = bool(np.array_equal(high["wear_pi"]["axle_torque"], high["pi_creep"]["axle_torque"]))
     claims.append(Claim("high speed: wear_pi and pi_creep respond identically", "very similar (Fig. 64–69)",
-                        f"max force difference {d * 100:.3f} % of the mean", d < 0.01))
+                        f"max force difference {d * 100:.3f} % of the mean", d < 0.01,
+                        "neither controller acts (identical torques): the claim cannot fail" if idle else "",
+                        BY_CONSTRUCTION if idle else ""))
     text += "![wear low speed](validation/wear_low_speed.png)\n"
     return Case("8. `wear_pi` vs `pi_creep`, dry ↔ FM (Fig. 58–69)", claims, text)
 
 
-def case_oscillations(out: Path, quick: bool) -> Case:
-    sec = QUICK_SECONDS if quick else 12.0
-    h = controlled({"pi_creep_bogie": "pi_creep_bogie"}, "thesis_low_speed", sec)["pi_creep_bogie"]
-    wet = np.array([c == "wet" for c in h["condition"][:, 0]])
-    t = h["time"]
-    t0 = t[wet][0]
-    sel = (t >= t0) & (t < t0 + 3.0)
-    n = h["normal_force"][sel, 0]
-    dt = t[1] - t[0]
+def _oscillation(t: np.ndarray, y: np.ndarray, dt: float) -> tuple[float, float]:
+    """(half peak-to-peak after a 0.5-s moving-mean detrend, FFT peak frequency above 1 Hz) of y(t)."""
     k = max(1, int(round(0.5 / dt)))
-    trend = np.convolve(n, np.ones(k) / k, mode="same")
-    osc = (n - trend)[k:-k]
-    amp = 0.5 * (osc.max() - osc.min())
+    if y.size <= 2 * k + 8:
+        return float("nan"), float("nan")
+    osc = (y - np.convolve(y, np.ones(k) / k, mode="same"))[k:-k]
     spec = np.abs(np.fft.rfft(osc * np.hanning(osc.size)))
     freq = np.fft.rfftfreq(osc.size, dt)
     band = freq > 1.0
-    f_dom = float(freq[band][np.argmax(spec[band])])
+    return 0.5 * float(osc.max() - osc.min()), float(freq[band][np.argmax(spec[band])])
+
+
+def case_oscillations(out: Path, quick: bool) -> Case:
+    sec = 10.0 if quick else 14.0  # the all-axle wet change comes at 11 km/h: ≈ 8 s in with this controller
+    h = controlled({"pi_creep_bogie": "pi_creep_bogie"}, "thesis_low_speed", sec)["pi_creep_bogie"]
+    wet = np.array([c == "wet" for c in h["condition"][:, 0]])
+    t = h["time"]
+    dt = t[1] - t[0]
+    t0 = t[wet][0]
+    sel = (t >= t0) & (t < t0 + 3.0)
+    n = h["normal_force"][sel, 0]
+    amp, f_dom = _oscillation(t[sel], n, dt)
+    before = (t >= 1.0) & (t < t0)  # dry, after the start transient
+    amp_dry, f_dry = _oscillation(t[before], h["normal_force"][before, 0], dt)
+    tq_amp, tq_f = _oscillation(t[sel], h["axle_torque"][sel, 0], dt)
     modes = modal_analysis()
     k_near = int(np.argmin(np.abs(modes.frequency_hz - f_dom)))
     near = float(modes.frequency_hz[k_near])
     dominant = dominant_dofs(modes)
     family = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k_near] in dofs), dominant[k_near])
+    def mode_of(f):
+        k = int(np.argmin(np.abs(modes.frequency_hz - f)))
+        fam = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k] in dofs), dominant[k])
+        return f"{fam} {modes.frequency_hz[k]:.1f} Hz, ζ = {modes.damping_ratio[k]:.3f}"
     bounce = float(min(f for f, d in zip(modes.frequency_hz, dominant) if d in FAMILY_DOFS["bogie vertical"]))
     mean = float(n.mean())
+    explain = (f"on wet the bogie PI modulates the axle-1 torque by ±{tq_amp / 1e3:.0f} kN·m at {tq_f:.1f} Hz "
+               f"(nearest mode: {mode_of(tq_f)}), and already on dry before the patch the axle-1 load rings by "
+               f"±{amp_dry / 1e3:.1f} kN at {f_dry:.1f} Hz ({mode_of(f_dry)}: the notch-8 torque step at the start and "
+               "the slipping leading axles excite a mode Table 1's dampers hardly damp)")
+    ok_amp = 0.3 < amp / mean * 100 < 3
     claims = [Claim("normal-load oscillation after the dry → wet change", "≈ 1 % of ≈ 220 kN (Paper F §2.3)",
-                    f"{amp / 1e3:.2f} kN = {amp / mean * 100:.2f} % of {mean / 1e3:.0f} kN", 0.3 < amp / mean * 100 < 3,
-                    "" if 0.3 < amp / mean * 100 < 3 else f"the mode it excites ({family}, {near:.1f} Hz) has "
-                    f"ζ = {float(modes.damping_ratio[k_near]):.3f} with Table 1's dampers, so it rings "
-                    "several times larger than the thesis' well-damped 3.7 Hz bounce"),
+                    f"{amp / 1e3:.2f} kN = {amp / mean * 100:.2f} % of {mean / 1e3:.0f} kN", ok_amp,
+                    "" if ok_amp else f"Paper F's model differs from Table 1 (line 2708: \"the specification of this "
+                    f"model is slightly different\"; its bogie mode is 3.7 Hz); with Table 1's dampers: {explain}",
+                    "" if ok_amp else THESIS_INCONSISTENCY),
               Claim("oscillation frequency", "≈ 3.7 Hz (Paper F §2.3)", f"{f_dom:.1f} Hz", abs(f_dom - 3.7) / 3.7 <= 0.15,
                     "" if abs(f_dom - 3.7) / 3.7 <= 0.15 else "our bogie modes follow Table 1's primary suspension "
-                    "(89 MN/m per axle): bogie pitch 14.1 Hz, bounce 23.4 Hz (case 4), not Paper F's 3.72 Hz"),
+                    f"(89 MN/m per axle): bogie pitch 14.1 Hz, bounce {bounce:.1f} Hz (case 4), not Paper F's 3.72 Hz, "
+                    "whose model differs from Table 1 (line 2708)", "" if abs(f_dom - 3.7) / 3.7 <= 0.15 else THESIS_INCONSISTENCY),
               Claim("the oscillation sits at a bogie suspension mode of the model", "bogie vertical mode (Paper F)",
                     f"nearest mode of ours {near:.1f} Hz ({family})", abs(f_dom - near) / near <= 0.15 and
                     family.startswith("bogie"), "" if family.startswith("bogie") else "a forced response")]
     return Case("9. Force oscillations after a friction change (Paper F)", claims,
-                "`pi_creep_bogie`, `thesis_low_speed`, axle 1, 3 s after it meets the wet patch; detrended with a "
-                "0.5-s moving mean; amplitude = half peak-to-peak; frequency = FFT peak above 1 Hz. Our bogie "
-                f"vertical mode: {bounce:.1f} Hz (case 4).\n")
+                "`pi_creep_bogie` (Paper F §2.5: engaged above 4 %, target 3.5 %, output low-pass), `thesis_low_speed`, "
+                "axle 1, 3 s after the wet change; detrended with a 0.5-s moving mean; amplitude = half peak-to-peak; "
+                f"frequency = FFT peak above 1 Hz. Our bogie vertical mode: {bounce:.1f} Hz (case 4). Why: {explain}.\n")
+
+
+# -- case 10: dry → oil transients ------------------------------------------------------------
+OIL_SWITCH_KMH, OIL_PI_THRESHOLD, OIL_CREEP_LIMIT = 20.0, 0.07, 0.10  # §4.1.3: at 20 km/h, PI above 7 %, creep < 10 %
+PAPER_A = {"threshold": 0.06, "switch_s": 0.5}  # Paper A: bogie PI at 6 %, notch 8 from 10 km/h; switch time ours
+
+
+def _single_axle_pi(threshold: float, dt: float):
+    """The thesis PI (eq. 3.27 gains, active while creep > threshold) as a 1/6-model controller."""
+    from baselines.pi import I_CREEP, P_CREEP
+    state = {"i": 0.0}
+
+    def control(t, v, s, f, torque):
+        e = threshold - s
+        state["i"] = state["i"] + e * dt if e < 0 else 0.0
+        return P_CREEP * e + I_CREEP * state["i"] if e < 0 else 0.0
+    return control
+
+
+def case_oil_transients(out: Path, quick: bool) -> Case:
+    from baselines import make
+    from ..physics.single_axle import simulate_single_axle
+    notches = (2, 5, 8) if quick else tuple(range(1, 9))
+    fmap = FrictionMap.from_list([(OIL_SWITCH_KMH * KMH, "oil")], before="dry_tian", trigger="speed")
+    peaks, runs = {}, {}
+    for n in notches:  # §4.1.3: the 1/6 model, from just below 20 km/h, PI at 7 %
+        r = simulate_single_axle(gt46mac_params(), fmap, (OIL_SWITCH_KMH - 0.5) * KMH, n, 2.0 if quick else 3.0,
+                                 controller=_single_axle_pi(OIL_PI_THRESHOLD, 1e-3))
+        oil = np.array([c == "oil" for c in r.condition])
+        peaks[n], runs[n] = float(r.creep[oil].max()) if oil.any() else float("nan"), r
+    worst = max(peaks.values())
+    order = [peaks[n] for n in notches]
+    monotone = all(b >= a - 1e-4 for a, b in zip(order, order[1:]))
+    claims = [Claim("dry → oil at 20 km/h, PI at 7 %, every notch: creep stays below 10 % (1/6 model)",
+                    "< 10 % for all notches, no full sliding (§4.1.3, Fig. 39a)",
+                    f"peak creep {worst * 100:.1f} % (notches {notches[0]}–{notches[-1]})", worst < OIL_CREEP_LIMIT),
+              Claim("higher notches give higher peak creep after the oil change (1/6 model)", "§4.1.3, Fig. 39a",
+                    ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches), monotone)]
+    # Paper A: full model, one PI per bogie at 6 %, notch 8 from 10 km/h, dry → oil on all axles
+    sec = 3.0 if quick else 6.0
+    amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")
+    h = controlled({"pi_creep_bogie": lambda env: make("pi_creep_bogie", env, threshold=PAPER_A["threshold"],
+                                                       target_offset=0.0, filter_tau=0.0)},
+                   {"friction": amap, "initial_speed": 10.0 * KMH, "notch": 8}, sec)["pi_creep_bogie"]
+    t = h["time"]
+    after = t > PAPER_A["switch_s"]
+    steady = t > sec - 1.0
+    over = {}
+    for j, label in ((1, "middle"), (2, "rear")):
+        for key in ("creep", "tractive_force"):
+            ss = float(h[key][steady, j].mean())
+            over[label, key] = float(h[key][after, j].max()) / ss - 1.0
+    dt = t[1] - t[0]
+    _, f_body = _oscillation(t[after], h["body_pitch"][after], dt)
+    _, f_bogie = _oscillation(t[after], h["bogie_pitch"][after, 0], dt)
+    thesis_over = {("middle", "creep"): 0.33, ("rear", "creep"): 0.50, ("middle", "tractive_force"): 0.47,
+                   ("rear", "tractive_force"): 0.58}
+    for (label, key), th in thesis_over.items():
+        ours = over[label, key]
+        ok = abs(ours - th) <= 0.10
+        claims.append(Claim(f"Paper A dry → oil, bogie PI at 6 %: {label}-axle {key.replace('_', ' ')} overshoot over "
+                            "its oily steady state", f"≈ {th * 100:.0f} % (Paper A, Fig. 4)", f"{ours * 100:.0f} %", ok,
+                            "" if ok else "Paper A prints neither its Polach set for oil on this model, nor the switch "
+                            "instant, nor its PI gains; ours: Table 2 dry → oil, all axles at 0.5 s, thesis gains",
+                            "" if ok else NOT_PRINTED))
+    for what, th, ours in (("car-body pitch", 1.5, f_body), ("bogie pitch", 12.0, f_bogie)):
+        ok = abs(ours - th) / th <= 0.15
+        claims.append(Claim(f"Paper A dry → oil: {what} response frequency", f"≈ {th:g} Hz (Paper A)", f"{ours:.1f} Hz",
+                            ok, "" if ok else "Paper A's modal table (Table 1: body pitch 1.4, bogie pitch 12 Hz) comes "
+                            "from a model that differs from Table 1 (case 4)", "" if ok else THESIS_INCONSISTENCY))
+    plt, path = _fig(out, "oil_transients.png")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for n, r in runs.items():
+        axes[0].plot(r.speed * 3.6, r.creep * 100, label=f"notch {n}", lw=1)
+    axes[0].axhline(OIL_CREEP_LIMIT * 100, color="k", ls=":")
+    axes[0].set(xlabel="speed (km/h)", ylabel="creep (%)", title="1/6 model, dry → oil at 20 km/h, PI 7 %")
+    for j in range(6):
+        axes[1].plot(t, h["creep"][:, j] * 100, label=f"axle {j + 1}", lw=1)
+    axes[1].set(xlabel="time (s)", ylabel="creep (%)", title="Paper A: full model, bogie PI 6 %, dry → oil")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    text = ("§4.1.3: the 1/6 model (case 3's GT46MAC data), dry (Table 2) → oil when the axle reaches 20 km/h, the "
+            "thesis PI (eq. 3.27 gains) active above 7 % creep, every notch. Paper A: the full model, notch 8 from "
+            "10 km/h, `pi_creep_bogie` at 6 % (no target offset, no filter: Paper A describes neither), all axles "
+            "dry → oil at 0.5 s (not printed). The DC drive of §4.1.3 is not implemented yet.\n\n"
+            "![oil transients](validation/oil_transients.png)\n")
+    return Case("10. Dry → oil transients (§4.1.3 Fig. 39, Paper A)", claims, text)
 
 
 CASES: tuple[Callable[[Path, bool], Case], ...] = (case_polach, case_envelopes, case_acceleration, case_modes,
                                                    case_pi_fuzzy, case_smc, case_threshold_sweep, case_wear,
-                                                   case_oscillations)
+                                                   case_oscillations, case_oil_transients)
 
 
 def report(cases: list[Case], header: str) -> str:
     lines = ["# Validation against the thesis", "", header, "",
-             "| # | claim | thesis (section/figure) | ours | agrees? | why not |", "|---|---|---|---|---|---|"]
+             "| # | claim | thesis (section/figure) | ours | agrees? | class | why (not) |", "|---|---|---|---|---|---|---|"]
     for case in cases:
         num = case.title.split(".")[0]
         for c in case.claims:
-            lines.append(f"| {num} | {c.claim} | {c.thesis} | {c.ours} | {'yes' if c.agrees else '**no**'} | {c.why} |")
-    n_ok = sum(c.agrees for case in cases for c in case.claims)
-    n_all = sum(len(case.claims) for case in cases)
-    lines += ["", f"{n_ok} of {n_all} claims agree.", ""]
+            lines.append(f"| {num} | {c.claim} | {c.thesis} | {c.ours} | {'yes' if c.agrees else '**no**'} | {c.kind} "
+                         f"| {c.why} |")
+    claims = [c for case in cases for c in case.claims]
+    counts = {k: sum(c.kind == k for c in claims) for k in (REPRODUCED, BY_CONSTRUCTION, MODEL_DEFECT,
+                                                             THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES)}
+    n_agree = sum(c.agrees for c in claims)
+    lines += ["", f"{counts[REPRODUCED]} of {len(claims) - counts[BY_CONSTRUCTION]} claims that could have failed are "
+              f"reproduced ({n_agree} of {len(claims)} agree, {counts[BY_CONSTRUCTION]} of them by construction). "
+              "Classes: " + ", ".join(f"{k} {v}" for k, v in counts.items()) + ".", ""]
     for case in cases:
         lines += [f"## {case.title}", "", case.text]
     return "\n".join(lines) + "\n"
