@@ -28,13 +28,13 @@ from numba import njit, prange
 from .contact import polach_force
 from .wear import mass_loss_rate
 from .drive import tractive_envelope
-from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_PEAK_SPEED, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER, E_GRADE, E_LIFT,
-                     E_MOTOR, E_RESIST, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL,
-                     OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA, P_CR,
-                     P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H, P_HERTZ, P_IB, P_IW,
-                     P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW, P_N0, P_N_DOF, P_OFFSET,
-                     P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU, P_VFLOOR, P_VMAX, P_VMIN,
-                     P_VRAMP)
+from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_PEAK_SPEED, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER,
+                     E_GRADE, E_LIFT, E_MOTOR, E_RESIST, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE,
+                     OUT_MU0, OUT_NORMAL, OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE,
+                     OUT_WEAR_INDEX, P_AREA, P_CR, P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H,
+                     P_HERTZ, P_IB, P_IW, P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW,
+                     P_N0, P_N_DOF, P_OFFSET, P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU,
+                     P_VFLOOR, P_VMAX, P_VMIN, P_VRAMP)
 from .multibody import AXLE_STRIDE, BODY_X, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
 NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)

@@ -22,4 +22,4 @@ normalize:
   clip_obs: 10.0
 env_kwargs: {}
 seed: 0
-hyperparams_file: /work/main/agents/ppo.yml
+hyperparams_file: agents/zoo/ppo_absolute/config.yaml
