@@ -1,6 +1,7 @@
 """Benchmark: agents against the baselines on a fixed scenario suite.
 
-    python -m agents.benchmark                       # shipped agents + every baseline -> docs/benchmark/
+    python -m agents.benchmark                       # shipped agents + every baseline -> runs/benchmark/
+    python -m agents.benchmark --output docs/benchmark   # regenerate the published tables (the README's)
     python -m agents.benchmark --quick               # CI size: 5 s, 1 episode, 2 random scenarios
     python -m agents.benchmark --agents ppo runs/ppo --baselines pi_creep wear_pi oracle
 
@@ -13,7 +14,8 @@ same seeds for every policy.  The env is the default LocoTraction-v0 (10 ms, sen
 with ``privileged=True`` so that the oracle can run; agents read their own observation
 columns by name and baselines decode theirs, so nobody else sees the privileged entries.
 
-Outputs (``--output``): ``benchmark.md`` (tables), ``episodes.csv`` (one row per policy,
+Outputs (``--output``, default the git-ignored ``runs/benchmark/``, so the main job leaves the
+tree clean; the published copy in ``docs/benchmark/`` changes only when asked): ``benchmark.md`` (tables), ``episodes.csv`` (one row per policy,
 scenario and episode), ``summary.csv`` (mean and standard deviation over episodes),
 ``pareto.png`` (mean tractive force against mass loss, one point per policy and scenario
 panel) and ``history_<scenario>.png`` (axle-1 creep, force and P/A against time, total
@@ -145,6 +147,9 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
     venv.close()
     return metrics, hist
 
+
+# git-ignored (runs/): the main job leaves the tree clean; --output docs/benchmark publishes
+DEFAULT_OUTPUT, QUICK_OUTPUT = "runs/benchmark", "runs/benchmark_quick"
 
 def suite(episodes: int, n_random: int, scenarios: list[str] | None = None,
           seed: int = BENCHMARK_SEED) -> list[tuple[str, list[int]]]:
@@ -320,7 +325,8 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
     ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration, help="episode length, s")
     ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode, 2 random scenarios")
-    ap.add_argument("--output", default=None, help="output directory (default docs/benchmark, quick: runs/benchmark_quick)")
+    ap.add_argument("--output", default=None, help="output directory (default runs/benchmark, quick: runs/benchmark_quick; "
+                                                    "docs/benchmark: the published tables)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -335,7 +341,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     if not names:
         raise ValueError("no policies to benchmark")
     pairs = suite(args.episodes, args.random, args.scenarios)
-    out = Path(args.output or ("runs/benchmark_quick" if args.quick else "docs/benchmark"))
+    out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))
     out.mkdir(parents=True, exist_ok=True)
     res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)
     rows = add_seed_rows(summarise(res.episodes), seed_groups(names[:len(names) - n_baselines]))

@@ -194,3 +194,16 @@ def test_overall_regrinding_columns_are_relative_to_pi_creep():
     assert np.isnan(benchmark.overall([dict(rows[2], policy="x")])[0]["grinding_interval"])  # no reference row
     assert "grinding interval vs pi_creep" in benchmark.markdown(benchmark.summarise(
         [dict(r, **{k: 0.0 for k in benchmark.METRICS if k not in r}) for r in rows]), "h")
+
+
+def test_benchmark_writes_outside_the_tracked_tree_by_default():
+    """The README's main command must leave `git status` clean: its default outputs are git-ignored."""
+    import subprocess
+    from pathlib import Path
+    from agents import benchmark
+    root = Path(__file__).resolve().parents[1]
+    for out in (benchmark.DEFAULT_OUTPUT, benchmark.QUICK_OUTPUT):
+        r = subprocess.run(["git", "check-ignore", "-q", f"{out}/benchmark.md"], cwd=root)
+        assert r.returncode in (0, 128), out  # 0: ignored; 128: not a git checkout (nothing to keep clean)
+        if r.returncode == 128:
+            assert out.startswith("runs/")
