@@ -10,11 +10,18 @@ training (frozen), takes the deterministic PPO output and maps it to env actions
 action parameterisation it was trained with (``agents/wrappers.py``).  ``bind(env)`` lets it read
 observations of an env whose layout differs (e.g. ``privileged=True``, as the benchmark
 uses for the oracle): it picks its own columns by observation name.
+
+**Model and normalisation files are pickles, which can run code when loaded: load only files
+you trust.**  The shipped agents' files are listed with their SHA-256 in ``agents/zoo/SHA256SUMS``
+(``python -m agents.checksums`` rewrites it), and ``load`` refuses a shipped file that does not
+match.  A missing, truncated or foreign file raises ``ValueError`` naming the file.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import pickle
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +32,38 @@ from loco_env.task import observation_names
 from .wrappers import check_action_mode, mode_columns, to_env_action
 
 ZOO = Path(__file__).resolve().parent / "zoo"
+CHECKSUMS = ZOO / "SHA256SUMS"
+SHIPPED_FILES = ("model.zip", "vecnormalize.pkl")  # the pickles: verified before loading
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def shipped_checksums() -> dict[str, str]:
+    """``{"<agent>/<file>": sha256}`` from ``agents/zoo/SHA256SUMS`` (``sha256sum`` format)."""
+    if not CHECKSUMS.is_file():
+        return {}
+    out = {}
+    for line in CHECKSUMS.read_text().splitlines():
+        if line.strip():
+            digest, name = line.split(maxsplit=1)
+            out[name.strip().lstrip("*")] = digest
+    return out
+
+
+def verify_shipped(directory: Path) -> None:
+    """Raise ``ValueError`` unless every pickle of the shipped agent in ``directory`` matches its
+    listed SHA-256 (a file that is not listed is refused too)."""
+    sums = shipped_checksums()
+    for f in SHIPPED_FILES:
+        key = f"{directory.name}/{f}"
+        path = directory / f
+        if key not in sums:
+            raise ValueError(f"{path}: not listed in {CHECKSUMS} — refusing to unpickle an unverified shipped file")
+        if sha256(path) != sums[key]:
+            raise ValueError(f"{path}: SHA-256 does not match {CHECKSUMS} (modified or corrupted) — refusing to "
+                             "unpickle it")
 
 
 def available() -> list[str]:
@@ -37,14 +76,29 @@ class PPOAgent:
 
     def __init__(self, directory: Path) -> None:
         from stable_baselines3 import PPO
+        from stable_baselines3.common.vec_env import VecNormalize
         self.directory = Path(directory)
         self.name = self.directory.name
-        self.model = PPO.load(str(self.directory / "model.zip"), device="cpu")
-        with open(self.directory / "vecnormalize.pkl", "rb") as fh:
-            self.vecnormalize = pickle.load(fh)  # SB3 drops the wrapped env when pickling
+        zip_path, pkl_path = self.directory / "model.zip", self.directory / "vecnormalize.pkl"
+        if not zipfile.is_zipfile(zip_path):
+            raise ValueError(f"{zip_path}: not a zip archive (truncated or not an SB3 model)")
+        try:
+            self.model = PPO.load(str(zip_path), device="cpu")
+        except Exception as exc:  # a zip that is not an SB3 PPO model
+            raise ValueError(f"{zip_path}: not a loadable SB3 PPO model ({type(exc).__name__}: {exc})") from exc
+        try:
+            with open(pkl_path, "rb") as fh:
+                self.vecnormalize = pickle.load(fh)  # SB3 drops the wrapped env when pickling
+        except Exception as exc:  # truncated or foreign pickle
+            raise ValueError(f"{pkl_path}: not a readable pickle ({type(exc).__name__}: {exc})") from exc
+        if not isinstance(self.vecnormalize, VecNormalize):
+            raise ValueError(f"{pkl_path}: holds a {type(self.vecnormalize).__name__}, not SB3 VecNormalize statistics")
         self.vecnormalize.training = False
         meta = self.directory / "metadata.json"
-        self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
+        try:
+            self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{meta}: not valid JSON ({exc})") from exc
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
         self._mode_columns = mode_columns(self.observation_names or observation_names(False), self.action_mode)
@@ -85,7 +139,12 @@ def load(name_or_path: str | Path) -> PPOAgent:
     path = Path(name_or_path)
     if not (path / "model.zip").is_file():
         path = ZOO / str(name_or_path)
-    if not (path / "model.zip").is_file() or not (path / "vecnormalize.pkl").is_file():
-        raise ValueError(f"unknown agent {str(name_or_path)!r}: not a directory with model.zip and "
-                         f"vecnormalize.pkl, nor a shipped agent {available()}")
+    if not (path / "model.zip").is_file():
+        raise ValueError(f"unknown agent {str(name_or_path)!r}: not a directory with model.zip, nor a shipped "
+                         f"agent {available()}")
+    if not (path / "vecnormalize.pkl").is_file():
+        raise ValueError(f"{path / 'vecnormalize.pkl'}: missing (an agent directory holds model.zip and its "
+                         "normalisation statistics)")
+    if path.resolve().parent == ZOO.resolve():
+        verify_shipped(path.resolve())
     return PPOAgent(path)

@@ -207,3 +207,45 @@ def test_benchmark_writes_outside_the_tracked_tree_by_default():
         assert r.returncode in (0, 128), out  # 0: ignored; 128: not a git checkout (nothing to keep clean)
         if r.returncode == 128:
             assert out.startswith("runs/")
+
+
+def test_shipped_agent_files_match_their_checksums():
+    from agents import checksums
+    assert checksums.main(["--check"]) == 0
+    assert set(agents.shipped_checksums()) == {f"{a}/{f}" for a in agents.available() for f in agents.SHIPPED_FILES}
+
+
+def test_load_refuses_a_modified_shipped_file(tmp_path, monkeypatch):
+    import shutil
+    zoo = tmp_path / "zoo"
+    shutil.copytree(agents.ZOO / "ppo", zoo / "ppo")
+    shutil.copy(agents.CHECKSUMS, zoo / "SHA256SUMS")
+    monkeypatch.setattr(agents, "ZOO", zoo)
+    monkeypatch.setattr(agents, "CHECKSUMS", zoo / "SHA256SUMS")
+    agents.load("ppo")  # the copy verifies
+    pkl = zoo / "ppo" / "vecnormalize.pkl"
+    pkl.write_bytes(pkl.read_bytes() + b"\0")
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl: SHA-256 does not match"):
+        agents.load("ppo")
+
+
+def test_load_names_the_bad_file(tmp_path):
+    import pickle
+    import shutil
+    d = tmp_path / "run"
+    shutil.copytree(agents.ZOO / "ppo", d)
+    (d / "vecnormalize.pkl").unlink()
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl: missing"):
+        agents.load(d)
+    shutil.copy(agents.ZOO / "ppo" / "vecnormalize.pkl", d / "vecnormalize.pkl")
+    (d / "vecnormalize.pkl").write_bytes(pickle.dumps({"not": "statistics"}))
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl: holds a dict"):
+        agents.load(d)
+    shutil.copy(agents.ZOO / "ppo" / "vecnormalize.pkl", d / "vecnormalize.pkl")
+    (d / "vecnormalize.pkl").write_bytes((agents.ZOO / "ppo" / "vecnormalize.pkl").read_bytes()[:100])
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl: not a readable pickle"):
+        agents.load(d)
+    shutil.copy(agents.ZOO / "ppo" / "vecnormalize.pkl", d / "vecnormalize.pkl")
+    (d / "model.zip").write_bytes((agents.ZOO / "ppo" / "model.zip").read_bytes()[:1000])
+    with pytest.raises(ValueError, match=r"model\.zip: not a zip archive"):
+        agents.load(d)
