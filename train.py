@@ -4,13 +4,17 @@
     python train.py --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
     python train.py --env-kwargs wear_weight=0.5 --params learning_rate=1e-4 gamma=0.99
     python train.py --resume runs/ppo/checkpoints/rl_model_1000000_steps.zip --timesteps 2000000
+    python train.py --resume runs/ppo                 # after a crash: continue the run to its target
 
 Flags follow RL-Zoo: total timesteps, number of envs, seed, env kwargs, hyperparameters
 from a YAML file (``--hyperparams``; ``--params k=v`` overrides single entries), output
 and TensorBoard directories, resume from a checkpoint.  The env copies run in one batched
 kernel behind ``loco_env.sb3.SB3VecEnv``, wrapped in ``VecMonitor`` and ``VecNormalize``.
 ``EvalCallback`` evaluates on held-out scenario seeds (``agents/seeds.py``),
-``CheckpointCallback`` saves the model with its normalisation statistics, and
+``AtomicCheckpoint`` saves the model with its normalisation statistics (each file written to a
+temporary name, then renamed, statistics first, so a kill during a save never leaves a corrupt
+or half checkpoint; ``--resume RUN_DIR`` continues a killed run from its last checkpoint, into
+the same directory, up to its original target, losing at most one checkpoint interval), and
 TensorBoard gets the domain metrics (``domain/*``: tractive force, mass loss, creep, P/A).
 
 Output directory: ``model.zip``, ``vecnormalize.pkl``, ``config.yaml`` (resolved),
@@ -36,6 +40,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
+OUTPUT_DEFAULT = "runs/ppo"
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "hyperparams_file")
 
 
@@ -110,6 +115,61 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     return venv, eval_env
 
 
+def _atomic(save, path: Path) -> None:
+    """``save(tmp)`` then rename to ``path``: readers see the old file or the complete new one."""
+    tmp = path.with_name(path.name + ".tmp")
+    save(tmp)
+    os.replace(tmp, path)
+
+
+def make_checkpoint_callback(save_freq: int, save_path: Path):
+    """SB3 callback: every ``save_freq`` calls write ``rl_model_vecnormalize_N_steps.pkl`` and then
+    ``rl_model_N_steps.zip`` atomically (the zip's presence marks a complete checkpoint)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class AtomicCheckpoint(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.n_calls % save_freq == 0:
+                save_path.mkdir(parents=True, exist_ok=True)
+                n = self.num_timesteps
+                env = self.model.get_vec_normalize_env()
+                if env is not None:
+                    _atomic(lambda t: env.save(str(t)), save_path / f"rl_model_vecnormalize_{n}_steps.pkl")
+                # SB3 appends ".zip" to a name without it: save under "<tmp>.zip", then rename
+                zip_path = save_path / f"rl_model_{n}_steps.zip"
+                tmp = zip_path.with_name(zip_path.stem + ".tmp.zip")
+                self.model.save(str(tmp))
+                os.replace(tmp, zip_path)
+            return True
+
+    return AtomicCheckpoint()
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest complete checkpoint of a run directory (zip and statistics both present)."""
+    ckpts = []
+    for z in (run_dir / "checkpoints").glob("rl_model_*_steps.zip"):
+        try:
+            n = int(z.stem.split("_")[2])
+        except (IndexError, ValueError):
+            continue
+        if z.with_name(f"rl_model_vecnormalize_{n}_steps.pkl").is_file():
+            ckpts.append((n, z))
+    return max(ckpts)[1] if ckpts else None
+
+
+def resolve_resume(resume: str) -> tuple[Path, bool]:
+    """(checkpoint to load, whether it continues a run to its own target).  A run directory
+    without ``model.zip`` (a killed run) resumes from its latest complete checkpoint."""
+    path = Path(resume)
+    if path.is_dir() and not (path / "model.zip").is_file():
+        ckpt = latest_checkpoint(path)
+        if ckpt is None:
+            raise ValueError(f"--resume {path}: no model.zip and no complete checkpoint in {path / 'checkpoints'}")
+        return ckpt, True
+    return path, False
+
+
 def checkpoint_vecnormalize(checkpoint: Path) -> Path:
     """The statistics saved next to a model: ``model.zip`` -> ``vecnormalize.pkl`` or
     CheckpointCallback's ``rl_model_N_steps.zip`` -> ``rl_model_vecnormalize_N_steps.pkl``."""
@@ -138,25 +198,38 @@ def trained_action_mode(checkpoint: Path, default: str) -> str:
 def train(args: argparse.Namespace) -> Path:
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     from agents.callbacks import DomainMetricsCallback
 
+    run_dir = Path(args.resume) if args.resume else None
+    resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
+    if continue_run:  # a killed run: its own config, output directory and target
+        saved = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else {}
+        if saved and args.hyperparams == str(DEFAULT_HYPERPARAMS):
+            args.hyperparams = str(run_dir / "config.yaml")
+            args.seed = int(saved.get("seed", args.seed))
+        if args.output == OUTPUT_DEFAULT:
+            args.output = str(run_dir)
     cfg = resolve_config(args)
-    if args.resume and "action_mode" not in parse_kv(args.params, "--params"):
-        cfg["action_mode"] = trained_action_mode(Path(args.resume), cfg.get("action_mode", "absolute"))
+    if resume is not None and "action_mode" not in parse_kv(args.params, "--params"):
+        cfg["action_mode"] = trained_action_mode(resume, cfg.get("action_mode", "absolute"))
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(args.torch_threads)
     command = "python train.py " + " ".join(shlex.quote(a) for a in args.argv)
-    (out / "command.txt").write_text(command + "\n")
-    (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
-                                                    sort_keys=False))
+    if continue_run and out.resolve() == run_dir.resolve():  # keep the run's own config and command
+        with open(out / "command.txt", "a") as fh:
+            fh.write(f"# resumed from {resume.name}: {command}\n")
+    else:
+        (out / "command.txt").write_text(command + "\n")
+        (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
+                                                        sort_keys=False))
     venv, eval_env = build_envs(cfg, out, args.eval_envs)
     ppo_kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
-    if args.resume:
-        ckpt = Path(args.resume)
+    if resume is not None:
+        ckpt = resume
         pkl = checkpoint_vecnormalize(ckpt)
         venv = VecNormalize.load(str(pkl), venv.venv)
         model = PPO.load(str(ckpt / "model.zip" if ckpt.is_dir() else ckpt), env=venv,
@@ -173,25 +246,28 @@ def train(args: argparse.Namespace) -> Path:
                                       best_model_save_path=str(out / "best"), deterministic=True,
                                       verbose=args.verbose))
     if args.checkpoint_freq > 0:
-        callbacks.append(CheckpointCallback(save_freq=max(1, args.checkpoint_freq // n_envs),
-                                            save_path=str(out / "checkpoints"), save_vecnormalize=True))
+        callbacks.append(make_checkpoint_callback(max(1, args.checkpoint_freq // n_envs), out / "checkpoints"))
+    # a continued run trains up to its target; a resumed checkpoint trains n_timesteps more
+    steps = max(0, cfg["n_timesteps"] - model.num_timesteps) if continue_run else cfg["n_timesteps"]
     t0 = time.perf_counter()
-    model.learn(total_timesteps=cfg["n_timesteps"], callback=CallbackList(callbacks),
-                progress_bar=not args.no_progress, reset_num_timesteps=not args.resume,
+    model.learn(total_timesteps=steps, callback=CallbackList(callbacks),
+                progress_bar=not args.no_progress, reset_num_timesteps=resume is None,
                 tb_log_name=out.name)
     wall = time.perf_counter() - t0
-    model.save(str(out / "model.zip"))
-    venv.save(str(out / "vecnormalize.pkl"))
+    _atomic(lambda t: venv.save(str(t)), out / "vecnormalize.pkl")
+    tmp = out / "model.tmp.zip"
+    model.save(str(tmp))
+    os.replace(tmp, out / "model.zip")
     names = venv.get_attr("observation_names")[0]
     scales = venv.get_attr("observation_scales")[0]
     meta = {
         "algorithm": "PPO", "timesteps": int(model.num_timesteps), "seed": cfg["seed"], "n_envs": n_envs,
-        "wall_time_s": round(wall, 1), "steps_per_second": round(cfg["n_timesteps"] / wall, 1),
+        "wall_time_s": round(wall, 1), "steps_per_second": round(steps / wall, 1) if wall > 0 else None,
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
         "observation_scales": [float(s) for s in scales],
-        "resumed_from": str(args.resume) if args.resume else None,
+        "resumed_from": str(resume) if resume is not None else None,
         "action_mode": cfg.get("action_mode", "absolute"),
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
@@ -211,9 +287,10 @@ def make_parser() -> argparse.ArgumentParser:
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")
     ap.add_argument("--n-envs", type=int, default=None, help="batched env copies (default: YAML)")
     ap.add_argument("--seed", type=int, default=0, help="copy i of the training env gets seed + i")
-    ap.add_argument("-o", "--output", default="runs/ppo", help="output directory")
+    ap.add_argument("-o", "--output", default=OUTPUT_DEFAULT, help="output directory")
     ap.add_argument("--tensorboard-log", default=None, help="TensorBoard directory (default: off)")
-    ap.add_argument("--resume", default=None, help="checkpoint zip (or output dir) to continue from")
+    ap.add_argument("--resume", default=None, help="checkpoint zip, finished run directory (its model.zip), or a "
+                    "killed run directory (its last complete checkpoint, continued to the run's target)")
     ap.add_argument("--eval-freq", type=int, default=500_000, help="timesteps between evaluations (0: off)")
     ap.add_argument("--eval-envs", type=int, default=16, help="held-out evaluation episodes")
     ap.add_argument("--checkpoint-freq", type=int, default=1_000_000, help="timesteps between checkpoints")

@@ -249,3 +249,36 @@ def test_load_names_the_bad_file(tmp_path):
     (d / "model.zip").write_bytes((agents.ZOO / "ppo" / "model.zip").read_bytes()[:1000])
     with pytest.raises(ValueError, match=r"model\.zip: not a zip archive"):
         agents.load(d)
+
+
+def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
+    """SIGKILL a run after its first checkpoints, then ``train.py --resume RUN_DIR``: it continues
+    from the newest complete checkpoint (no temporary file left behind counts) into the same
+    directory, up to the run's target, and the result loads."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    run = tmp_path / "run"
+    args = [a for a in TINY if a not in ("1024",)]
+    args[args.index("-n") + 1:args.index("-n") + 1] = ["200000"]
+    cmd = [sys.executable, "train.py", *args, "--eval-freq", "0", "-o", str(run)]
+    proc = subprocess.Popen(cmd, cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list((run / "checkpoints").glob("rl_model_*_steps.zip"))) < 2:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = train.latest_checkpoint(run)
+    assert done is not None and not (run / "model.zip").exists()
+    n_done = int(done.stem.split("_")[2])
+    # a half-written save (as a kill during it would leave) is ignored
+    (run / "checkpoints" / "rl_model_99999999_steps.tmp.zip").write_bytes(b"partial")
+    train.main(["--resume", str(run), "-n", str(n_done + 1024), "--no-progress", "-v", "0", "--eval-freq", "0",
+                "--checkpoint-freq", "512", "--n-envs", "4"])
+    meta = json.loads((run / "metadata.json").read_text())
+    assert meta["resumed_from"] == str(done) and n_done < meta["timesteps"] <= n_done + 1024 + 512
+    assert "# resumed from" in (run / "command.txt").read_text()
+    agents.load(run)
