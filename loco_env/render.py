@@ -53,7 +53,9 @@ class Renderer:
         lead = x[0]
         lo, hi = x[-1] - 4, lead + 4
         bounds = list(friction.positions[1:]) + [np.inf]
-        for start, stop, cond in zip(friction.positions, bounds, friction.conditions):
+        # the strip along the track exists only for spatial maps (time/speed triggers switch every axle)
+        spans = zip(friction.positions, bounds, friction.conditions) if friction.trigger == "position" else ()
+        for start, stop, cond in spans:
             a, b = max(start, lo), min(stop, hi)
             if b > a:
                 ax.add_patch(self.plt.Rectangle((a, -0.3), b - a, 0.2, color=_colour(cond.name)))

@@ -20,6 +20,12 @@ from ..scenarios import thesis_low_speed
 from ..simulator import Simulator
 
 
+def _start(p: float, trigger: str) -> str:
+    """Where a friction segment starts, in words: position (m), time (s) or body speed (km/h)."""
+    return {"position": f"at {p:.1f} m: ", "time": f"at {p:.2f} s: ",
+            "speed": f"at {p * 3.6:.1f} km/h (all axles): "}[trigger]
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time, s")
@@ -41,7 +47,7 @@ def main(argv: list[str] | None = None) -> None:
         hist["normal"][i], hist["pd"][i], speed[i] = sim.normal_load, sim.power_density, sim.speed
     wall = time.perf_counter() - t0
     print(f"\nthesis_low_speed: notch {sc.notch}, {sc.initial_speed * 3.6:.1f} km/h start, friction "
-          + " → ".join(f"{c} from {p:.1f} m" if np.isfinite(p) else c
+          + " → ".join(_start(p, sc.friction.trigger) + c if np.isfinite(p) else c
                        for p, c in zip(sc.friction.positions, sc.friction.names())))
     print(f"final speed {sim.speed * 3.6:.2f} km/h after {sim.time:.2f} s, distance {sim.position:.1f} m")
     print(f"mean total tractive force {hist['force'].sum(1).mean() / 1e3:.1f} kN")
