@@ -65,7 +65,8 @@ class Oracle(Controller):
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
         p = self.ctx.params
-        load = quasi_static_axle_loads(p, x["adhesion"] * self.ctx.static_load) / (p.loco.weight / 6)
+        load = quasi_static_axle_loads(p, x["adhesion"] * self.ctx.static_load,
+                                       static_loads=self.ctx.static_load) / (p.loco.weight / 6)
         s_star = np.zeros_like(x["creep"])
         force = np.zeros_like(s_star)
         bound = np.zeros(s_star.shape, bool)

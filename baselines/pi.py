@@ -57,21 +57,21 @@ class PICreepBogie(PICreep):
         if not (0 <= target_offset < threshold and filter_tau >= 0):
             raise ValueError(f"pi_creep_bogie: need 0 <= target_offset < threshold and filter_tau >= 0, got "
                              f"{target_offset}, {filter_tau}")
-        self.kp, self.ki = kp, ki
         self.target = threshold - target_offset
         self.alpha = 1.0 - np.exp(-self.ctx.dt / filter_tau) if filter_tau > 0 else 1.0  # exact first-order step
         self.engaged = np.zeros((0, 6), bool)
-        self.integral = np.zeros((0, 6))
         self.output = np.zeros((0, 6))
 
+    # the PI's gains and integral live in PICreep's ThresholdPI (``self.pi``); its own
+    # engage/idle logic replaces ThresholdPI's "active while e < 0"
     def _allocate(self, b):
+        super()._allocate(b)
         self.engaged = np.zeros((b, 6), bool)
-        self.integral = np.zeros((b, 6))
         self.output = np.zeros((b, 6))
 
     def _reset(self, mask):
+        super()._reset(mask)
         self.engaged[mask] = False
-        self.integral[mask] = 0.0
         self.output[mask] = 0.0
 
     def _control(self, x):
@@ -79,10 +79,11 @@ class PICreepBogie(PICreep):
         worst = np.repeat(np.stack([s[:, :3].max(axis=1), s[:, 3:].max(axis=1)], axis=1), 3, axis=1)
         self.engaged |= worst > self.threshold
         e = self.target - worst
-        self.integral = np.where(self.engaged, self.integral + e * self.ctx.dt, 0.0)
-        u = self.kp * e + self.ki * self.integral
+        pi = self.pi
+        pi.integral = np.where(self.engaged, pi.integral + e * pi.dt, 0.0)
+        u = pi.kp * e + pi.ki * pi.integral
         self.engaged &= u < 0  # the reduction is used up: idle, integral restarts at the next engagement
-        self.integral[~self.engaged] = 0.0
+        pi.integral[~self.engaged] = 0.0
         self.output += self.alpha * (np.where(self.engaged, u, 0.0) - self.output)
         return self.output
 

@@ -151,7 +151,8 @@ def static_wheel_loads(p: ModelParams, m: Matrices | None = None) -> np.ndarray:
     return -lo.contact_stiffness * z_full[list(WHEEL_Z_DOFS)]
 
 
-def quasi_static_axle_loads(p: ModelParams, axle_forces, acceleration: float = 0.0) -> np.ndarray:
+def quasi_static_axle_loads(p: ModelParams, axle_forces, acceleration: float = 0.0,
+                            static_loads: np.ndarray | None = None) -> np.ndarray:
     """Axle normal loads, N (…, 6), under steady tractive forces ``axle_forces`` (N, …, 6) at a
     constant ``acceleration`` (m/s²) of the whole train: the static loads plus the weight transfer
     (docs/model.md §2a).  Per bogie k with rail forces ΣF_k:
@@ -162,13 +163,15 @@ def quasi_static_axle_loads(p: ModelParams, axle_forces, acceleration: float = 0
         ΔN_j = −l_j M_k / (2 L2²) ∓ M_c / (6 L1)     (l_j = +L2, 0, −L2; − front bogie, + rear)
 
     exact for the model's linear statics (three equal primary/contact chains under a rigid bogie,
-    equal secondary springs at ±L1); the wheelset spin inertia's torque is the ρ 3 I_w a / r_w term."""
+    equal secondary springs at ±L1); the wheelset spin inertia's torque is the ρ 3 I_w a / r_w term.
+    ``static_loads`` (6,) N: pass ``static_wheel_loads(p)`` when calling repeatedly (it assembles K)."""
     lo, tr = p.loco, p.train
     f = np.asarray(axle_forces, dtype=float)
     rho = float(lo.motor_reaction_on_bogie)
     L1, L2 = lo.half_bogie_distance, lo.axle_spacing
     levers = np.array(axle_levers(p) * 2)
-    out = np.broadcast_to(static_wheel_loads(p), f.shape).copy()
+    n0 = static_wheel_loads(p) if static_loads is None else np.asarray(static_loads, dtype=float)
+    out = np.broadcast_to(n0, f.shape).copy()
     pivot = np.zeros(f.shape[:-1])
     for k in range(2):
         fk = f[..., 3 * k:3 * k + 3].sum(axis=-1)

@@ -634,13 +634,13 @@ PAPER_A = {"threshold": 0.06, "switch_s": 0.5}  # Paper A: bogie PI at 6 %, notc
 
 def _single_axle_pi(threshold: float, dt: float):
     """The thesis PI (eq. 3.27 gains, active while creep > threshold) as a 1/6-model controller."""
+    from baselines.base import ThresholdPI
     from baselines.pi import I_CREEP, P_CREEP
-    state = {"i": 0.0}
+    pi = ThresholdPI(P_CREEP, I_CREEP, dt)
+    pi.allocate((1,))
 
     def control(t, v, s, f, torque):
-        e = threshold - s
-        state["i"] = state["i"] + e * dt if e < 0 else 0.0
-        return P_CREEP * e + I_CREEP * state["i"] if e < 0 else 0.0
+        return float(pi(np.array([threshold - s]))[0])
     return control
 
 
