@@ -348,7 +348,10 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
               f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
-              f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
+              f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`"
+              + ("\n\nBaselines run with their gains designed for the control period (README, Baselines); "
+                 "`pi_creep_thesis` is `pi_creep` with the thesis' printed gains, which chatter at this period."
+                 if "pi_creep_thesis" in base_names else ""))
     (out / "benchmark.md").write_text(markdown(rows, header))
     write_csv(out / "episodes.csv", res.episodes)
     write_csv(out / "summary.csv", rows)

@@ -26,17 +26,29 @@ from .pi import PICreep, PICreepBogie, WearPI
 
 BASELINES: dict[str, type[Controller]] = {c.name: c for c in (
     NotchOnly, PICreep, PICreepBogie, Fuzzy, FuzzySMC, WearPI, MATPerturbObserve, MATSteepestGradient, Oracle)}
-NAMES = tuple(BASELINES)
+# Named variants: (baseline, fixed parameters) — the benchmark's extra row of the thesis' tuning.
+VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains": "thesis"})}
+NAMES = (*BASELINES, *VARIANTS)
 
 
 def make(name: str, env, **params) -> Controller:
     """Build baseline ``name`` for ``env`` (single, vector or SB3 adapter); unknown names
-    raise ``ValueError`` listing the valid ones, unknown parameters ``TypeError``."""
+    raise ``ValueError`` listing the valid ones, unknown parameters ``TypeError``.
+
+    With the default ``gains="designed"`` the parameters tuned by ``python -m baselines.tune``
+    (``baselines/tuned/NAME.json``) are the defaults and ``params`` override them; with
+    ``gains="thesis"`` the code defaults (the thesis' printed gains) apply."""
+    if name in VARIANTS:
+        name, fixed = VARIANTS[name]
+        params = {**fixed, **params}
     try:
         cls = BASELINES[name]
     except KeyError:
         raise ValueError(f"unknown baseline {name!r}; valid: {list(NAMES)}") from None
+    if params.get("gains", "designed") == "designed":
+        from .tune import load_tuned
+        params = {**load_tuned(name), **params}
     return cls(env, **params)
 
 
-__all__ = ["BASELINES", "NAMES", "Controller", "make"]
+__all__ = ["BASELINES", "NAMES", "VARIANTS", "Controller", "make"]

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Controller
+from .base import Controller, LowPass, check_gains
+from .design import CREEP_LOOP_TAU, FILTER_FRACTION, loop_tau
 
 # Table 3 (rows: ds/dt, columns: dμ/dt), both in the order Pb, Ps, 0, Ns, Nb; output labels.
 LABELS5 = ("Nb", "Ns", "0", "Ps", "Pb")  # membership order along the axis (negative to positive)
@@ -129,10 +130,19 @@ class Fuzzy(Controller):
     def __init__(self, env, creep_rate_range: float = FUZZY_CREEP_RATE_RANGE,
                  adhesion_rate_range: float = FUZZY_ADHESION_RATE_RANGE,
                  torque_rate: float = FUZZY_TORQUE_RATE, threshold: float = 0.04,
-                 slip_gain: float = FUZZY_SLIP_GAIN, restore_rate: float = FUZZY_RESTORE_RATE) -> None:
+                 slip_gain: float = FUZZY_SLIP_GAIN, restore_rate: float = FUZZY_RESTORE_RATE,
+                 gains: str = "designed", tau: float = CREEP_LOOP_TAU) -> None:
         super().__init__(env)
-        if min(creep_rate_range, adhesion_rate_range, torque_rate) <= 0 or not 0 < threshold < 1 or slip_gain < 0:
-            raise ValueError("fuzzy: ranges and torque_rate must be > 0, 0 < threshold < 1, slip_gain >= 0")
+        self.gains = check_gains(self.name, gains)
+        if (min(creep_rate_range, adhesion_rate_range, torque_rate, tau) <= 0 or not 0 < threshold < 1
+                or slip_gain < 0 or restore_rate < 0):
+            raise ValueError(f"fuzzy: ranges, torque_rate and tau must be > 0, 0 < threshold < 1, slip_gain and "
+                             f"restore_rate >= 0; got creep_rate_range={creep_rate_range}, adhesion_rate_range="
+                             f"{adhesion_rate_range}, torque_rate={torque_rate}, threshold={threshold}, slip_gain="
+                             f"{slip_gain}, restore_rate={restore_rate}, tau={tau}")
+        # designed: the rate inputs (finite differences, noise ∝ 1/dt) pass the design's measurement low-pass
+        f_tau = 0.0 if gains == "thesis" else FILTER_FRACTION * loop_tau(tau, self.ctx.dt)
+        self.rate_filters = (LowPass(f_tau, self.ctx.dt), LowPass(f_tau, self.ctx.dt))
         self.engine = Mamdani([triangles(5, creep_rate_range), triangles(5, adhesion_rate_range)],
                               triangles(5, 1.0), table3_rules(), 1.0)
         self.step_torque = torque_rate * self.ctx.max_torque * self.ctx.dt  # N·m per period at full output
@@ -145,15 +155,19 @@ class Fuzzy(Controller):
     def _allocate(self, b):
         self.command = np.full((b, 6), np.nan)
         self.threshold = np.full((b, 6), self.threshold0)
+        for f in self.rate_filters:
+            f.allocate((b, 6))
 
     def _reset(self, mask):
         self.command[mask] = np.nan  # start from the envelope at the first observation
         self.threshold[mask] = self.threshold0
+        for f in self.rate_filters:
+            f.reset(mask)
 
     def _control(self, x):
         env_torque = np.repeat(x["envelope_ratio"][:, None], 6, axis=1) * self.ctx.max_torque
         self.command = np.where(np.isnan(self.command), env_torque, self.command)
-        ds, dmu, s = x["creep_rate"], x["adhesion_rate"], x["creep"]
+        ds, dmu, s = self.rate_filters[0](x["creep_rate"]), self.rate_filters[1](x["adhesion_rate"]), x["creep"]
         climbing = (ds > self.rate_floor[0]) & (dmu > self.rate_floor[1])
         past_peak = (ds > self.rate_floor[0]) & (dmu < -self.rate_floor[1])
         drift = FUZZY_THRESHOLD_RATE * self.ctx.dt
@@ -185,11 +199,24 @@ class FuzzySMC(Controller):
     name = "fuzzy_smc"
 
     def __init__(self, env, slope_range: float = SMC_SLOPE_RANGE, ref_step: float = SMC_REF_STEP,
-                 gamma: float = SMC_GAMMA, dc: float = SMC_DC, ks: float = SMC_KS,
-                 boundary: float = SMC_BOUNDARY) -> None:
+                 gamma: float = SMC_GAMMA, dc: float | None = None, ks: float = SMC_KS,
+                 boundary: float = SMC_BOUNDARY, gains: str = "designed", tau: float = CREEP_LOOP_TAU) -> None:
         super().__init__(env)
-        if min(slope_range, ref_step, gamma, boundary) <= 0 or dc < 0 or ks < 0:
-            raise ValueError("fuzzy_smc: ranges, γ and boundary must be > 0, D_c and K_s >= 0")
+        self.gains = check_gains(self.name, gains)
+        if gains == "designed" and dc is not None:
+            raise ValueError("fuzzy_smc: dc is a fixed-rate parameter (gains='thesis'); the designed D_c follows "
+                             "from tau (s)")
+        dt = self.ctx.dt
+        # designed: the sampled surface decays by exp(−dt/τ) per period, S[k+1] = (1 − D_c dt) S[k]
+        # (stable only for D_c dt < 2), and the boundary layer is at least the K_s step of one period
+        if gains == "designed":
+            dc = (1.0 - np.exp(-dt / loop_tau(tau, dt))) / dt
+            boundary = max(boundary, ks * dt)
+        dc = SMC_DC if dc is None else dc
+        if min(slope_range, ref_step, gamma, boundary, tau) <= 0 or dc < 0 or ks < 0:
+            raise ValueError(f"fuzzy_smc: ranges, γ, boundary and tau must be > 0, D_c and K_s >= 0; got "
+                             f"slope_range={slope_range}, ref_step={ref_step}, gamma={gamma}, dc={dc}, ks={ks}, "
+                             f"boundary={boundary}, tau={tau}")
         self.engine = Mamdani([triangles(4, slope_range)], triangles(4, 1.0), np.arange(4), 1.0)
         self.ref_step = ref_step * self.ctx.dt
         self.gamma, self.dc, self.ks, self.phi = gamma, dc, ks, boundary

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Controller, CreepTracker
+from .base import Controller, CreepTracker, check_gains
 
 MAT_PERIOD = 0.1          # s, search update interval
 MAT_STEP = 0.002          # creep step of P&O, -
@@ -23,12 +23,13 @@ MAT_INITIAL = 0.01
 
 
 class _MAT(Controller):
-    def __init__(self, env, period: float = MAT_PERIOD, tau: float = 0.05) -> None:
+    def __init__(self, env, period: float = MAT_PERIOD, tau: float = 0.05, gains: str = "designed") -> None:
         super().__init__(env)
-        if period <= 0:
-            raise ValueError(f"{self.name}: period must be > 0, got {period!r}")
+        check_gains(self.name, gains)
+        if not (period > 0 and tau > 0):
+            raise ValueError(f"{self.name}: period and tau must be > 0, got period={period!r}, tau={tau!r}")
         self.every = max(1, int(round(period / self.ctx.dt)))
-        self.tracker = CreepTracker(self.ctx, tau)
+        self.tracker = CreepTracker(self.ctx, tau, designed=gains == "designed")
 
     def _allocate(self, b):
         z = np.zeros((b, 6))
@@ -65,14 +66,21 @@ class _MAT(Controller):
 
 
 class MATPerturbObserve(_MAT):
-    """``mat_pno``: perturb-and-observe search of the adhesion peak."""
+    """``mat_pno``: perturb-and-observe search of the adhesion peak (creep step ``step``)."""
 
     name = "mat_pno"
+
+    def __init__(self, env, period: float = MAT_PERIOD, tau: float = 0.05, gains: str = "designed",
+                 step: float = MAT_STEP) -> None:
+        super().__init__(env, period, tau, gains)
+        if not step > 0:
+            raise ValueError(f"mat_pno: step must be > 0, got {step!r}")
+        self.step = step
 
     def _update(self, due, mu, s):
         rose = ~(mu < self.prev_mu[due])  # NaN on the first window counts as "rose"
         self.direction[due] = np.where(rose, self.direction[due], -self.direction[due])
-        return self.s_ref[due] + MAT_STEP * self.direction[due]
+        return self.s_ref[due] + self.step * self.direction[due]
 
 
 class MATSteepestGradient(_MAT):
@@ -80,8 +88,15 @@ class MATSteepestGradient(_MAT):
 
     name = "mat_sg"
 
+    def __init__(self, env, period: float = MAT_PERIOD, tau: float = 0.05, gains: str = "designed",
+                 rate: float = MAT_SG_RATE) -> None:
+        super().__init__(env, period, tau, gains)
+        if not rate > 0:
+            raise ValueError(f"mat_sg: rate must be > 0, got {rate!r}")
+        self.rate = rate
+
     def _update(self, due, mu, s):
         ds = s - self.prev_s[due]
         ok = np.isfinite(ds) & (np.abs(ds) > 1e-4)
         slope = np.where(ok, (mu - self.prev_mu[due]) / np.where(ok, ds, 1.0), 1.0)
-        return self.s_ref[due] + np.clip(MAT_SG_RATE * slope, -MAT_SG_MAX_STEP, MAT_SG_MAX_STEP)
+        return self.s_ref[due] + np.clip(self.rate * slope, -MAT_SG_MAX_STEP, MAT_SG_MAX_STEP)

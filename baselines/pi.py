@@ -1,14 +1,27 @@
 """PI creep-threshold controllers (thesis §3.3.1, §3.4 eq. 3.27–3.28; Papers A, D, E, F).
 
-Gains are in N·m of axle-torque compensation per unit creep (creep loop) and per W/mm²
-(wear loop), as the thesis prints them (docs/model.md: the thesis does not say whether
-T_comp is at the axle or the rotor; we apply it at the axle).
+Two gain sets (``gains=``):
+
+* ``"designed"`` (default): the thesis' structure — threshold, error signals, the smaller
+  compensation wins — with gains derived for the env's control period from the creep-loop
+  model (``baselines/design.py``: pole placement on the sampled wheel dynamics, scheduled
+  on the measured speed), a measurement low-pass, and a threshold PI with anti-windup that
+  holds its reduction until it is used up (``EngagedPI``).
+* ``"thesis"``: the printed continuous-time gains P_CREEP, I_CREEP (P_WEAR, I_WEAR), active
+  only while the error is negative (eq. 3.27 as printed, ``ThresholdPI``), raw measurements:
+  what the thesis simulated at 1 ms; at 10 ms the loop gain is ≈ 22 per period at 10 km/h
+  and it chatters.
+
+Gains are in N·m of axle-torque compensation per unit creep (creep loop) and per unit
+relative P/A error (wear loop) (docs/model.md: the thesis does not say whether T_comp is at
+the axle or the rotor; we apply it at the axle).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .base import Controller, ThresholdPI
+from .base import Controller, EngagedPI, LowPass, ThresholdPI, axle_speed, check_gains, envelope_torque
+from .design import CREEP_LOOP_TAU, FILTER_FRACTION, creep_pi_gains, loop_tau, pi_gains, wear_plant_gain
 
 CREEP_THRESHOLD = 0.04   # §3.4: 4 %
 P_CREEP = 1.5e7          # §3.4, eq. 3.27, N·m per unit creep
@@ -17,105 +30,169 @@ P_WEAR = 1.25e7          # §3.4, eq. 3.28 (printed without units; see docs/mode
 I_WEAR = 8e3             # §3.4, eq. 3.28
 BOGIE_TARGET_OFFSET = 0.005  # Paper F §2.5: target = threshold − 0.5 %
 BOGIE_FILTER_TAU = 0.002     # s, output low-pass "within the limitation of the motor" (Paper F §2.5; τ ours, 80 Hz)
+WEAR_LOOP_TAU = 0.1          # s, designed wear loop (slower than the creep loop and the 20 ms observer; ours)
 
 
-class PICreep(Controller):
-    """``pi_creep``: one PI per axle, e = threshold − creep, compensation only while e < 0."""
+class _CreepLoop(Controller):
+    """Shared set-up: threshold, gain set, the designed loop's filter and PI."""
 
-    name = "pi_creep"
-
-    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float = P_CREEP, ki: float = I_CREEP) -> None:
+    def __init__(self, env, threshold: float, kp: float | None, ki: float | None, gains: str, tau: float,
+                 filter_fraction: float) -> None:
         super().__init__(env)
-        if not (0 < threshold < 1 and kp >= 0 and ki >= 0):
-            raise ValueError(f"pi_creep: need 0 < threshold < 1 and gains >= 0, got {threshold}, {kp}, {ki}")
-        self.threshold = threshold
-        self.pi = ThresholdPI(kp, ki, self.ctx.dt)
+        self.gains = check_gains(self.name, gains)
+        thesis = gains == "thesis"
+        if not thesis and (kp is not None or ki is not None):
+            raise ValueError(f"{self.name}: kp/ki set the thesis gains (gains='thesis'); the designed gains "
+                             f"follow from tau (closed-loop time constant, s)")
+        kp, ki = (P_CREEP if kp is None else kp), (I_CREEP if ki is None else ki)
+        if not (0 < threshold < 1 and kp >= 0 and ki >= 0 and tau > 0 and filter_fraction >= 0):
+            raise ValueError(f"{self.name}: need 0 < threshold < 1, gains >= 0, tau > 0 and filter_fraction >= 0, "
+                             f"got threshold={threshold}, kp={kp}, ki={ki}, tau={tau}, "
+                             f"filter_fraction={filter_fraction}")
+        self.filter_fraction = filter_fraction
+        self.threshold, self.tau = threshold, loop_tau(tau, self.ctx.dt)
+        self.pi = ThresholdPI(kp, ki, self.ctx.dt) if thesis else EngagedPI(self.ctx.dt)
+        self.filter = LowPass(0.0 if thesis else filter_fraction * self.tau, self.ctx.dt)
 
     def _allocate(self, b):
         self.pi.allocate((b, 6))
+        self.filter.allocate((b, 6))
 
     def _reset(self, mask):
         self.pi.reset(mask)
+        self.filter.reset(mask)
+
+    def excess(self, x):
+        """Observer estimate of the cut that balances the wheel, r F̂ − T_env (eq. 3.24: F̂ = μ̂ Q), N·m."""
+        c = self.ctx
+        return x["adhesion"] * c.static_load * c.wheel_radius - envelope_torque(c, x)
+
+    def creep_gains(self, x):
+        """Designed (kp, ki) per copy and axle at the measured speed."""
+        c = self.ctx
+        return creep_pi_gains(axle_speed(x), c.dt, c.wheel_radius, c.inertia, c.static_load, self.tau)
+
+
+class PICreep(_CreepLoop):
+    """``pi_creep``: one PI per axle, e = threshold − creep, compensation only after the creep
+    has crossed the threshold (eq. 3.27)."""
+
+    name = "pi_creep"
+
+    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float | None = None, ki: float | None = None,
+                 gains: str = "designed", tau: float = CREEP_LOOP_TAU,
+                 filter_fraction: float = FILTER_FRACTION) -> None:
+        super().__init__(env, threshold, kp, ki, gains, tau, filter_fraction)
 
     def _control(self, x):
-        return self.pi(self.threshold - x["creep"])
+        e = self.threshold - self.filter(x["creep"])
+        if self.gains == "thesis":
+            return self.pi(e)
+        kp, ki = self.creep_gains(x)
+        return self.pi(e, kp, ki, e < 0, -envelope_torque(self.ctx, x), self.excess(x))
 
 
-class PICreepBogie(PICreep):
+class PICreepBogie(_CreepLoop):
     """``pi_creep_bogie`` (Paper F §2.5, Paper A §2): one PI per bogie on the largest creep of
     its three axles, reducing all three.  It engages when that creep exceeds the threshold and
     then regulates it to the target threshold − 0.5 %: e = target − creep, u = min(0, kp e + ki ∫e),
     until u would turn positive (the reduction is used up), when it goes idle and its integral
     restarts.  Its output passes a first-order low-pass (time constant ``filter_tau``, s) that keeps
-    the torque excitation within the motor's bandwidth."""
+    the torque excitation within the motor's bandwidth.  Designed gains: as ``pi_creep`` (the worst
+    axle's creep answers its own torque cut), with the design's anti-windup."""
 
     name = "pi_creep_bogie"
 
-    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float = P_CREEP, ki: float = I_CREEP,
-                 target_offset: float = BOGIE_TARGET_OFFSET, filter_tau: float = BOGIE_FILTER_TAU) -> None:
-        super().__init__(env, threshold, kp, ki)
+    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float | None = None, ki: float | None = None,
+                 target_offset: float = BOGIE_TARGET_OFFSET, filter_tau: float = BOGIE_FILTER_TAU,
+                 gains: str = "designed", tau: float = CREEP_LOOP_TAU,
+                 filter_fraction: float = FILTER_FRACTION) -> None:
+        super().__init__(env, threshold, kp, ki, gains, tau, filter_fraction)
         if not (0 <= target_offset < threshold and filter_tau >= 0):
             raise ValueError(f"pi_creep_bogie: need 0 <= target_offset < threshold and filter_tau >= 0, got "
-                             f"{target_offset}, {filter_tau}")
+                             f"target_offset={target_offset}, filter_tau={filter_tau}")
         self.target = threshold - target_offset
-        self.alpha = 1.0 - np.exp(-self.ctx.dt / filter_tau) if filter_tau > 0 else 1.0  # exact first-order step
+        self.output_filter = LowPass(filter_tau, self.ctx.dt, initial=0.0)
         self.engaged = np.zeros((0, 6), bool)
-        self.output = np.zeros((0, 6))
 
-    # the PI's gains and integral live in PICreep's ThresholdPI (``self.pi``); its own
-    # engage/idle logic replaces ThresholdPI's "active while e < 0"
     def _allocate(self, b):
         super()._allocate(b)
+        self.output_filter.allocate((b, 6))
         self.engaged = np.zeros((b, 6), bool)
-        self.output = np.zeros((b, 6))
 
     def _reset(self, mask):
         super()._reset(mask)
+        self.output_filter.reset(mask)
         self.engaged[mask] = False
-        self.output[mask] = 0.0
 
     def _control(self, x):
-        s = x["creep"]
+        s = self.filter(x["creep"])
         worst = np.repeat(np.stack([s[:, :3].max(axis=1), s[:, 3:].max(axis=1)], axis=1), 3, axis=1)
-        self.engaged |= worst > self.threshold
         e = self.target - worst
-        pi = self.pi
-        pi.integral = np.where(self.engaged, pi.integral + e * pi.dt, 0.0)
-        u = pi.kp * e + pi.ki * pi.integral
-        self.engaged &= u < 0  # the reduction is used up: idle, integral restarts at the next engagement
-        pi.integral[~self.engaged] = 0.0
-        self.output += self.alpha * (np.where(self.engaged, u, 0.0) - self.output)
-        return self.output
+        if self.gains == "designed":
+            kp, ki = self.creep_gains(x)
+            start = np.repeat(np.stack([(ex := self.excess(x))[:, :3].min(axis=1), ex[:, 3:].min(axis=1)], axis=1),
+                              3, axis=1)
+            u = self.pi(e, kp, ki, worst > self.threshold, -envelope_torque(self.ctx, x), start)
+        else:  # the printed gains, engage/idle logic on ThresholdPI's gains and integral
+            self.engaged |= worst > self.threshold
+            pi = self.pi
+            pi.integral = np.where(self.engaged, pi.integral + e * pi.dt, 0.0)
+            u = pi.kp * e + pi.ki * pi.integral
+            self.engaged &= u < 0  # the reduction is used up: idle, integral restarts at the next engagement
+            pi.integral[~self.engaged] = 0.0
+            u = np.where(self.engaged, u, 0.0)
+        return self.output_filter(u)
 
 
-class WearPI(Controller):
+class WearPI(_CreepLoop):
     """``wear_pi``: creep PI as ``pi_creep`` plus a PI on the estimated frictional power
-    density, e_w = threshold − P/A; the smaller (more negative) compensation wins (eq. 3.28)."""
+    density, e_w = (threshold − P/A)/threshold; the smaller (more negative) compensation wins
+    (eq. 3.28).  Designed wear loop: the P/A plant is an integrator of the axle torque
+    (``design.wear_plant_gain``), poles at exp(−dt/``wear_tau``)."""
 
     name = "wear_pi"
 
-    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float = P_CREEP, ki: float = I_CREEP,
-                 wear_threshold: float | None = None, kp_wear: float = P_WEAR, ki_wear: float = I_WEAR) -> None:
-        super().__init__(env)
+    def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float | None = None, ki: float | None = None,
+                 wear_threshold: float | None = None, kp_wear: float | None = None, ki_wear: float | None = None,
+                 gains: str = "designed", tau: float = CREEP_LOOP_TAU, filter_fraction: float = FILTER_FRACTION,
+                 wear_tau: float = WEAR_LOOP_TAU) -> None:
+        super().__init__(env, threshold, kp, ki, gains, tau, filter_fraction)
+        if gains == "designed" and (kp_wear is not None or ki_wear is not None):
+            raise ValueError("wear_pi: kp_wear/ki_wear set the thesis gains (gains='thesis'); the designed "
+                             "wear loop follows from wear_tau (s)")
+        kp_wear, ki_wear = (P_WEAR if kp_wear is None else kp_wear), (I_WEAR if ki_wear is None else ki_wear)
         if wear_threshold is None:  # the env's Type II/III boundary (WearParams.type3_power_density, §3.4)
             wear_threshold = self.ctx.params.wear.type3_power_density
-        if not (wear_threshold > 0 and kp_wear >= 0 and ki_wear >= 0):
-            raise ValueError(f"wear_pi: need wear_threshold > 0 and gains >= 0, got {wear_threshold}, "
-                             f"{kp_wear}, {ki_wear}")
-        self.threshold, self.wear_threshold = threshold, wear_threshold
-        self.creep_pi = ThresholdPI(kp, ki, self.ctx.dt)
+        if not (wear_threshold > 0 and kp_wear >= 0 and ki_wear >= 0 and wear_tau > 0):
+            raise ValueError(f"wear_pi: need wear_threshold > 0, gains >= 0 and wear_tau > 0, got wear_threshold="
+                             f"{wear_threshold}, kp_wear={kp_wear}, ki_wear={ki_wear}, wear_tau={wear_tau}")
+        self.wear_threshold, self.wear_tau = wear_threshold, loop_tau(wear_tau, self.ctx.dt)
+        thesis = gains == "thesis"
         # the wear loop's error is in W/mm²; the gains act on it relative to the threshold
-        self.wear_pi = ThresholdPI(kp_wear, ki_wear, self.ctx.dt)
+        self.wear_pi = ThresholdPI(kp_wear, ki_wear, self.ctx.dt) if thesis else EngagedPI(self.ctx.dt)
+        self.wear_filter = LowPass(0.0 if thesis else filter_fraction * self.wear_tau, self.ctx.dt)
 
     def _allocate(self, b):
-        self.creep_pi.allocate((b, 6))
+        super()._allocate(b)
         self.wear_pi.allocate((b, 6))
+        self.wear_filter.allocate((b, 6))
 
     def _reset(self, mask):
-        self.creep_pi.reset(mask)
+        super()._reset(mask)
         self.wear_pi.reset(mask)
+        self.wear_filter.reset(mask)
 
     def _control(self, x):
-        creep = self.creep_pi(self.threshold - x["creep"])
-        wear = self.wear_pi((self.wear_threshold - x["power_density"]) / self.wear_threshold)
-        return np.minimum(creep, wear)
+        e = self.threshold - self.filter(x["creep"])
+        e_w = (self.wear_threshold - self.wear_filter(x["power_density"])) / self.wear_threshold
+        if self.gains == "thesis":
+            return np.minimum(self.pi(e), self.wear_pi(e_w))
+        c = self.ctx
+        floor = -envelope_torque(c, x)
+        kp, ki = self.creep_gains(x)
+        gamma = wear_plant_gain(x["adhesion"], c.dt, c.wheel_radius, c.inertia, c.static_load, c.contact_area,
+                                self.wear_threshold)
+        kp_w, ki_w = pi_gains(1.0, gamma, c.dt, self.wear_tau)
+        return np.minimum(self.pi(e, kp, ki, e < 0, floor, self.excess(x)),
+                          self.wear_pi(e_w, kp_w, ki_w, e_w < 0, floor))

@@ -17,6 +17,11 @@ from loco_env.scenarios import KMH, THESIS_CASES
 THESIS = {"control_period": 1e-3, "sensors": False}
 
 
+def thesis_gains(name: str):
+    """Builder of ``name`` with the thesis' printed gains (what the thesis' claims are about)."""
+    return lambda env: baselines.make(name, env, gains="thesis")
+
+
 def test_make_and_unknown_names():
     env = gym.make("LocoTraction-v0", privileged=True)
     for name in baselines.NAMES:
@@ -110,7 +115,8 @@ def test_table3_quadrants():
 
 @pytest.fixture(scope="module")
 def low_speed_pi():
-    return side_by_side({"pi_creep": "pi_creep"}, "thesis_low_speed", 10.0, env_kwargs=THESIS)["pi_creep"]
+    return side_by_side({"pi_creep": thesis_gains("pi_creep")}, "thesis_low_speed", 10.0,
+                        env_kwargs=THESIS)["pi_creep"]
 
 
 def test_pi_creep_holds_threshold_on_wet_rail(low_speed_pi):
@@ -150,8 +156,8 @@ def test_medium_speed_creep_below_two_percent_and_pi_idle():
 def test_wear_pi_against_pi_creep_low_speed():
     """Paper E / Fig. 58–63: wear_pi keeps P/A near its threshold and cuts axle-1 mass loss
     by ≥ 60 % for ≤ 15 % less total tractive force."""
-    h = side_by_side({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_low_speed", 12.0,
-                     env_kwargs=THESIS)
+    h = side_by_side({"pi_creep": thesis_gains("pi_creep"), "wear_pi": thesis_gains("wear_pi")},
+                     "thesis_wear_low_speed", 12.0, env_kwargs=THESIS)
     creep, wear = h["pi_creep"], h["wear_pi"]
     cut = 1 - wear["mass_loss"][-1, 0] / creep["mass_loss"][-1, 0]
     force_loss = 1 - wear["total_tractive_force"].mean() / creep["total_tractive_force"].mean()

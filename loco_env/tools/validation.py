@@ -87,9 +87,13 @@ RECORD = ("time", "speed", "creep", "tractive_force", "normal_force", "power_den
 
 def controlled(policies: dict, scenario: str | dict, seconds: float,
                params: ModelParams | None = None) -> dict[str, dict[str, np.ndarray]]:
-    """Side-by-side rollouts at thesis timing (1 ms, exact sensors); ``scenario``: a name or reset options."""
+    """Side-by-side rollouts at thesis timing (1 ms, exact sensors) with the thesis' gains (a
+    baseline named by a string is built with ``gains="thesis"``); ``scenario``: a name or reset options."""
+    from baselines import make
     from baselines.rollout import side_by_side
     kw = {**EXACT_1MS, **({"params": params} if params is not None else {})}
+    policies = {k: (lambda env, n=v: make(n, env, gains="thesis")) if isinstance(v, str) and v != "notch" else v
+                for k, v in policies.items()}
     return side_by_side(policies, scenario, seconds, env_kwargs=kw, record=RECORD)
 
 
@@ -320,7 +324,7 @@ def case_pi_fuzzy(out: Path, quick: bool) -> Case:
     from baselines import make
     sec = QUICK_SECONDS if quick else 12.0
     thr = FUZZY_PI_THRESHOLD
-    hist = controlled({"pi_creep": lambda env: make("pi_creep", env, threshold=thr), "fuzzy": "fuzzy"},
+    hist = controlled({"pi_creep": lambda env: make("pi_creep", env, threshold=thr, gains="thesis"), "fuzzy": "fuzzy"},
                       TIAN_LOW_SPEED, sec)
     pi, fz = hist["pi_creep"], hist["fuzzy"]
     devs = []
@@ -444,7 +448,7 @@ def case_threshold_sweep(out: Path, quick: bool) -> Case:
     from baselines import make
     thresholds = (0.03, 0.08) if quick else (0.03, 0.04, 0.06, 0.08)
     sec = QUICK_SECONDS if quick else 12.0
-    pols = {f"{t * 100:.0f} %": (lambda env, t=t: make("pi_creep", env, threshold=t)) for t in thresholds}
+    pols = {f"{t * 100:.0f} %": (lambda env, t=t: make("pi_creep", env, threshold=t, gains="thesis")) for t in thresholds}
     low = controlled(pols, "thesis_low_speed", sec)
     med = controlled({"3 %": pols[f"{3:.0f} %"]}, "thesis_medium_speed", sec)
     rows = ["| threshold | peak Tγ/A, axle 1, dry after the wet patch (N/mm²) | peak on wet (N/mm²) |", "|---|---|---|"]
@@ -666,7 +670,7 @@ def case_oil_transients(out: Path, quick: bool) -> Case:
     # Paper A: full model, one PI per bogie at 6 %, notch 8 from 10 km/h, dry → oil on all axles
     sec = 3.0 if quick else 6.0
     amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")
-    h = controlled({"pi_creep_bogie": lambda env: make("pi_creep_bogie", env, threshold=PAPER_A["threshold"],
+    h = controlled({"pi_creep_bogie": lambda env: make("pi_creep_bogie", env, gains="thesis", threshold=PAPER_A["threshold"],
                                                        target_offset=0.0, filter_tau=0.0)},
                    {"friction": amap, "initial_speed": 10.0 * KMH, "notch": 8}, sec)["pi_creep_bogie"]
     t = h["time"]

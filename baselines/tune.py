@@ -1,0 +1,141 @@
+"""Search the parameters a baseline's design rule leaves open, on the evaluation seeds.
+
+    python -m baselines.tune pi_creep [--trials 48] [--batch 8] [--seconds 20] [--write]
+
+Objective: mean reward per step over an evaluation suite — every thesis scenario with seeds
+100 000 … (``--thesis-episodes``) and random scenarios with seeds 100 000 … (``--random-episodes``),
+env defaults (control period, sensors) — never the benchmark's seeds (200 000+).  Optuna's TPE
+sampler (seeded) proposes ``--batch`` trials at a time, evaluated side by side in one batched
+env.  ``--write`` stores the best parameters, the objective, the command and the machine in
+``baselines/tuned/NAME.json``, which ``baselines.make(NAME, env)`` (``gains="designed"``) reads
+as its defaults.  The design rule itself (``baselines/design.py``) turns the tuned time constants
+into gains for whatever control period the env has.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from agents.seeds import EVAL_SEED  # the evaluation range; the benchmark's seeds stay unseen
+from loco_env.scenarios import THESIS_SUITE
+from loco_env.task import DEFAULTS
+from loco_env.vector import LocoTractionVectorEnv
+
+# Parameters searched per baseline: name -> (low, high, log scale).  Time constants in s.
+SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
+    "pi_creep": {"tau": (0.02, 0.1, True), "filter_fraction": (0.0, 1.0, False)},
+    "pi_creep_bogie": {"tau": (0.02, 0.1, True), "filter_fraction": (0.0, 1.0, False)},
+    "wear_pi": {"tau": (0.02, 0.1, True), "filter_fraction": (0.0, 1.0, False), "wear_tau": (0.05, 1.0, True)},
+    "fuzzy": {"creep_rate_range": (0.1, 5.0, True), "adhesion_rate_range": (0.5, 20.0, True),
+              "torque_rate": (0.05, 2.0, True), "slip_gain": (10.0, 1000.0, True),
+              "restore_rate": (0.05, 2.0, True), "tau": (0.01, 0.3, True)},
+    "fuzzy_smc": {"slope_range": (0.5, 20.0, True), "ref_step": (0.02, 1.0, True), "gamma": (0.5, 50.0, True),
+                  "ks": (0.005, 0.5, True), "tau": (0.01, 0.3, True)},
+    "mat_pno": {"period": (0.05, 0.5, True), "step": (0.0005, 0.01, True), "tau": (0.01, 0.3, True)},
+    "mat_sg": {"period": (0.05, 0.5, True), "rate": (0.001, 0.1, True), "tau": (0.01, 0.3, True)},
+}
+TUNED_DIR = Path(__file__).with_name("tuned")
+
+
+def suite(thesis_episodes: int, random_episodes: int) -> list[tuple[str | None, int]]:
+    """(scenario or None for random, seed) of every evaluation episode."""
+    return ([(sc, EVAL_SEED + k) for sc in THESIS_SUITE for k in range(thesis_episodes)]
+            + [(None, EVAL_SEED + k) for k in range(random_episodes)])
+
+
+def evaluate(name: str, param_sets: list[dict], episodes: list[tuple[str | None, int]], seconds: float,
+             env_kwargs: dict | None = None) -> np.ndarray:
+    """Mean reward per step over ``episodes`` of baseline ``name`` with each parameter set."""
+    from . import make
+    kw = {"privileged": True, **(env_kwargs or {})}
+    n_steps = int(round(seconds / kw.get("control_period", DEFAULTS.control_period)))
+    scores = np.zeros(len(param_sets))
+    for scenario in dict.fromkeys(sc for sc, _ in episodes):
+        seeds = [s for sc, s in episodes if sc == scenario]
+        n = len(seeds)
+        venv = LocoTractionVectorEnv(num_envs=n * len(param_sets), max_episode_steps=n_steps + 1, **kw)
+        policies = [make(name, venv, **p) for p in param_sets]
+        options = None if scenario is None else {"scenario": scenario}
+        obs, _ = venv.reset(seed=seeds * len(param_sets), options=options)
+        total = np.zeros(venv.num_envs)
+        start = np.ones(n, bool)
+        actions = np.empty((venv.num_envs, 6), np.float32)
+        for t in range(n_steps):
+            for k, pol in enumerate(policies):
+                sl = slice(k * n, (k + 1) * n)
+                actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None)[0]
+            obs, reward, _, _, _ = venv.step(actions)
+            total += reward
+        scores += total.reshape(len(param_sets), n).sum(axis=1) / n_steps
+    return scores / len(episodes)
+
+
+def load_tuned(name: str) -> dict:
+    """The tuned parameters of ``name`` (empty when none are shipped)."""
+    path = TUNED_DIR / f"{name}.json"
+    return json.loads(path.read_text())["params"] if path.exists() else {}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("name", choices=sorted(SPACES))
+    ap.add_argument("--trials", type=int, default=48)
+    ap.add_argument("--batch", type=int, default=8, help="trials evaluated side by side")
+    ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration)
+    ap.add_argument("--thesis-episodes", type=int, default=2)
+    ap.add_argument("--random-episodes", type=int, default=8)
+    ap.add_argument("--seed", type=int, default=0, help="sampler seed")
+    ap.add_argument("--write", action="store_true", help=f"store the result in {TUNED_DIR.name}/NAME.json")
+    args = ap.parse_args(argv)
+    import optuna
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    space = SPACES[args.name]
+    episodes = suite(args.thesis_episodes, args.random_episodes)
+    study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=args.seed))
+    from . import make  # noqa: F401  (fail early on an unknown name)
+    # the design defaults first, so the search can only improve on them
+    study.enqueue_trial({k: v for k, v in _defaults(args.name).items() if k in space})
+    t0 = time.perf_counter()
+    with tqdm(total=args.trials, desc=f"tune {args.name}", unit="trial") as bar:
+        while len(study.trials) < args.trials:
+            trials = [study.ask() for _ in range(min(args.batch, args.trials - len(study.trials)))]
+            params = [{k: t.suggest_float(k, lo, hi, log=log) for k, (lo, hi, log) in space.items()} for t in trials]
+            for t, v in zip(trials, evaluate(args.name, params, episodes, args.seconds)):
+                study.tell(t, float(v))
+            bar.update(len(trials))
+            bar.set_postfix(best=f"{study.best_value:.4f}")
+    default = study.trials[0].value
+    result = {
+        "params": study.best_params, "objective": study.best_value, "design_default_objective": default,
+        "objective_definition": "mean reward per step, env defaults, episodes below",
+        "episodes": [[sc or "random", s] for sc, s in episodes], "seconds": args.seconds,
+        "trials": args.trials, "sampler": f"optuna TPESampler(seed={args.seed}) {optuna.__version__}",
+        "command": "python -m baselines.tune " + " ".join(sys.argv[1:] if argv is None else argv),
+        "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}",
+        "date": datetime.date.today().isoformat(), "wall_s": round(time.perf_counter() - t0, 1),
+    }
+    print(json.dumps(result, indent=1))
+    if args.write:
+        TUNED_DIR.mkdir(exist_ok=True)
+        (TUNED_DIR / f"{args.name}.json").write_text(json.dumps(result, indent=1) + "\n")
+
+
+def _defaults(name: str) -> dict:
+    """The constructor defaults of ``name`` (its design defaults, before any tuned file)."""
+    import inspect
+
+    from . import BASELINES
+    sig = inspect.signature(BASELINES[name].__init__)
+    return {k: p.default for k, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
+
+
+if __name__ == "__main__":
+    main()
