@@ -31,6 +31,12 @@ VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains
 NAMES = (*BASELINES, *VARIANTS)
 
 
+def has_gain_sets(name: str) -> bool:
+    """Whether baseline ``name`` takes ``gains="designed" | "thesis"`` (the feedback baselines)."""
+    import inspect
+    return name in BASELINES and "gains" in inspect.signature(BASELINES[name]).parameters
+
+
 def make(name: str, env, **params) -> Controller:
     """Build baseline ``name`` for ``env`` (single, vector or SB3 adapter); unknown names
     raise ``ValueError`` listing the valid ones, unknown parameters ``TypeError``.
@@ -51,4 +57,4 @@ def make(name: str, env, **params) -> Controller:
     return cls(env, **params)
 
 
-__all__ = ["BASELINES", "NAMES", "VARIANTS", "Controller", "make"]
+__all__ = ["BASELINES", "NAMES", "VARIANTS", "Controller", "has_gain_sets", "make"]

@@ -2,8 +2,9 @@
 
     python -m baselines [--seconds 20] [--thesis-timing] [--seed 0]
 
-Default: the env's defaults (10 ms control period, default sensors).  ``--thesis-timing``:
-1 ms control period and exact measurements, as the thesis simulated its controllers.
+Default: the env's defaults (10 ms control period, default sensors), designed gains.
+``--thesis-timing``: 1 ms control period, exact measurements and the thesis' gains, as the
+thesis simulated its controllers.
 Prints a markdown table (one row per scenario and baseline).
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ import time
 from loco_env.scenarios import THESIS_SUITE
 from loco_env.task import DEFAULTS
 
-from . import NAMES
+from . import NAMES, has_gain_sets, make
 from .rollout import side_by_side
 
 
@@ -33,7 +34,9 @@ def main(argv: list[str] | None = None) -> None:
           "| reward (sum) | peak creep |")
     print("|---|---|---|---|---|---|---|")
     for sc in THESIS_SUITE:
-        hist = side_by_side({n: n for n in NAMES}, sc, args.seconds, seed=args.seed, env_kwargs=kw)
+        pols = {n: (lambda env, n=n: make(n, env, gains="thesis")) if args.thesis_timing and has_gain_sets(n) else n
+                for n in NAMES if not (args.thesis_timing and n == "pi_creep_thesis")}
+        hist = side_by_side(pols, sc, args.seconds, seed=args.seed, env_kwargs=kw)
         for n, h in hist.items():
             print(f"| {sc} | {n} | {h['total_tractive_force'].mean() / 1e3:.1f} | "
                   f"{h['total_mass_loss'][-1] * 1e6:.1f} | {h['mass_loss'][-1, 0] * 1e6:.2f} | "

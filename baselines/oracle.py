@@ -53,7 +53,9 @@ class Oracle(Controller):
             raise ValueError("oracle needs the privileged observation: make the env with privileged=True")
         task = getattr(getattr(env, "venv", env), "unwrapped", env).task
         self.wear_weight = task.cfg.wear_weight
-        self.tracker = CreepTracker(self.ctx, tau)
+        # the earlier, period-unaware tracking rule: the oracle is not one of the period-designed
+        # baselines (issue 16); with the designed tracker at its untuned τ it scored 1.3 % lower
+        self.tracker = CreepTracker(self.ctx, tau, designed=False)
 
     def _allocate(self, b):
         self.tracker.allocate((b, 6))

@@ -5,8 +5,9 @@ Two gain sets (``gains=``):
 * ``"designed"`` (default): the thesis' structure — threshold, error signals, the smaller
   compensation wins — with gains derived for the env's control period from the creep-loop
   model (``baselines/design.py``: pole placement on the sampled wheel dynamics, scheduled
-  on the measured speed), a measurement low-pass, and a threshold PI with anti-windup that
-  holds its reduction until it is used up (``EngagedPI``).
+  on the measured speed), a measurement low-pass on the regulated signal, engagement on the
+  raw measurement (no filter lag in the slip detection), and a threshold PI with anti-windup
+  that holds its reduction until it is used up (``EngagedPI``).
 * ``"thesis"``: the printed continuous-time gains P_CREEP, I_CREEP (P_WEAR, I_WEAR), active
   only while the error is negative (eq. 3.27 as printed, ``ThresholdPI``), raw measurements:
   what the thesis simulated at 1 ms; at 10 ms the loop gain is ≈ 22 per period at 10 km/h
@@ -31,6 +32,11 @@ I_WEAR = 8e3             # §3.4, eq. 3.28
 BOGIE_TARGET_OFFSET = 0.005  # Paper F §2.5: target = threshold − 0.5 %
 BOGIE_FILTER_TAU = 0.002     # s, output low-pass "within the limitation of the motor" (Paper F §2.5; τ ours, 80 Hz)
 WEAR_LOOP_TAU = 0.1          # s, designed wear loop (slower than the creep loop and the 20 ms observer; ours)
+
+
+def per_bogie(a: np.ndarray, reduce) -> np.ndarray:
+    """(B, 6) -> (B, 6): ``reduce`` (np.max, np.min) over each bogie's three axles, repeated to them."""
+    return np.repeat(reduce(a.reshape(-1, 2, 3), axis=2), 3, axis=1)
 
 
 class _CreepLoop(Controller):
@@ -89,7 +95,7 @@ class PICreep(_CreepLoop):
         if self.gains == "thesis":
             return self.pi(e)
         kp, ki = self.creep_gains(x)
-        return self.pi(e, kp, ki, e < 0, -envelope_torque(self.ctx, x), self.excess(x))
+        return self.pi(e, kp, ki, x["creep"] > self.threshold, -envelope_torque(self.ctx, x), self.excess(x))
 
 
 class PICreepBogie(_CreepLoop):
@@ -126,14 +132,12 @@ class PICreepBogie(_CreepLoop):
         self.engaged[mask] = False
 
     def _control(self, x):
-        s = self.filter(x["creep"])
-        worst = np.repeat(np.stack([s[:, :3].max(axis=1), s[:, 3:].max(axis=1)], axis=1), 3, axis=1)
+        worst = per_bogie(self.filter(x["creep"]), np.max)
         e = self.target - worst
         if self.gains == "designed":
             kp, ki = self.creep_gains(x)
-            start = np.repeat(np.stack([(ex := self.excess(x))[:, :3].min(axis=1), ex[:, 3:].min(axis=1)], axis=1),
-                              3, axis=1)
-            u = self.pi(e, kp, ki, worst > self.threshold, -envelope_torque(self.ctx, x), start)
+            engage = per_bogie(x["creep"], np.max) > self.threshold
+            u = self.pi(e, kp, ki, engage, -envelope_torque(self.ctx, x), per_bogie(self.excess(x), np.min))
         else:  # the printed gains, engage/idle logic on ThresholdPI's gains and integral
             self.engaged |= worst > self.threshold
             pi = self.pi
@@ -194,5 +198,5 @@ class WearPI(_CreepLoop):
         gamma = wear_plant_gain(x["adhesion"], c.dt, c.wheel_radius, c.inertia, c.static_load, c.contact_area,
                                 self.wear_threshold)
         kp_w, ki_w = pi_gains(1.0, gamma, c.dt, self.wear_tau)
-        return np.minimum(self.pi(e, kp, ki, e < 0, floor, self.excess(x)),
+        return np.minimum(self.pi(e, kp, ki, x["creep"] > self.threshold, floor, self.excess(x)),
                           self.wear_pi(e_w, kp_w, ki_w, e_w < 0, floor))

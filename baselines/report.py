@@ -73,7 +73,8 @@ def main(argv: list[str] | None = None) -> None:
              "Suite reward: mean reward per step over the tuning suite (`baselines.tune`: the thesis scenarios × 2 "
              "and 8 random scenarios, seeds 100 000+, 20 s). Per scenario (seed 100 000): torque-rate RMS "
              "(kN·m/s), limit-cycle amplitude (half the 5–95 % creep range on the low-adhesion window, −), "
-             "chatter (share of periods whose torque step exceeds half the maximum torque).\n"]
+             "chatter (share of periods whose torque step exceeds half the maximum torque). — : no low-adhesion "
+             "window on all axles at once (the wear cases' patches are spatial).\n"]
     bar = tqdm(total=len(args.controllers) * (len(THESIS_SUITE) + 1), desc="report", unit="run")
     for name in args.controllers:
         suite_reward = evaluate(name, list(GAIN_SETS.values()), episodes, args.seconds)

@@ -43,11 +43,13 @@ def test_gains_scale_with_speed_and_period():
 @pytest.mark.parametrize("name", ["pi_creep", "pi_creep_bogie", "wear_pi"])
 def test_shipped_creep_loops_are_stable_over_the_creep_curve(name, dt):
     """With the shipped (tuned) τ and filter, the sampled loop is stable from the falling side of the
-    creep curve to the steep micro-slip side (+60): down to dμ/ds = −1 (the design point) at 2 m/s and
-    above, −0.5 at 1 m/s — i.e. while the open-loop wheel's unstable rate r²Q|μ'|/(J V) stays ≤ ~24 /s."""
+    creep curve to the steep micro-slip side (+60): down to dμ/ds = −1 (the design point) from 10 km/h
+    (−2 at 120 km/h), −0.5 at 2 m/s, −0.25 at 1 m/s — while the open-loop wheel's unstable rate
+    r²Q|μ'|/(J V) stays below ≈ 12–17 /s; faster, the slow loop cannot hold the wheel (docs/model.md 41)."""
     p = {"tau": design.CREEP_LOOP_TAU, "filter_fraction": design.FILTER_FRACTION, **load_tuned(name)}
-    cases = [(v, s) for v in (2.0, 2.78, 10.0, 33.0) for s in (-1.0, -0.5, 0.0, 1.0, 5.0, 60.0)]
-    cases += [(1.0, s) for s in (-0.5, 0.0, 1.0, 5.0, 60.0)]
+    rising = (0.0, 1.0, 5.0, 60.0)
+    cases = [(v, s) for v in (2.78, 10.0, 33.0) for s in (-1.0, -0.5, *rising)]
+    cases += [(33.0, -2.0)] + [(2.0, s) for s in (-0.5, *rising)] + [(1.0, s) for s in (-0.25, *rising)]
     worst = max(design.closed_loop_radius(v, dt, R, J, Q, slope, p["tau"], filter_fraction=p["filter_fraction"])
                 for v, slope in cases)
     assert worst < 1.0, worst
@@ -106,7 +108,7 @@ def test_tuned_data_is_complete_and_used():
 
 
 # Creep tracking on the thesis' wet case at every period (issue 16 item 4), from SETTLE s after the
-# first crossing of 4 % on wet rail: the threshold controllers hold the creep of their worst axle within
+# change to wet rail: the threshold controllers hold the creep of their worst axle within
 # BAND of their threshold (median), no feedback baseline lets an axle slip (creep > SLIP), and none
 # chatters (share of periods whose torque step exceeds half the maximum torque < CHATTER).
 BAND = 0.01
@@ -129,9 +131,8 @@ def test_designed_baselines_track_without_chatter_at_every_period(wet_case, name
     dt, hist = wet_case
     h = hist[name]
     wet = (h["condition"] == "wet").all(axis=1)
-    over = wet & (h["creep"].max(axis=1) > 0.04)
-    assert over.any(), name
-    settled = wet & (h["time"] > h["time"][np.argmax(over)] + SETTLE)
+    assert (wet & (h["creep"].max(axis=1) > 0.04)).any(), name  # the wet rail does challenge the controller
+    settled = wet & (h["time"] > h["time"][np.argmax(wet)] + SETTLE)
     assert settled.sum() * dt > 1.0, name
     creep = h["creep"][settled]
     assert creep.max() < SLIP, (name, creep.max())

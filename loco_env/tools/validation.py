@@ -89,10 +89,10 @@ def controlled(policies: dict, scenario: str | dict, seconds: float,
                params: ModelParams | None = None) -> dict[str, dict[str, np.ndarray]]:
     """Side-by-side rollouts at thesis timing (1 ms, exact sensors) with the thesis' gains (a
     baseline named by a string is built with ``gains="thesis"``); ``scenario``: a name or reset options."""
-    from baselines import make
+    from baselines import has_gain_sets, make
     from baselines.rollout import side_by_side
     kw = {**EXACT_1MS, **({"params": params} if params is not None else {})}
-    policies = {k: (lambda env, n=v: make(n, env, gains="thesis")) if isinstance(v, str) and v != "notch" else v
+    policies = {k: (lambda env, n=v: make(n, env, gains="thesis")) if isinstance(v, str) and has_gain_sets(v) else v
                 for k, v in policies.items()}
     return side_by_side(policies, scenario, seconds, env_kwargs=kw, record=RECORD)
 
