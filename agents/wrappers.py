@@ -7,6 +7,8 @@ u = −1 still cuts the full torque and u = −0.1 cuts 10 % at any speed.  With
 absolute scale (T_max = 50.8 kN·m) the envelope above ~20 km/h is only 0.17–0.6 T_max, and
 a policy needs 2–6× finer outputs there to avoid giving force away.
 ``absolute``: env action = u.
+``ActionModeWrapper`` applies a mode to an SB3 VecEnv (train.py), ``ActionModeEnvWrapper`` to a
+single env (rl_zoo3's ``env_wrapper``, ``agents/zoo_config.py``).
 ``lowpass``: env action = a_prev + α (u − a_prev), α = 0.5, with a_prev the previous env action
 read from the observation (``previous_action_j``), so the map stays a function of the
 observation.  A memoryless Gaussian policy trained with ``absolute`` actions settles on
@@ -15,6 +17,7 @@ the filter turns such outputs into a smooth torque and gives the policy integral
 """
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -69,3 +72,25 @@ class ActionModeWrapper(VecEnvWrapper):
         obs, rew, done, infos = self.venv.step_wait()
         self._obs = obs
         return obs, rew, done, infos
+
+
+class ActionModeEnvWrapper(gym.Wrapper):
+    """``to_env_action`` around a single LocoTraction-v0 env (a ``gym.Wrapper``, for tools that
+    wrap single envs, such as rl_zoo3's ``env_wrapper``); reads the raw observation it last returned."""
+
+    def __init__(self, env: gym.Env, mode: str = "absolute") -> None:
+        super().__init__(env)
+        cfg = env.unwrapped.task.cfg
+        self.mode = check_action_mode(mode)
+        self.columns = mode_columns(observation_names(cfg.privileged, cfg.power_density_estimate), self.mode)
+        self._obs: np.ndarray | None = None
+
+    def reset(self, **kwargs):
+        self._obs, info = self.env.reset(**kwargs)
+        return self._obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(to_env_action(action, self._obs, self.mode,
+                                                                               self.columns))
+        self._obs = obs
+        return obs, reward, terminated, truncated, info

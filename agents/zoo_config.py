@@ -1,0 +1,32 @@
+"""RL Baselines3 Zoo hyperparameters for LocoTraction-v0, derived from ``agents/ppo.yml`` (their
+one home) in rl_zoo3's python-config format (a ``hyperparams`` dict keyed by env id):
+
+    python -m rl_zoo3.train --algo ppo --env LocoTraction-v0 --gym-packages loco_env \\
+        --conf-file agents.zoo_config -f logs/
+    python -m rl_zoo3.enjoy --algo ppo --env LocoTraction-v0 --gym-packages loco_env -f logs/ --no-render
+
+The PPO settings, the VecNormalize settings (``normalize``) and the action parameterisation
+(``action_mode`` → ``agents.wrappers.ActionModeEnvWrapper`` as rl_zoo3's ``env_wrapper``) are
+train.py's.  rl_zoo3 builds ``n_envs`` single envs in a DummyVecEnv, not the native batched env,
+so it steps slower than ``python train.py``; its seeds are rl_zoo3's, not ``agents/seeds.py``'s.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+ENV_ID = "LocoTraction-v0"
+
+
+def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict:
+    """rl_zoo3's hyperparameter entry from a train.py hyperparameter file."""
+    cfg = yaml.safe_load(ppo_yml.read_text())
+    if cfg.pop("env_kwargs", None):
+        raise ValueError(f"{ppo_yml}: rl_zoo3 takes env kwargs on its command line (--env-kwargs), not here")
+    mode = cfg.pop("action_mode", "absolute")
+    cfg["env_wrapper"] = [{"agents.wrappers.ActionModeEnvWrapper": {"mode": mode}}]
+    return cfg
+
+
+hyperparams = {ENV_ID: zoo_hyperparams()}

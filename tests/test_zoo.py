@@ -1,0 +1,56 @@
+"""rl_zoo3 integration (issue 15 item 3): the shipped config trains and replays with rl_zoo3."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("rl_zoo3")
+
+from agents.wrappers import ActionModeEnvWrapper, mode_columns, to_env_action  # noqa: E402
+from agents import zoo_config  # noqa: E402
+from agents.zoo_config import ENV_ID, hyperparams  # noqa: E402
+from loco_env.task import observation_names  # noqa: E402
+
+
+def test_zoo_config_is_derived_from_ppo_yml():
+    cfg = yaml.safe_load(Path(zoo_config.__file__).with_name("ppo.yml").read_text())
+    hp = hyperparams[ENV_ID]
+    for key, value in cfg.items():
+        if key not in ("action_mode", "env_kwargs"):
+            assert hp[key] == value, key
+    assert hp["env_wrapper"] == [{"agents.wrappers.ActionModeEnvWrapper": {"mode": cfg["action_mode"]}}]
+
+
+def test_single_env_action_wrapper_matches_the_vector_map():
+    """The env action the wrapper applies (read back as ``previous_action``) is ``to_env_action``'s."""
+    env = ActionModeEnvWrapper(gym.make(ENV_ID), mode="lowpass")
+    cols = mode_columns(observation_names(False, True), "lowpass")
+    obs, _ = env.reset(seed=0)
+    for u in (np.full(6, -0.8, np.float32), np.linspace(-1, 0, 6, dtype=np.float32)):
+        expected = to_env_action(u, obs, "lowpass", cols)
+        obs, *_ = env.step(u)
+        assert np.allclose(obs[cols], expected, atol=1e-6)
+
+
+def test_rl_zoo3_trains_and_enjoys_with_the_shipped_config(tmp_path):
+    """A 2 000-step rl_zoo3 run with agents.zoo_config (batch sizes shrunk), then rl_zoo3.enjoy."""
+    common = ["--algo", "ppo", "--env", ENV_ID, "--gym-packages", "loco_env", "-f", str(tmp_path / "logs")]
+    subprocess.run([sys.executable, "-m", "rl_zoo3.train", *common, "--conf-file", "agents.zoo_config",
+                    "-n", "2000", "--seed", "0", "--eval-freq", "-1",
+                    "--hyperparams", "n_envs:2", "n_steps:256", "batch_size:256"], check=True, cwd=tmp_path,
+                   capture_output=True, timeout=600)
+    run = tmp_path / "logs" / "ppo" / f"{ENV_ID}_1"
+    assert (run / f"{ENV_ID}.zip").exists() and (run / ENV_ID / "vecnormalize.pkl").exists()
+    saved = yaml.unsafe_load(open(run / ENV_ID / "config.yml"))
+    saved = dict(saved)
+    assert saved["env_wrapper"] == hyperparams[ENV_ID]["env_wrapper"]
+    assert saved["learning_rate"] == hyperparams[ENV_ID]["learning_rate"]
+    out = subprocess.run([sys.executable, "-m", "rl_zoo3.enjoy", *common, "--no-render", "-n", "200"],
+                         check=True, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert "Loading running average" in out.stdout
