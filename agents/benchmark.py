@@ -78,7 +78,7 @@ class SuiteResult:
 
 
 def build_policy(spec: str, venv):
-    """A baseline name or an agent (shipped name or train.py directory), bound to ``venv``."""
+    """A baseline name or an agent (shipped name or train.py directory), bound to ``venv`` (any env)."""
     import baselines
     if spec in baselines.NAMES:
         return baselines.make(spec, venv)
