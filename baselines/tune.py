@@ -1,6 +1,6 @@
 """Search the parameters a baseline's design rule leaves open, on the evaluation seeds.
 
-    python -m baselines.tune pi_creep [--trials 48] [--batch 8] [--seconds 20] [--write]
+    python -m baselines.tune pi_creep [--trials 32] [--batch 8] [--seconds 20] [--write]
 
 Objective: mean reward per step over an evaluation suite — every thesis scenario with seeds
 100 000 … (``--thesis-episodes``) and random scenarios with seeds 100 000 … (``--random-episodes``),
@@ -87,7 +87,7 @@ def load_tuned(name: str) -> dict:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("name", choices=sorted(SPACES))
-    ap.add_argument("--trials", type=int, default=48)
+    ap.add_argument("--trials", type=int, default=32)
     ap.add_argument("--batch", type=int, default=8, help="trials evaluated side by side")
     ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration)
     ap.add_argument("--thesis-episodes", type=int, default=2)
