@@ -20,7 +20,8 @@ at z = p = exp(−dt/τ) (critically damped, time constant τ) give
 The design point is the creep curve's falling side, μ' = ``DESIGN_SLOPE`` (wet and dry Polach
 sets at the 4 % threshold: −0.5 … −1.9), and ``closed_loop_radius`` checks the loop —
 plant, measurement low-pass and PI — over the slopes the contact model produces; the tests
-do it at 1, 5, 10 and 20 ms.  τ is ``CREEP_LOOP_TAU`` but never below two periods.
+do it at 1, 5, 10 and 20 ms.  τ (default ``CREEP_LOOP_TAU``; the shipped values are tuned,
+``baselines/tuned/``) is never below two periods.
 """
 from __future__ import annotations
 

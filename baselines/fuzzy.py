@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Controller, LowPass, check_gains
+from .base import Controller, LowPass, axle_speed, check_gains, envelope_torque
 from .design import CREEP_LOOP_TAU, FILTER_FRACTION, loop_tau
 
 # Table 3 (rows: ds/dt, columns: dμ/dt), both in the order Pb, Ps, 0, Ns, Nb; output labels.
@@ -165,7 +165,7 @@ class Fuzzy(Controller):
             f.reset(mask)
 
     def _control(self, x):
-        env_torque = np.repeat(x["envelope_ratio"][:, None], 6, axis=1) * self.ctx.max_torque
+        env_torque = envelope_torque(self.ctx, x)
         self.command = np.where(np.isnan(self.command), env_torque, self.command)
         ds, dmu, s = self.rate_filters[0](x["creep_rate"]), self.rate_filters[1](x["adhesion_rate"]), x["creep"]
         climbing = (ds > self.rate_floor[0]) & (dmu > self.rate_floor[1])
@@ -248,13 +248,13 @@ class FuzzySMC(Controller):
         e = self.s_ref - s
         self.integral += e * c.dt
         surface = e + self.gamma * self.integral                                          # eq. 3.22
-        v = np.maximum(np.repeat(x["speed"][:, None], 6, axis=1), 0.1)
+        v = np.maximum(axle_speed(x), 0.1)
         jv = c.inertia * v
         f_hat = mu * c.static_load                                                        # eq. 3.24
         torque = jv / c.wheel_radius * (self.d_ref + self.gamma * e
                                         + (c.wheel_radius ** 2 / jv + (s + 1) / (self.mass * v)) * f_hat
                                         + self.dc * surface + self.ks * np.clip(surface / self.phi, -1, 1))  # eq. 3.25
-        env_torque = np.repeat(x["envelope_ratio"][:, None], 6, axis=1) * c.max_torque
+        env_torque = envelope_torque(c, x)
         # anti-windup: freeze the integral while the drive saturates
         sat = (torque > env_torque) | (torque < 0)
         self.integral -= np.where(sat, e * c.dt, 0.0)

@@ -55,6 +55,7 @@ class Oracle(Controller):
         self.wear_weight = task.cfg.wear_weight
         # the earlier, period-unaware tracking rule: the oracle is not one of the period-designed
         # baselines (issue 16); with the designed tracker at its untuned τ it scored 1.3 % lower
+        # (a development benchmark run: 0.8151 against 0.8262)
         self.tracker = CreepTracker(self.ctx, tau, designed=False)
 
     def _allocate(self, b):
