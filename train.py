@@ -41,7 +41,8 @@ ROOT = Path(__file__).resolve().parent
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
 OUTPUT_DEFAULT = "runs/ppo"
-NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "hyperparams_file")
+NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "residual", "critic_warmup",
+                "hyperparams_file")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -51,7 +52,13 @@ def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise ValueError(f"{what}: expected key=value, got {item!r}")
-        out[key.strip()] = yaml.safe_load(value)
+        parsed = yaml.safe_load(value)
+        if isinstance(parsed, str):  # YAML 1.1 reads "1e-4" (no dot) as a string: take it as the number
+            try:
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key.strip()] = parsed
     return out
 
 
@@ -93,23 +100,35 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     """Training and evaluation VecEnvs: SB3VecEnv -> VecMonitor -> VecNormalize."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
+    from agents.axle_policy import AxleVecEnv
+    from agents.residual import ResidualVecWrapper, check_residual
     from agents.seeds import EVAL_SEED, check_train_seeds
     from agents.wrappers import ActionModeWrapper, check_action_mode
-    from loco_env.sb3 import SB3VecEnv
+    from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
 
     check_train_seeds(cfg["seed"], cfg["n_envs"])
     env_kwargs = cfg["env_kwargs"]
     norm = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, **(cfg.get("normalize") or {})}
     mode = check_action_mode(cfg.get("action_mode", "absolute"))
     obs_kw = {k: env_kwargs[k] for k in ("privileged", "power_density_estimate") if k in env_kwargs}
-    venv = SB3VecEnv(cfg["n_envs"], **env_kwargs)
+    info_keys = SB3_INFO_KEYS
+    if mode == "residual":
+        res_kw = check_residual(cfg.get("residual"))
+        cfg["residual"] = res_kw
+        shared = res_kw["shared_axles"]
+        info_keys = (*SB3_INFO_KEYS, "tractive_force") if shared else SB3_INFO_KEYS
+
+        def action_map(v):
+            return (AxleVecEnv if shared else ResidualVecWrapper)(v, res_kw["base"], res_kw["scale"], res_kw["target"])
+    else:
+        def action_map(v):
+            return ActionModeWrapper(v, mode, **obs_kw)
+    venv = SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs)
     venv.seed(cfg["seed"])
-    venv = VecMonitor(ActionModeWrapper(venv, mode, **obs_kw), str(out / "monitor.csv"),
-                      info_keywords=("total_mass_loss",))
+    venv = VecMonitor(action_map(venv), str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
     venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
-    eval_env = SB3VecEnv(n_eval, fixed_seed=EVAL_SEED, **env_kwargs)
-    eval_env = VecMonitor(ActionModeWrapper(eval_env, mode, **obs_kw), str(out / "eval.monitor.csv"),
-                          info_keywords=("total_mass_loss",))
+    eval_env = SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs)
+    eval_env = VecMonitor(action_map(eval_env), str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm["norm_obs"],
                             clip_obs=norm["clip_obs"])
     return venv, eval_env
@@ -201,7 +220,7 @@ def train(args: argparse.Namespace) -> Path:
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.callbacks import DomainMetricsCallback
+    from agents.callbacks import CriticWarmup, DomainMetricsCallback
 
     run_dir = Path(args.resume) if args.resume else None
     resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
@@ -239,16 +258,20 @@ def train(args: argparse.Namespace) -> Path:
         model = PPO(cfg.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=args.verbose,
                     tensorboard_log=args.tensorboard_log, device="cpu", **ppo_kwargs)
     n_envs = cfg["n_envs"]
+    per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
     callbacks = [DomainMetricsCallback()]
+    if cfg.get("critic_warmup"):  # env steps with the policy held fixed (value network only)
+        callbacks.append(CriticWarmup(int(cfg["critic_warmup"]) * per))
     if args.eval_freq > 0:
-        callbacks.append(EvalCallback(eval_env, n_eval_episodes=args.eval_envs,
+        callbacks.append(EvalCallback(eval_env, n_eval_episodes=args.eval_envs * per,
                                       eval_freq=max(1, args.eval_freq // n_envs), log_path=str(out),
                                       best_model_save_path=str(out / "best"), deterministic=True,
                                       verbose=args.verbose))
     if args.checkpoint_freq > 0:
         callbacks.append(make_checkpoint_callback(max(1, args.checkpoint_freq // n_envs), out / "checkpoints"))
     # a continued run trains up to its target; a resumed checkpoint trains n_timesteps more
-    steps = max(0, cfg["n_timesteps"] - model.num_timesteps) if continue_run else cfg["n_timesteps"]
+    steps = (max(0, cfg["n_timesteps"] * per - model.num_timesteps) if continue_run
+             else cfg["n_timesteps"] * per)  # SB3 timesteps (axle-steps with shared axles)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps, callback=CallbackList(callbacks),
                 progress_bar=not args.no_progress, reset_num_timesteps=resume is None,
@@ -261,19 +284,20 @@ def train(args: argparse.Namespace) -> Path:
     names = venv.get_attr("observation_names")[0]
     scales = venv.get_attr("observation_scales")[0]
     meta = {
-        "algorithm": "PPO", "timesteps": int(model.num_timesteps), "seed": cfg["seed"], "n_envs": n_envs,
-        "wall_time_s": round(wall, 1), "steps_per_second": round(steps / wall, 1) if wall > 0 else None,
+        "algorithm": "PPO", "timesteps": int(model.num_timesteps) // per, "seed": cfg["seed"], "n_envs": n_envs,
+        "wall_time_s": round(wall, 1), "steps_per_second": round(steps / per / wall, 1) if wall > 0 else None,
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
         "observation_scales": [float(s) for s in scales],
         "resumed_from": str(resume) if resume is not None else None,
         "action_mode": cfg.get("action_mode", "absolute"),
+        **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {}),
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     venv.close()
     eval_env.close()
-    print(f"trained {model.num_timesteps} timesteps in {wall:.0f} s ({meta['steps_per_second']:.0f} steps/s) "
+    print(f"trained {meta['timesteps']} env steps in {wall:.0f} s ({meta['steps_per_second']:.0f} steps/s) "
           f"-> {out}")
     return out
 

@@ -101,8 +101,14 @@ class PPOAgent:
             raise ValueError(f"{meta}: not valid JSON ({exc})") from exc
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
-        self._mode_columns = mode_columns(self.observation_names or observation_names(False), self.action_mode)
         self._columns: np.ndarray | None = None
+        self._residual = None  # agents.residual.Residual, built on the bound env
+        self._layout = None    # agents.axle_policy.AxleLayout (shared axles)
+        if self.action_mode == "residual":
+            from .residual import check_residual
+            self.residual_config = check_residual(self.metadata.get("residual"))
+        else:
+            self._mode_columns = mode_columns(self.observation_names or observation_names(False), self.action_mode)
 
     def bind(self, env) -> "PPOAgent":
         """Read observations of ``env`` (single, vector or SB3 adapter): select this agent's
@@ -116,22 +122,46 @@ class PPOAgent:
             raise ValueError(f"agent {self.name} needs observations {missing} that the env does not provide")
         cols = np.array([names.index(n) for n in mine])
         self._columns = None if np.array_equal(cols, np.arange(len(names))) else cols
+        if self.action_mode == "residual":
+            from .residual import Residual
+            cfg = self.residual_config
+            self._residual = Residual(env, cfg["base"], cfg["scale"], cfg["target"])
         return self
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float32)
-        if self._columns is not None:
-            obs = obs[..., self._columns]
-        want = self.model.observation_space.shape[0]
+        full = np.asarray(observation, dtype=np.float32)
+        obs = full if self._columns is None else full[..., self._columns]
+        residual = self.action_mode == "residual"
+        shared = residual and self.residual_config["shared_axles"]
+        if shared:
+            from .axle_policy import layout_for
+            if self._layout is None:
+                self._layout = layout_for(self.observation_names or observation_names(False))
+            want = len(self.observation_names or observation_names(False))
+        else:
+            want = self.model.observation_space.shape[0] - (12 if residual else 0)
         if obs.shape[-1] != want:
             raise ValueError(f"agent {self.name} expects {want} observation entries, got {obs.shape[-1]}; "
                              "use agent.bind(env) for an env with a different layout")
+        if residual:
+            if self._residual is None:  # not bound: the env it was trained on
+                from loco_env.env import LocoTractionEnv
+                self.bind(LocoTractionEnv(**self.metadata.get("env_kwargs", {})))
+            single = full.ndim == 1
+            aug = self._residual.observe(full, episode_start, policy_obs=obs)
+            if shared:  # one row per axle, then back to (B, 6)
+                aug = self._layout.split(aug)
+            u, _ = self.model.predict(self.vecnormalize.normalize_obs(aug), deterministic=deterministic)
+            act = self._residual.act(np.asarray(u).reshape(-1, 6))
+            return (act[0] if single else act), state
         norm = self.vecnormalize.normalize_obs(obs)
         u, _ = self.model.predict(norm, deterministic=deterministic)
         return to_env_action(u, obs, self.action_mode, self._mode_columns), state
 
     def reset(self) -> None:
-        """Stateless policy: nothing to forget."""
+        """Forget the residual mode's memories (the other modes are stateless)."""
+        if self._residual is not None:
+            self._residual.r = None
 
 
 def load(name_or_path: str | Path) -> PPOAgent:

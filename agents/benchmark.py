@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from agents.seeds import BENCHMARK_SEED
+from agents.seeds import BENCHMARK_SEED, EVAL_SEED
 from loco_env.params import WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
@@ -80,7 +80,7 @@ class SuiteResult:
 def build_policy(spec: str, venv):
     """A baseline name or an agent (shipped name or train.py directory), bound to ``venv`` (any env)."""
     import baselines
-    if spec in baselines.NAMES:
+    if spec in baselines.NAMES or spec in baselines.PLANNERS:
         return baselines.make(spec, venv)
     import agents
     return agents.load(spec).bind(venv)
@@ -117,6 +117,9 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
     n_ep = len(seeds)
     venv = LocoTractionVectorEnv(num_envs=len(policies) * n_ep, max_episode_steps=n_steps + 1, **kw)
     built = [build_policy(p, venv) for p in policies]
+    for k, pol in enumerate(built):
+        if hasattr(pol, "use_copies"):  # a policy that reads the simulator (the planner): its slice
+            pol.use_copies(np.arange(k * n_ep, (k + 1) * n_ep))
     options = None if scenario == RANDOM else {"scenario": scenario}
     obs, _ = venv.reset(seed=[s for _ in policies for s in seeds], options=options)
     b = venv.num_envs
@@ -255,6 +258,7 @@ def reward_matrix(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+UPPER_BOUND = "planner"  # baselines.planner: the "share of upper bound" column when it ran
 GRINDING_REFERENCE = "pi_creep"  # the regrinding columns are relative to the thesis' creep controller
 
 
@@ -271,6 +275,9 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "mass_loss_g": float(np.sum([r["mass_loss_g"] for r in sel])),
                     "slip_events": float(np.sum([r["slip_events"] for r in sel])),
                     "time_above_s": float(np.sum([r["time_above_s"] for r in sel]))})
+    bound = next((r["mean_reward"] for r in out if r["policy"] == UPPER_BOUND), None)
+    for r in out:  # share of the receding-horizon planner's reward (NaN without a planner row)
+        r["share_of_bound"] = r["mean_reward"] / bound if bound else float("nan")
     ref = next((r["mass_loss_g"] for r in out if r["policy"] == GRINDING_REFERENCE), None)
     for r in out:
         ok = ref is not None and ref > 0 and r["mass_loss_g"] > 0
@@ -281,12 +288,16 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def markdown(rows: list[dict[str, Any]], header: str) -> str:
     """The overall ranking, then one table per scenario (mean ± std over episodes)."""
+    ranked = overall(rows)
+    bound = any(r["policy"] == UPPER_BOUND for r in ranked)
     lines = [header, "", "### Over the suite (ranked by mean reward)", "",
-             f"| policy | mean reward | force / oracle | mass loss (g) | slips | time P/A>{PD_THRESHOLD:g} (s) "
+             f"| policy | mean reward | {'share of ' + UPPER_BOUND + ' | ' if bound else ''}force / oracle | mass loss (g) "
+             f"| slips | time P/A>{PD_THRESHOLD:g} (s) "
              f"| grinding interval vs {GRINDING_REFERENCE} | regrinding cost vs {GRINDING_REFERENCE} |",
-             "|---|---|---|---|---|---|---|---|"]
-    for r in overall(rows):
-        lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
+             "|---|---|---|---|---|---|---|---|" + ("---|" if bound else "")]
+    for r in ranked:
+        share = f"{r['share_of_bound'] * 100:.1f} % | " if bound else ""
+        lines.append(f"| {r['policy']} | {r['mean_reward']:.4f} | {share}{r['utilisation']:.3f} | {r['mass_loss_g']:.3f} "
                      f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} | {r['grinding_interval']:.2f}× "
                      f"| {r['regrinding_cost'] * 100:.0f} % |")
     lines += ["", "### Mean reward per step, by scenario", "", *reward_matrix(rows)]
@@ -325,6 +336,9 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
     ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration, help="episode length, s")
     ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode, 2 random scenarios")
+    ap.add_argument("--eval-seeds", action="store_true",
+                    help=f"draw the episodes from the evaluation seeds ({EVAL_SEED} + k) instead of the benchmark's "
+                         f"({BENCHMARK_SEED} + k): for choosing between training variants without seeing the benchmark")
     ap.add_argument("--output", default=None, help="output directory (default runs/benchmark, quick: runs/benchmark_quick; "
                                                     "docs/benchmark: the published tables)")
     ap.add_argument("--no-plots", action="store_true")
@@ -340,7 +354,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     names = (args.agents if args.agents is not None else agents.available()) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
-    pairs = suite(args.episodes, args.random, args.scenarios)
+    pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
     out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))
     out.mkdir(parents=True, exist_ok=True)
     res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)
@@ -348,6 +362,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
               f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
+              + (f"evaluation seeds {EVAL_SEED}+ (not the benchmark's); " if args.eval_seeds else "") +
               f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`"
               + ("\n\nBaselines run with their gains designed for the control period (README, Baselines); "
                  "`pi_creep_thesis` is `pi_creep` with the thesis' printed gains, which chatter at this period."

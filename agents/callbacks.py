@@ -43,3 +43,42 @@ class DomainMetricsCallback(BaseCallback):
         self.logger.record("domain/slip_fraction", np.mean(self._slip))
         if self._mass:
             self.logger.record("domain/episode_mass_loss_g", np.mean(self._mass))
+
+
+class CriticWarmup(BaseCallback):
+    """Hold the policy fixed for the first ``steps`` SB3 timesteps and train only the value
+    network: a fresh critic's advantages are mostly its own error, and a residual policy that
+    starts at a good controller (``agents/residual.py``) is pushed away from it by them
+    (residual RL trains the critic first: Johannink et al., ICRA 2019, §IV)."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self.frozen = False
+
+    def _policy_parameters(self):
+        p = self.model.policy
+        yield from p.mlp_extractor.policy_net.parameters()
+        yield from p.action_net.parameters()
+        if hasattr(p, "log_std"):
+            yield p.log_std
+
+    def _set(self, frozen: bool) -> None:
+        for param in self._policy_parameters():
+            param.requires_grad_(not frozen)
+        self.frozen = frozen
+
+    def _on_training_start(self) -> None:
+        if self.model.num_timesteps < self.steps:
+            self._set(True)
+
+    def _on_rollout_start(self) -> None:
+        if self.frozen and self.model.num_timesteps >= self.steps:
+            self._set(False)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.frozen:
+            self._set(False)

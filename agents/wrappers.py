@@ -9,6 +9,8 @@ a policy needs 2–6× finer outputs there to avoid giving force away.
 ``absolute``: env action = u.
 ``ActionModeWrapper`` applies a mode to an SB3 VecEnv (train.py), ``ActionModeEnvWrapper`` to a
 single env (rl_zoo3's ``env_wrapper``, ``agents/zoo_config.py``).
+``residual``: a low-passed correction added to a designed baseline's action (stateful:
+``agents/residual.py``, not ``to_env_action``).
 ``lowpass``: env action = a_prev + α (u − a_prev), α = 0.5, with a_prev the previous env action
 read from the observation (``previous_action_j``), so the map stays a function of the
 observation.  A memoryless Gaussian policy trained with ``absolute`` actions settles on
@@ -23,7 +25,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from loco_env.task import observation_names
 
-ACTION_MODES = ("absolute", "envelope_relative", "lowpass")
+ACTION_MODES = ("absolute", "envelope_relative", "lowpass", "residual")
 LOWPASS_ALPHA = 0.5
 
 
@@ -43,6 +45,8 @@ def mode_columns(names: list[str], mode: str) -> np.ndarray:
 
 def to_env_action(u: np.ndarray, raw_obs: np.ndarray, mode: str, columns: np.ndarray) -> np.ndarray:
     """Env actions from policy outputs ``u`` (…, 6) and the raw (unnormalised) observations."""
+    if mode == "residual":
+        raise ValueError("action_mode 'residual' is stateful: use agents.residual.Residual")
     u = np.clip(np.asarray(u, dtype=np.float32), -1.0, 1.0)
     if mode == "absolute":
         return u
@@ -58,6 +62,8 @@ class ActionModeWrapper(VecEnvWrapper):
     def __init__(self, venv, mode: str, privileged: bool = False, power_density_estimate: bool = True) -> None:
         super().__init__(venv)
         self.mode = check_action_mode(mode)
+        if self.mode == "residual":
+            raise ValueError("action_mode 'residual': use agents.residual.ResidualVecWrapper")
         self.columns = mode_columns(observation_names(privileged, power_density_estimate), self.mode)
         self._obs: np.ndarray | None = None
 
@@ -82,6 +88,8 @@ class ActionModeEnvWrapper(gym.Wrapper):
         super().__init__(env)
         cfg = env.unwrapped.task.cfg
         self.mode = check_action_mode(mode)
+        if self.mode == "residual":
+            raise ValueError("action_mode 'residual': use agents.residual.ResidualEnvWrapper")
         self.columns = mode_columns(observation_names(cfg.privileged, cfg.power_density_estimate), self.mode)
         self._obs: np.ndarray | None = None
 

@@ -6,8 +6,10 @@ one home) in rl_zoo3's python-config format (a ``hyperparams`` dict keyed by env
     python -m rl_zoo3.enjoy --algo ppo --env LocoTraction-v0 --gym-packages loco_env -f logs/ --no-render
 
 The PPO settings, the VecNormalize settings (``normalize``) and the action parameterisation
-(``action_mode`` → ``agents.wrappers.ActionModeEnvWrapper`` as rl_zoo3's ``env_wrapper``) are
-train.py's.  rl_zoo3 builds ``n_envs`` single envs in a DummyVecEnv, not the native batched env,
+(``action_mode`` → ``agents.wrappers.ActionModeEnvWrapper``, or ``agents.residual.ResidualEnvWrapper``
+for the residual mode, as rl_zoo3's ``env_wrapper``) are train.py's.  rl_zoo3 steps single envs,
+so with ``residual: {shared_axles: true}`` it trains the joint residual policy (one network for
+the six axles, from the total reward): the per-axle agents need train.py's ``AxleVecEnv``.  rl_zoo3 builds ``n_envs`` single envs in a DummyVecEnv, not the native batched env,
 so it steps slower than ``python train.py``; its seeds are rl_zoo3's, not ``agents/seeds.py``'s.
 """
 from __future__ import annotations
@@ -25,7 +27,13 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
     if cfg.pop("env_kwargs", None):
         raise ValueError(f"{ppo_yml}: rl_zoo3 takes env kwargs on its command line (--env-kwargs), not here")
     mode = cfg.pop("action_mode", "absolute")
-    cfg["env_wrapper"] = [{"agents.wrappers.ActionModeEnvWrapper": {"mode": mode}}]
+    residual = cfg.pop("residual", None)
+    if mode == "residual":
+        from agents.residual import check_residual
+        res = check_residual(residual)
+        cfg["env_wrapper"] = [{"agents.residual.ResidualEnvWrapper": {k: res[k] for k in ("base", "scale", "target")}}]
+    else:
+        cfg["env_wrapper"] = [{"agents.wrappers.ActionModeEnvWrapper": {"mode": mode}}]
     return cfg
 
 

@@ -14,7 +14,8 @@
 | wear_pi | creep PI + P/A PI, smaller wins | §3.4 eq. 3.28; Paper E |
 | mat_pno | max-adhesion tracking, perturb & observe | classical (not in thesis) |
 | mat_sg | max-adhesion tracking, steepest gradient | classical (not in thesis) |
-| oracle | privileged reward-optimal quasi-static creep | upper bound (ours) |
+| oracle | privileged reward-optimal quasi-static creep | reference (ours) |
+| planner | privileged receding-horizon search on simulator copies | upper bound (ours) |
 """
 from __future__ import annotations
 
@@ -23,12 +24,16 @@ from .fuzzy import Fuzzy, FuzzySMC
 from .mat import MATPerturbObserve, MATSteepestGradient
 from .oracle import Oracle
 from .pi import PICreep, PICreepBogie, WearPI
+from .planner import Planner
 
 BASELINES: dict[str, type[Controller]] = {c.name: c for c in (
     NotchOnly, PICreep, PICreepBogie, Fuzzy, FuzzySMC, WearPI, MATPerturbObserve, MATSteepestGradient, Oracle)}
 # Named variants: (baseline, fixed parameters) — the benchmark's extra row of the thesis' tuning.
 VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains": "thesis"})}
 NAMES = (*BASELINES, *VARIANTS)
+# Privileged references far slower than real time, outside NAMES: built by ``make`` and run by
+# the benchmark only when named (``python -m agents.benchmark --baselines planner ...``).
+PLANNERS: dict[str, type] = {Planner.name: Planner}
 
 
 def has_gain_sets(name: str) -> bool:
@@ -47,14 +52,16 @@ def make(name: str, env, **params) -> Controller:
     if name in VARIANTS:
         name, fixed = VARIANTS[name]
         params = {**fixed, **params}
+    if name in PLANNERS:
+        return PLANNERS[name](env, **params)
     try:
         cls = BASELINES[name]
     except KeyError:
-        raise ValueError(f"unknown baseline {name!r}; valid: {list(NAMES)}") from None
+        raise ValueError(f"unknown baseline {name!r}; valid: {[*NAMES, *PLANNERS]}") from None
     if params.get("gains", "designed") == "designed":
         from .tune import load_tuned
         params = {**load_tuned(name), **params}
     return cls(env, **params)
 
 
-__all__ = ["BASELINES", "NAMES", "VARIANTS", "Controller", "has_gain_sets", "make"]
+__all__ = ["BASELINES", "NAMES", "PLANNERS", "VARIANTS", "Controller", "has_gain_sets", "make"]

@@ -40,6 +40,9 @@ def side_by_side(policies: dict[str, Any], scenario: str | dict, seconds: float,
             built.append(spec(venv))
         else:
             built.append(spec)
+    for k, p in enumerate(built):
+        if hasattr(p, "use_copies"):  # a policy that reads the simulator (the planner): its copy
+            p.use_copies([k])
     options = {"scenario": scenario} if isinstance(scenario, str) else dict(scenario)
     obs, info = venv.reset(seed=[seed] * len(names), options=options)
     hist: dict[str, dict[str, list]] = {n: {k: [] for k in (*record, "reward")} for n in names}

@@ -42,6 +42,17 @@ def wear_term(power_density: np.ndarray, threshold: float) -> np.ndarray:
     return (p + EXCESS_FACTOR * np.maximum(p - 1.0, 0.0)).mean(axis=-1)
 
 
+def axle_rewards(force: np.ndarray, power_density: np.ndarray, envelope: np.ndarray, wear_weight: float,
+                 threshold: float) -> np.ndarray:
+    """Each axle's share of the reward, (B, 6): F_j / F_env − (wear_weight / 6)(p_j + κ max(0, p_j − 1));
+    the row sums are the env's reward.  force (B, 6) N, power_density (B, 6) W/mm², envelope (B,) N."""
+    envelope = np.asarray(envelope, dtype=np.float64)
+    ok = np.abs(envelope) >= MIN_ENVELOPE_FORCE
+    traction = np.where(ok[:, None], np.asarray(force) / np.where(ok, envelope, 1.0)[:, None], 0.0)
+    p = np.asarray(power_density) / threshold
+    return traction - wear_weight / 6.0 * (p + EXCESS_FACTOR * np.maximum(p - 1.0, 0.0))
+
+
 def threshold_cost(power_density: np.ndarray, threshold: float) -> np.ndarray:
     """Fraction of axles above the P/A threshold, per copy."""
     return (power_density > threshold).mean(axis=-1)

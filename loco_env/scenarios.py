@@ -98,7 +98,10 @@ THESIS_CASES: dict[str, tuple[float, int, tuple[tuple[float, str], ...], str]] =
 }
 # The thesis' cases as the thesis ran them (the benchmark suite); the *_spatial variants are extra.
 THESIS_SUITE: tuple[str, ...] = tuple(n for n in THESIS_CASES if not n.endswith("_spatial"))
-SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + ("random",)
+# "random": the env default; "random_low_speed_mix": the same generator, but half the draws start at
+# 1–30 km/h, where the creep controllers work (a training distribution, see random_scenario)
+RANDOM_FAMILIES: tuple[str, ...] = ("random", "random_low_speed_mix")
+SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + RANDOM_FAMILIES
 
 
 def check_scenario_name(name: str) -> str:
@@ -123,6 +126,7 @@ def thesis_scenario(name: str, params: ModelParams | None, duration: float) -> C
 
 # Random scenario generator (env default): ranges of issue #3 §5.
 RANDOM_SPEED_KMH = (5.0, 110.0)
+RANDOM_LOW_SPEED_KMH = (1.0, 30.0)  # "random_low_speed_mix": half the initial speeds from here
 RANDOM_NOTCHES = (5, 6, 7, 8)
 RANDOM_PATCH_LENGTH_M = (5.0, 300.0)
 RANDOM_MAX_PATCHES = 3
@@ -131,11 +135,14 @@ RANDOM_LEAF_MU0 = (0.05, 0.12)
 RANDOM_PATCH_KINDS = ("wet", "fm", "oil", "leaf")
 
 
-def random_scenario(rng: np.random.Generator, duration: float) -> CoreScenario:
+def random_scenario(rng: np.random.Generator, duration: float, low_speed_mix: bool = False) -> CoreScenario:
     """Initial speed 5–110 km/h, notch 5–8, dry rail with μ0 × U(0.8, 1.2) and 1–3
     low-adhesion patches (wet, FM, oil or leaf-like μ0 0.05–0.12) of 5–300 m, starting
-    where the locomotive will be within the first 80 % of the episode."""
-    v0 = rng.uniform(*RANDOM_SPEED_KMH) * KMH
+    where the locomotive will be within the first 80 % of the episode.  ``low_speed_mix``
+    (scenario ``random_low_speed_mix``): with probability 1/2 the initial speed is drawn from
+    1–30 km/h instead (one extra draw first; the rest of the generator is the same)."""
+    low = low_speed_mix and rng.uniform() < 0.5
+    v0 = rng.uniform(*(RANDOM_LOW_SPEED_KMH if low else RANDOM_SPEED_KMH)) * KMH
     notch = int(rng.choice(RANDOM_NOTCHES))
     dry = CONDITIONS["dry"]
     base = replace(dry, mu0=dry.mu0 * rng.uniform(1 - RANDOM_DRY_MU0_SPREAD, 1 + RANDOM_DRY_MU0_SPREAD))
@@ -152,7 +159,8 @@ def random_scenario(rng: np.random.Generator, duration: float) -> CoreScenario:
         length = rng.uniform(*RANDOM_PATCH_LENGTH_M)
         items += [(float(start), cond), (float(start + length), base)]
         end = start + length
-    return CoreScenario("random", v0, notch, duration, FrictionMap.from_list(items, before=base))
+    name = "random_low_speed_mix" if low_speed_mix else "random"
+    return CoreScenario(name, v0, notch, duration, FrictionMap.from_list(items, before=base))
 
 
 OPTION_KEYS = ("scenario", "friction", "initial_speed", "notch", "transition_length")
@@ -169,8 +177,8 @@ def scenario_from_options(options: dict | None, rng: np.random.Generator, defaul
     name = options.get("scenario", default if "friction" not in options else "custom")
     if name == "custom":
         base = CoreScenario("custom", 0.0, 8, duration, FrictionMap.uniform("dry"))
-    elif check_scenario_name(name) == "random":
-        base = random_scenario(rng, duration)
+    elif check_scenario_name(name) in RANDOM_FAMILIES:
+        base = random_scenario(rng, duration, low_speed_mix=name == "random_low_speed_mix")
     else:
         base = thesis_scenario(name, params, duration)
     fmap = base.friction

@@ -291,3 +291,22 @@ def test_same_step_autoreset_reports_final_and_reset_state():
     # the reward terms of reset copies stay those of the final step
     np.testing.assert_array_equal(info["reward_traction"], final["reward_traction"])
     np.testing.assert_array_equal(rew, final["reward_traction"] + final["reward_wear"])
+
+
+def test_random_low_speed_mix_draws_half_its_starts_at_low_speed():
+    """``random_low_speed_mix``: the random generator with half the initial speeds in 1–30 km/h;
+    ``random`` (the default) draws exactly as before (no extra draw)."""
+    from gymnasium.utils.seeding import np_random
+
+    from loco_env.scenarios import RANDOM_LOW_SPEED_KMH, RANDOM_SPEED_KMH, random_scenario
+    speeds = np.array([random_scenario(np_random(s)[0], 20.0, low_speed_mix=True).initial_speed * 3.6
+                       for s in range(2000)])
+    low = speeds < RANDOM_SPEED_KMH[0]
+    assert 0.05 < low.mean() < 0.09  # below 5 km/h only from the low draws: 1/2 · 4/29 ≈ 6.9 %
+    assert speeds.min() >= RANDOM_LOW_SPEED_KMH[0] and speeds.max() <= RANDOM_SPEED_KMH[1]
+    assert 0.58 < (speeds < RANDOM_LOW_SPEED_KMH[1]).mean() < 0.66  # 1/2 + 1/2 · 25/105 ≈ 0.62
+    # the default family's first draw is still its initial speed
+    assert random_scenario(np_random(7)[0], 20.0).initial_speed == np_random(7)[0].uniform(*RANDOM_SPEED_KMH) * KMH
+    env = gym.make("LocoTraction-v0", scenario="random_low_speed_mix")
+    _, info = env.reset(seed=3)
+    assert info["scenario"] == "random_low_speed_mix"

@@ -22,9 +22,15 @@ def test_zoo_config_is_derived_from_ppo_yml():
     cfg = yaml.safe_load(Path(zoo_config.__file__).with_name("ppo.yml").read_text())
     hp = hyperparams[ENV_ID]
     for key, value in cfg.items():
-        if key not in ("action_mode", "env_kwargs"):
+        if key not in ("action_mode", "env_kwargs", "residual"):
             assert hp[key] == value, key
-    assert hp["env_wrapper"] == [{"agents.wrappers.ActionModeEnvWrapper": {"mode": cfg["action_mode"]}}]
+    if cfg["action_mode"] == "residual":
+        from agents.residual import check_residual
+        res = check_residual(cfg.get("residual"))
+        want = {"agents.residual.ResidualEnvWrapper": {k: res[k] for k in ("base", "scale", "target")}}
+    else:
+        want = {"agents.wrappers.ActionModeEnvWrapper": {"mode": cfg["action_mode"]}}
+    assert hp["env_wrapper"] == [want]
 
 
 def test_single_env_action_wrapper_matches_the_vector_map():

@@ -1,0 +1,88 @@
+"""Learning curves: held-out evaluation reward against timesteps, with the baselines as lines.
+
+    python -m agents.learning_curves agents/zoo/ppo agents/zoo/ppo_seed1000 agents/zoo/ppo_seed2000 \\
+        -o docs/figures/learning_curves.png --baselines wear_pi mat_pno fuzzy oracle planner
+
+Each run's ``evaluations.npz`` (written by train.py's ``EvalCallback``: the deterministic policy on
+the evaluation episodes, random scenarios seeded ``agents.seeds.EVAL_SEED + i``) gives one line:
+mean reward per env step against env steps.  With shared axles SB3 evaluates one episode per axle
+agent; the six per-axle returns of a copy sum to its return, so the curve is 6 × the mean per-axle
+return.  Each baseline is run on the same episodes (same seeds, same length) and drawn as a
+horizontal line; the numbers go to ``<output>.csv`` too.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from agents.seeds import EVAL_SEED
+from loco_env.task import DEFAULTS
+from loco_env.vector import LocoTractionVectorEnv
+
+
+def run_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(env steps, mean reward per env step) of a train.py run directory."""
+    meta = json.loads((run / "metadata.json").read_text())
+    d = np.load(run / "evaluations.npz")
+    shared = bool((meta.get("residual") or {}).get("shared_axles"))
+    per = 6 if shared else 1
+    lengths = d["ep_lengths"].mean(axis=1)
+    return d["timesteps"] // per, d["results"].mean(axis=1) * per / lengths
+
+
+def baseline_level(name: str, episodes: int, steps: int = DEFAULTS.episode_steps) -> float:
+    """Mean reward per step of baseline ``name`` on the evaluation episodes train.py uses."""
+    import baselines
+    venv = LocoTractionVectorEnv(num_envs=episodes, max_episode_steps=steps + 1, privileged=True)
+    pol = baselines.make(name, venv)
+    obs, _ = venv.reset(seed=[EVAL_SEED + i for i in range(episodes)])
+    total = np.zeros(episodes)
+    for t in tqdm(range(steps), desc=name, leave=False):
+        obs, r, *_ = venv.step(pol.predict(obs, episode_start=np.ones(episodes, bool) if t == 0 else None)[0])
+        total += r
+    return float(total.mean() / steps)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("runs", nargs="+", type=Path, help="train.py output directories")
+    ap.add_argument("-o", "--output", type=Path, required=True, help="figure (.png); numbers in the same name .csv")
+    ap.add_argument("--baselines", nargs="*", default=["wear_pi", "mat_pno", "fuzzy", "pi_creep", "oracle"])
+    ap.add_argument("--eval-envs", type=int, default=16, help="evaluation episodes (train.py's --eval-envs)")
+    args = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    curves = {r.name: run_curve(r) for r in args.runs}
+    levels = {b: baseline_level(b, args.eval_envs) for b in args.baselines}
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for name, (x, y) in curves.items():
+        ax.plot(x / 1e6, y, marker="o", label=name)
+    styles = ["--", ":", "-."]
+    for k, (name, v) in enumerate(levels.items()):
+        ax.axhline(v, ls=styles[k % 3], lw=1, color=f"C{(k + len(curves)) % 10}", label=f"{name} {v:.4f}")
+    ax.set_xlabel("env steps (millions)")
+    ax.set_ylabel("held-out eval reward per step")
+    ax.set_title(f"Evaluation during training: {args.eval_envs} random scenarios, seeds {EVAL_SEED}+")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.output, dpi=110)
+    with open(args.output.with_suffix(".csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["series", "env_steps", "eval_reward_per_step"])
+        for name, (x, y) in curves.items():
+            w.writerows([name, int(a), f"{b:.5f}"] for a, b in zip(x, y))
+        w.writerows([name, "", f"{v:.5f}"] for name, v in levels.items())
+    print(f"wrote {args.output} and {args.output.with_suffix('.csv')}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,180 @@
+"""Residual action mode: the agent corrects a designed baseline instead of replacing it.
+
+    env action a_k = clip(b_k + scale · r_k, −1, 1),   r_k = r_{k−1} + α (u_k − r_{k−1})   (target "torque")
+    env action a_k = b_k(thresholds × (1 + scale · r_k))                                (target "thresholds")
+
+b_k is the baseline's action (``baselines.make(base, env)``, default the designed ``wear_pi``,
+which reads only the ordinary observation) at the same observation, u_k ∈ [−1, 1] the policy
+output, r_k the low-passed residual (α = ``agents.wrappers.LOWPASS_ALPHA``: a memoryless
+Gaussian policy otherwise chatters, see ``agents/wrappers.py``), ``scale`` its authority as a
+fraction of the env's torque scale.  With ``target: thresholds`` the residual instead scales the
+base's creep and P/A thresholds per axle (``scale`` 0.5: 0.5–1.5 ×, i.e. 2–6 % creep and
+17–51 W/mm² for ``wear_pi``): the agent supervises the designed loop and chooses how hard each
+axle works, the loop does the fast regulation.  The policy observes the env's observation followed by
+``base_action_1..6`` (b_k; b_{k−1} for the thresholds target, whose base acts after the policy)
+and ``residual_1..6`` (r_{k−1}).  A fresh PPO policy outputs u ≈ 0
+(SB3 initialises the action layer with gain 0.01), so training starts at the baseline and the
+search is over corrections to it (residual policy learning: Johannink et al., "Residual
+Reinforcement Learning for Robot Control", ICRA 2019; Silver et al., "Residual Policy
+Learning", arXiv:1812.06298).
+
+``Residual`` holds the per-copy state (the baseline's memories and r); ``ResidualVecWrapper``
+(train.py, SB3 VecEnv) and ``ResidualEnvWrapper`` (a single env: rl_zoo3) apply it; a loaded
+agent (``agents.load``) runs the same object, so training and deployment share one code path.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnvWrapper
+
+from .wrappers import LOWPASS_ALPHA
+
+DEFAULT_BASE = "wear_pi"
+DEFAULT_SCALE = 0.25
+# what the residual moves: the torque (added to the base's action) or the base's thresholds
+TARGETS = ("torque", "thresholds")
+THRESHOLD_BASES = ("pi_creep", "wear_pi")  # designed creep loops with a creep (and P/A) threshold
+
+
+def extra_names() -> list[str]:
+    """Names of the observation entries the residual mode appends."""
+    return [f"base_action_{j}" for j in range(1, 7)] + [f"residual_{j}" for j in range(1, 7)]
+
+
+def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
+    """``{"base": name, "scale": s, "shared_axles": bool}`` with defaults; ``ValueError`` naming a
+    bad entry.  ``shared_axles``: one policy per axle, learning from the axle's share of the
+    reward (``agents/axle_policy.py``)."""
+    cfg = dict(cfg or {})
+    unknown = set(cfg) - {"base", "scale", "shared_axles", "target"}
+    if unknown:
+        raise ValueError(f"residual: unknown keys {sorted(unknown)}; valid: ['base', 'scale', 'shared_axles', "
+                         "'target']")
+    target = cfg.get("target", "torque")
+    if target not in TARGETS:
+        raise ValueError(f"residual target {target!r}: must be one of {list(TARGETS)}")
+    shared = cfg.get("shared_axles", False)
+    if not isinstance(shared, bool):
+        raise ValueError(f"residual shared_axles {shared!r}: must be true or false")
+    import baselines
+    base = cfg.get("base", DEFAULT_BASE)
+    if base not in baselines.NAMES or base == "oracle":
+        raise ValueError(f"residual base {base!r}: must be a non-privileged baseline of {list(baselines.NAMES)}")
+    scale = float(cfg.get("scale", DEFAULT_SCALE))
+    if not (np.isfinite(scale) and 0.0 < scale <= 2.0):
+        raise ValueError(f"residual scale {scale!r}: must lie in (0, 2]")
+    if target == "thresholds" and base not in THRESHOLD_BASES:
+        raise ValueError(f"residual target 'thresholds' needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
+                         f"got {base!r}")
+    return {"base": base, "scale": scale, "shared_axles": shared, "target": target}
+
+
+def observation_space(inner: gym.spaces.Box) -> gym.spaces.Box:
+    """The env's observation space with the 12 residual entries (in [−1, 1]) appended."""
+    low = np.concatenate([inner.low, -np.ones(12, np.float32)]).astype(np.float32)
+    high = np.concatenate([inner.high, np.ones(12, np.float32)]).astype(np.float32)
+    return gym.spaces.Box(low, high, dtype=np.float32)
+
+
+class Residual:
+    """Per-copy residual state over a batch; ``observe`` then ``act`` once per control period."""
+
+    def __init__(self, env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque") -> None:
+        import baselines
+        cfg = check_residual({"base": base, "scale": scale, "target": target})
+        self.base_name, self.scale, self.target = cfg["base"], cfg["scale"], cfg["target"]
+        self.base = baselines.make(self.base_name, env)
+        # thresholds target: the base's own thresholds, scaled per axle by m = 1 + scale · r
+        self.thresholds = {k: getattr(self.base, k) for k in ("threshold", "wear_threshold") if hasattr(self.base, k)}
+        self.r: np.ndarray | None = None
+        self.b: np.ndarray | None = None
+        self._raw: np.ndarray | None = None
+        self._start: np.ndarray | None = None
+
+    def observe(self, raw_obs: np.ndarray, episode_start: np.ndarray | None,
+                policy_obs: np.ndarray | None = None) -> np.ndarray:
+        """The policy's observation for ``raw_obs`` (B, n) of the env the base was built on;
+        copies where ``episode_start`` is true forget their memories first.  ``policy_obs``:
+        the columns the policy reads (default ``raw_obs``)."""
+        raw = np.asarray(raw_obs, dtype=np.float32)
+        raw = raw[None] if raw.ndim == 1 else raw
+        n = raw.shape[0]
+        if self.r is None or self.r.shape[0] != n:
+            self.r = np.zeros((n, 6), np.float32)
+            self.b = np.zeros((n, 6), np.float32)
+            self.base.reset()
+            start = np.ones(n, bool)
+        else:
+            start = np.zeros(n, bool) if episode_start is None else np.asarray(episode_start, bool).reshape(n)
+            self.r[start] = 0.0
+            self.b[start] = 0.0
+        if self.target == "torque":
+            self.b = self._base_action(raw, start)
+        else:  # the base acts once the policy has set its thresholds (act); it sees b_{k-1}
+            self._raw, self._start = raw, start
+        mine = raw if policy_obs is None else np.asarray(policy_obs, np.float32).reshape(n, -1)
+        return np.concatenate([mine, self.b, self.r], axis=1)
+
+    def _base_action(self, raw: np.ndarray, start: np.ndarray) -> np.ndarray:
+        return np.asarray(self.base.predict(raw, episode_start=start)[0], np.float32).reshape(raw.shape[0], 6)
+
+    def augment_terminal(self, raw_obs: np.ndarray, i: int) -> np.ndarray:
+        """A terminal observation of copy ``i`` with the last base action and residual (for
+        SB3's value bootstrap at truncation; leaves the state alone)."""
+        return np.concatenate([np.asarray(raw_obs, np.float32), self.b[i], self.r[i]])
+
+    def act(self, u: np.ndarray) -> np.ndarray:
+        """Env actions for policy outputs ``u`` (B, 6), after ``observe`` of the same step."""
+        u = np.clip(np.asarray(u, np.float32).reshape(self.r.shape), -1.0, 1.0)
+        self.r = (self.r + LOWPASS_ALPHA * (u - self.r)).astype(np.float32)
+        if self.target == "torque":
+            return np.clip(self.b + self.scale * self.r, -1.0, 1.0).astype(np.float32)
+        m = 1.0 + self.scale * self.r.astype(np.float64)
+        for k, v in self.thresholds.items():
+            setattr(self.base, k, v * m)
+        self.b = self._base_action(self._raw, self._start)
+        return self.b.copy()
+
+
+class ResidualVecWrapper(VecEnvWrapper):
+    """The residual mode between an SB3 policy and an SB3 VecEnv of LocoTraction-v0."""
+
+    def __init__(self, venv, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque") -> None:
+        super().__init__(venv, observation_space=observation_space(venv.observation_space))
+        self.residual = Residual(venv, base, scale, target)
+
+    def reset(self):
+        self.residual.r = None
+        return self.residual.observe(self.venv.reset(), None)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(self.residual.act(actions))
+
+    def step_wait(self):
+        obs, rew, done, infos = self.venv.step_wait()
+        for i in np.flatnonzero(done):
+            if "terminal_observation" in infos[i]:
+                infos[i]["terminal_observation"] = self.residual.augment_terminal(infos[i]["terminal_observation"], i)
+        return self.residual.observe(obs, done), rew, done, infos
+
+
+class ResidualEnvWrapper(gym.Wrapper):
+    """The residual mode around a single LocoTraction-v0 env (rl_zoo3's ``env_wrapper``)."""
+
+    def __init__(self, env: gym.Env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE,
+                 target: str = "torque") -> None:
+        super().__init__(env)
+        self.observation_space = observation_space(env.observation_space)
+        self.residual = Residual(env, base, scale, target)
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.residual.r = None
+        return self.residual.observe(obs, None)[0], info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(self.residual.act(action)[0])
+        return self.residual.observe(obs, None)[0], reward, terminated, truncated, info

@@ -1,0 +1,138 @@
+"""The residual action mode (agents/residual.py): baseline + low-passed learned correction."""
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import gymnasium as gym
+
+import agents
+import baselines
+import loco_env  # noqa: F401  (registers the env)
+import train
+from agents.residual import Residual, ResidualEnvWrapper, ResidualVecWrapper, check_residual, extra_names
+from agents.wrappers import LOWPASS_ALPHA
+from loco_env.sb3 import SB3VecEnv
+from loco_env.vector import LocoTractionVectorEnv
+
+
+def test_zero_residual_is_the_baseline_exactly():
+    venv = LocoTractionVectorEnv(num_envs=3)
+    res, ref = Residual(venv, "wear_pi", 0.25), baselines.make("wear_pi", venv)
+    obs, _ = venv.reset(seed=[5, 6, 7], options={"scenario": "thesis_low_speed"})
+    for t in range(60):
+        aug = res.observe(obs, None)
+        assert aug.shape == (3, obs.shape[1] + 12)
+        a = res.act(np.zeros((3, 6)))
+        b = ref.predict(obs, episode_start=np.ones(3, bool) if t == 0 else None)[0]
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(aug[:, -12:-6], b)
+        obs, *_ = venv.step(a)
+
+
+def test_thresholds_target_scales_the_base_thresholds():
+    """u = 0 leaves wear_pi as it is; a positive residual raises each axle's creep and P/A
+    thresholds (m = 1 + scale r), so the base cuts no more torque than at its own thresholds."""
+    venv = LocoTractionVectorEnv(num_envs=2)
+    res, ref = Residual(venv, "wear_pi", 0.5, "thresholds"), baselines.make("wear_pi", venv)
+    obs, _ = venv.reset(seed=[5, 6], options={"scenario": "thesis_low_speed"})
+    for t in range(80):
+        res.observe(obs, None)
+        a = res.act(np.zeros((2, 6)))
+        np.testing.assert_array_equal(a, ref.predict(obs, episode_start=np.ones(2, bool) if t == 0 else None)[0])
+        obs, *_ = venv.step(a)
+    res.observe(obs, None)
+    up = res.act(np.ones((2, 6)))
+    np.testing.assert_allclose(res.base.threshold, ref.threshold * (1 + 0.5 * LOWPASS_ALPHA))
+    np.testing.assert_allclose(res.base.wear_threshold, ref.wear_threshold * (1 + 0.5 * LOWPASS_ALPHA))
+    assert np.all(up >= ref.predict(obs)[0] - 1e-6)
+
+
+def test_residual_is_low_passed_and_scaled():
+    venv = LocoTractionVectorEnv(num_envs=1)
+    obs, _ = venv.reset(seed=0, options={"scenario": "thesis_medium_speed"})
+    res = Residual(venv, "notch", 0.3)  # notch: base action 0, so the action is the scaled residual
+    res.observe(obs, None)
+    np.testing.assert_allclose(res.act(np.ones((1, 6))), 0.3 * LOWPASS_ALPHA, rtol=1e-6)
+    aug = res.observe(obs, None)
+    np.testing.assert_allclose(aug[0, -6:], LOWPASS_ALPHA, rtol=1e-6)  # the policy sees r_{k-1}
+    r2 = LOWPASS_ALPHA + LOWPASS_ALPHA * (1 - LOWPASS_ALPHA)
+    np.testing.assert_allclose(res.act(np.full((1, 6), 5.0)), 0.3 * r2, rtol=1e-6)  # u clipped to 1
+    res.observe(obs, np.ones(1, bool))  # an episode start forgets the residual
+    np.testing.assert_array_equal(res.act(np.zeros((1, 6))), 0.0)
+
+
+@pytest.mark.parametrize("cfg, match", [({"base": "bogus"}, "bogus"), ({"base": "oracle"}, "oracle"),
+                                        ({"scale": 0.0}, "scale"), ({"scale": float("nan")}, "scale"),
+                                        ({"gain": 1}, "gain"), ({"target": "speed"}, "target"),
+                                        ({"target": "thresholds", "base": "fuzzy"}, "fuzzy")])
+def test_bad_residual_settings_raise(cfg, match):
+    with pytest.raises(ValueError, match=match):
+        check_residual(cfg)
+
+
+def test_vec_and_single_wrappers_agree():
+    """The SB3 wrapper (train.py) and the gym wrapper (rl_zoo3) give the same observations and
+    actions for the same outputs; terminal observations carry the 12 extra entries."""
+    sv = ResidualVecWrapper(SB3VecEnv(1, max_episode_steps=30), "wear_pi", 0.25)
+    sv.seed(3)
+    single = ResidualEnvWrapper(gym.make("LocoTraction-v0", max_episode_steps=30), "wear_pi", 0.25)
+    o_v = sv.reset()
+    o_s, _ = single.reset(seed=3)
+    assert sv.observation_space.shape == single.observation_space.shape == (o_s.shape[0],)
+    np.testing.assert_allclose(o_v[0], o_s, rtol=1e-6, atol=1e-7)
+    rng = np.random.default_rng(0)
+    for t in range(30):
+        u = rng.uniform(-1, 1, (1, 6)).astype(np.float32)
+        o_v, _, done, infos = sv.step(u)
+        o_s, *_ = single.step(u[0])
+        if done[0]:
+            assert infos[0]["terminal_observation"].shape == o_s.shape
+            np.testing.assert_allclose(infos[0]["terminal_observation"], o_s, rtol=1e-5, atol=1e-6)
+        else:
+            np.testing.assert_allclose(o_v[0], o_s, rtol=1e-5, atol=1e-6)
+    assert done[0]
+    assert len(extra_names()) == 12
+
+
+def test_residual_training_and_loading(tmp_path):
+    out = tmp_path / "res"
+    train.main(["-n", "512", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1",
+                "action_mode=residual", "residual={base: pi_creep, scale: 0.2}", "--env-kwargs",
+                "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
+                "-o", str(out)])
+    a, b = agents.load(out), agents.load(out)
+    assert a.action_mode == "residual" and a.residual_config == {"base": "pi_creep", "scale": 0.2}
+    env = gym.make("LocoTraction-v0")
+    obs, _ = env.reset(seed=1, options={"scenario": "thesis_low_speed"})
+    acts = []
+    for agent in (a, b):
+        agent.bind(env)
+        o, seq = obs, []
+        env.reset(seed=1, options={"scenario": "thesis_low_speed"})
+        for t in range(20):
+            act, _ = agent.predict(o, episode_start=np.array([t == 0]))
+            seq.append(act)
+            o, *_ = env.step(act)
+        acts.append(np.array(seq))
+    np.testing.assert_array_equal(acts[0], acts[1])  # deterministic, state reset at the start
+    assert acts[0].shape == (20, 6) and np.all(np.abs(acts[0]) <= 1)
+
+
+def test_critic_warmup_holds_the_policy_and_trains_the_value_network():
+    import torch
+    from stable_baselines3 import PPO
+
+    from agents.callbacks import CriticWarmup
+    venv = ResidualVecWrapper(SB3VecEnv(2, max_episode_steps=64), "wear_pi", 0.25)
+    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
+    warm = CriticWarmup(10_000)
+    pol = model.policy
+    pi0 = [p.detach().clone() for p in (*pol.mlp_extractor.policy_net.parameters(), *pol.action_net.parameters(),
+                                        pol.log_std)]
+    vf0 = [p.detach().clone() for p in model.policy.mlp_extractor.value_net.parameters()]
+    model.learn(256, callback=warm)
+    pi1 = list(warm._policy_parameters())
+    assert all(torch.equal(a, b) for a, b in zip(pi0, pi1))
+    assert not all(torch.equal(a, b) for a, b in zip(vf0, model.policy.mlp_extractor.value_net.parameters()))
+    assert all(p.requires_grad for p in pi1)  # released at the end of training
