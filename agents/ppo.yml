@@ -2,15 +2,24 @@
 # Start: RL-Zoo's continuous-control PPO settings (MuJoCo/PyBullet: gae_lambda 0.95,
 # clip 0.2, lr 3e-4, small MLP); large batches (128 copies x 128 steps = 16 384 samples
 # per update) keep the update cost down on two cores, and 128 copies amortise the
-# per-step Python overhead (13.7k steps/s against 9.2k with 64 on the 2-core machine).  gamma 0.98: creep settles in a
-# few tens of milliseconds (a few control periods), so a 0.5 s horizon suffices.
+# per-step Python overhead.  gamma 0.98: creep settles in a few tens of milliseconds (a few
+# control periods), so a 0.5 s horizon suffices.  The attempts behind each choice, with their
+# held-out evaluation rewards: docs/training.md.
 n_envs: 128
-n_timesteps: 12_000_000
+n_timesteps: 3_000_000
 policy: MlpPolicy
-# Policy output u -> env action a_prev + 0.5 (u - a_prev) ('lowpass', agents/wrappers.py): with the
-# plain 'absolute' map PPO settled on bang-bang outputs (held-out eval reward/step 0.696 at 12 M,
-# 0.695 at 20 M steps); 'envelope_relative' learned slower (-0.24 at 4 M steps against 0.68).
-action_mode: lowpass
+# The policy supervises the designed wear_pi (agents/residual.py): per axle it scales wear_pi's
+# creep and P/A thresholds by 1 + 0.5 r, r the low-passed output; u = 0 is wear_pi exactly.
+# Earlier default 'lowpass' (policy output -> filtered torque compensation): 0.700 held-out eval
+# reward/step at 12 M steps against wear_pi's 0.712; torque residuals on wear_pi: 0.709.
+action_mode: residual
+residual:
+  base: wear_pi
+  target: thresholds
+  scale: 0.5
+  shared_axles: false
+# env steps with the policy held at its start (wear_pi) while the value network learns
+critic_warmup: 250_000
 n_steps: 128
 batch_size: 4096
 n_epochs: 10
