@@ -148,19 +148,42 @@ def test_seed_rows_spread_over_training_seeds():
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it)."""
-    assert {"ppo", "ppo_seed1000", "ppo_absolute"} <= set(agents.available())
+    import yaml
+    assert {"ppo", "ppo_seed1000", "ppo_seed2000"} <= set(agents.available())  # >= 3 seeds of the default
     env = gym.make("LocoTraction-v0")
     obs, _ = env.reset(seed=5, options={"scenario": "thesis_low_speed"})
     for name in agents.available():
         a = agents.load(name)
-        assert a.metadata["timesteps"] >= 12_000_000 and a.metadata["command"].startswith("python train.py")
+        cfg = yaml.safe_load((a.directory / "config.yaml").read_text())
+        assert a.metadata["timesteps"] >= cfg["n_timesteps"] and a.metadata["command"].startswith("python train.py")
         act, _ = a.predict(obs)
         assert env.action_space.contains(act)
+    default = yaml.safe_load(open(train.DEFAULT_HYPERPARAMS))
+    for name in ("ppo", "ppo_seed1000", "ppo_seed2000"):  # the default config, trained as shipped
+        cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
+        assert {k: cfg[k] for k in default} == default, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                 "-o", str(tmp_path / "repro")])
     assert (tmp_path / "repro" / "model.zip").is_file()
+
+
+def test_shipped_agent_acts_deterministically():
+    """Two loads of the shipped default agent, each bound to its own env, give bit-identical
+    actions over an episode start on the low-speed case (the residual's memories included)."""
+    runs = []
+    for _ in range(2):
+        env = gym.make("LocoTraction-v0")
+        agent = agents.load("ppo").bind(env)
+        obs, _ = env.reset(seed=7, options={"scenario": "thesis_low_speed"})
+        seq = []
+        for t in range(150):
+            act, _ = agent.predict(obs, episode_start=np.array([t == 0]))
+            seq.append(act)
+            obs, *_ = env.step(act)
+        runs.append(np.array(seq))
+    np.testing.assert_array_equal(runs[0], runs[1])
 
 
 @pytest.mark.parametrize("name", agents.available())

@@ -52,11 +52,13 @@ def test_bad_planner_settings_raise():
         baselines.make("planner", venv, horizon=0)
 
 
-def test_planner_is_above_every_baseline_on_a_quick_case():
+def test_planner_is_above_every_baseline_and_the_agent_on_a_quick_case():
     """2 s of the low-speed case (FM rail from 11 km/h): the planner earns more than every
-    baseline, the oracle included (same seed, same friction, same sensors)."""
+    baseline, the oracle included, and the shipped agent (same seed, friction and sensors)."""
+    import agents
     names = [n for n in baselines.NAMES if n != "pi_creep_thesis"]
-    h = side_by_side({"planner": "planner", **{n: n for n in names}}, "thesis_low_speed", 2.0, seed=200_000)
+    h = side_by_side({"planner": "planner", **{n: n for n in names},
+                      "ppo": lambda env: agents.load("ppo").bind(env)}, "thesis_low_speed", 2.0, seed=200_000)
     score = {n: v["reward"].mean() for n, v in h.items()}
     best = max((s, n) for n, s in score.items() if n != "planner")
     assert score["planner"] > best[0], (score["planner"], best)

@@ -1,7 +1,13 @@
 n_envs: 128
-n_timesteps: 12000000
+n_timesteps: 3000000
 policy: MlpPolicy
-action_mode: lowpass
+action_mode: residual
+residual:
+  base: wear_pi
+  target: thresholds
+  scale: 0.5
+  shared_axles: false
+critic_warmup: 250000
 n_steps: 128
 batch_size: 4096
 n_epochs: 10
@@ -23,4 +29,4 @@ normalize:
   clip_obs: 10.0
 env_kwargs: {}
 seed: 1000
-hyperparams_file: agents/zoo/ppo_seed1000/config.yaml
+hyperparams_file: /work/main/agents/ppo.yml

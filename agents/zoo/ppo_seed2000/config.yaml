@@ -1,6 +1,13 @@
 n_envs: 128
-n_timesteps: 12000000
+n_timesteps: 3000000
 policy: MlpPolicy
+action_mode: residual
+residual:
+  base: wear_pi
+  target: thresholds
+  scale: 0.5
+  shared_axles: false
+critic_warmup: 250000
 n_steps: 128
 batch_size: 4096
 n_epochs: 10
@@ -21,5 +28,5 @@ normalize:
   norm_reward: true
   clip_obs: 10.0
 env_kwargs: {}
-seed: 0
-hyperparams_file: agents/zoo/ppo_absolute/config.yaml
+seed: 2000
+hyperparams_file: /work/main/agents/ppo.yml
