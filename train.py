@@ -134,6 +134,29 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     return venv, eval_env
 
 
+def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: str | None = None):
+    """A fresh SB3 PPO for ``venv`` with the config's PPO keyword arguments and seed."""
+    from stable_baselines3 import PPO
+    ppo_kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
+    return PPO(cfg.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=verbose,
+               tensorboard_log=tensorboard_log, device="cpu", **ppo_kwargs)
+
+
+def config_callbacks(cfg: dict[str, Any], per: int) -> list:
+    """Callbacks a config asks for: ``critic_warmup`` (env steps with the policy held fixed, the value
+    network learning alone; ``per`` SB3 agents per env copy)."""
+    from agents.callbacks import CriticWarmup
+    return [CriticWarmup(int(cfg["critic_warmup"]) * per)] if cfg.get("critic_warmup") else []
+
+
+def run_metadata(cfg: dict[str, Any], venv) -> dict[str, Any]:
+    """What ``agents.load`` needs besides the model: observation names and scales, action mode."""
+    return {"env_kwargs": cfg["env_kwargs"], "observation_names": list(venv.get_attr("observation_names")[0]),
+            "observation_scales": [float(s) for s in venv.get_attr("observation_scales")[0]],
+            "action_mode": cfg.get("action_mode", "absolute"),
+            **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {})}
+
+
 def _atomic(save, path: Path) -> None:
     """``save(tmp)`` then rename to ``path``: readers see the old file or the complete new one."""
     tmp = path.with_name(path.name + ".tmp")
@@ -220,7 +243,7 @@ def train(args: argparse.Namespace) -> Path:
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.callbacks import CriticWarmup, DomainMetricsCallback
+    from agents.callbacks import DomainMetricsCallback
 
     run_dir = Path(args.resume) if args.resume else None
     resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
@@ -246,7 +269,6 @@ def train(args: argparse.Namespace) -> Path:
         (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
                                                         sort_keys=False))
     venv, eval_env = build_envs(cfg, out, args.eval_envs)
-    ppo_kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
     if resume is not None:
         ckpt = resume
         pkl = checkpoint_vecnormalize(ckpt)
@@ -255,13 +277,10 @@ def train(args: argparse.Namespace) -> Path:
                          tensorboard_log=args.tensorboard_log, device="cpu")
         print(f"resumed from {ckpt} at {model.num_timesteps} timesteps")
     else:
-        model = PPO(cfg.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=args.verbose,
-                    tensorboard_log=args.tensorboard_log, device="cpu", **ppo_kwargs)
+        model = build_model(cfg, venv, args.verbose, args.tensorboard_log)
     n_envs = cfg["n_envs"]
     per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
-    callbacks = [DomainMetricsCallback()]
-    if cfg.get("critic_warmup"):  # env steps with the policy held fixed (value network only)
-        callbacks.append(CriticWarmup(int(cfg["critic_warmup"]) * per))
+    callbacks = [DomainMetricsCallback(), *config_callbacks(cfg, per)]
     if args.eval_freq > 0:
         callbacks.append(EvalCallback(eval_env, n_eval_episodes=args.eval_envs * per,
                                       eval_freq=max(1, args.eval_freq // n_envs), log_path=str(out),
@@ -281,18 +300,16 @@ def train(args: argparse.Namespace) -> Path:
     tmp = out / "model.tmp.zip"
     model.save(str(tmp))
     os.replace(tmp, out / "model.zip")
-    names = venv.get_attr("observation_names")[0]
-    scales = venv.get_attr("observation_scales")[0]
+    run = run_metadata(cfg, venv)
     meta = {
         "algorithm": "PPO", "timesteps": int(model.num_timesteps) // per, "seed": cfg["seed"], "n_envs": n_envs,
         "wall_time_s": round(wall, 1), "steps_per_second": round(steps / per / wall, 1) if wall > 0 else None,
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
-        "python": platform.python_version(), "env_kwargs": cfg["env_kwargs"], "observation_names": list(names),
-        "observation_scales": [float(s) for s in scales],
+        "python": platform.python_version(), "env_kwargs": run["env_kwargs"],
+        "observation_names": run["observation_names"], "observation_scales": run["observation_scales"],
         "resumed_from": str(resume) if resume is not None else None,
-        "action_mode": cfg.get("action_mode", "absolute"),
-        **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {}),
+        "action_mode": run["action_mode"], **({"residual": run["residual"]} if "residual" in run else {}),
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     venv.close()

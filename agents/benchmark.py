@@ -286,6 +286,36 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(out, key=lambda r: -r["mean_reward"])
 
 
+def families(rows: list[dict[str, Any]]) -> dict[str, list[str]]:
+    """Scenario families of the suite: the thesis scenarios and the random ones."""
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    out = {"thesis": [s for s in scenarios if s != RANDOM], "random": [s for s in scenarios if s == RANDOM]}
+    return {k: v for k, v in out.items() if v}
+
+
+def pareto_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """Per family, each policy's mean force and total mass loss relative to ``wear_pi`` and
+    ``pi_creep`` (issue 13's Pareto goals: ≥ 1.05 × wear_pi's force at its mass loss, or
+    pi_creep's force at ≤ 0.5 × its mass loss); empty without both reference rows."""
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    if not {"wear_pi", "pi_creep"} <= set(policies):
+        return []
+    lines = ["", "### Pareto against wear_pi and pi_creep, by scenario family", "",
+             "Force: mean over the family's scenarios of the mean total force; mass loss: summed over its scenarios.",
+             "", "| family | policy | force / wear_pi | mass loss / wear_pi | force / pi_creep | mass loss / pi_creep |",
+             "|---|---|---|---|---|---|"]
+    for fam, scs in families(rows).items():
+        def agg(pol):
+            sel = [r for r in rows if r["policy"] == pol and r["scenario"] in scs]
+            return np.mean([r["mean_force_kN"] for r in sel]), np.sum([r["mass_loss_g"] for r in sel])
+        fw, mw = agg("wear_pi")
+        fp, mp = agg("pi_creep")
+        for pol in policies:
+            f, m = agg(pol)
+            lines.append(f"| {fam} | {pol} | {f / fw:.3f} | {m / mw:.3f} | {f / fp:.3f} | {m / mp:.3f} |")
+    return lines
+
+
 def markdown(rows: list[dict[str, Any]], header: str) -> str:
     """The overall ranking, then one table per scenario (mean ± std over episodes)."""
     ranked = overall(rows)
@@ -301,6 +331,7 @@ def markdown(rows: list[dict[str, Any]], header: str) -> str:
                      f"| {r['slip_events']:.1f} | {r['time_above_s']:.2f} | {r['grinding_interval']:.2f}× "
                      f"| {r['regrinding_cost'] * 100:.0f} % |")
     lines += ["", "### Mean reward per step, by scenario", "", *reward_matrix(rows)]
+    lines += pareto_lines(rows)
     for sc in dict.fromkeys(r["scenario"] for r in rows):
         sel = [r for r in rows if r["scenario"] == sc]
         lines += ["", f"### {sc} ({sel[0]['episodes']} episodes)", "",

@@ -22,6 +22,24 @@ def _colours(names: list[str]) -> dict[str, Any]:
     return {n: cmap(i % cmap.N) for i, n in enumerate(names)}
 
 
+PARETO_FORCE_GAIN = 1.05   # goal: 5 % more force than wear_pi at wear_pi's mass loss
+PARETO_WEAR_SHARE = 0.5    # goal: half pi_creep's mass loss at pi_creep's force
+
+
+def pareto_goals(rows: list[dict[str, Any]], scenario: str) -> list[tuple[tuple[float, float], str]]:
+    """The two Pareto targets of a scenario panel ((mass loss g, force kN), label): wear_pi's
+    mass loss with 5 % more force, and pi_creep's force with half its mass loss."""
+    by = {r["policy"]: r for r in rows if r["scenario"] == scenario}
+    out = []
+    if "wear_pi" in by:
+        w = by["wear_pi"]
+        out.append(((max(w["mass_loss_g"], 1e-6), PARETO_FORCE_GAIN * w["mean_force_kN"]), "goal: wear_pi wear, +5 % force"))
+    if "pi_creep" in by:
+        p = by["pi_creep"]
+        out.append(((max(PARETO_WEAR_SHARE * p["mass_loss_g"], 1e-6), p["mean_force_kN"]), "goal: pi_creep force, ½ wear"))
+    return out
+
+
 def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
     """Mean tractive force (kN) against cumulative mass loss (g, log scale), one point per
     policy with its episode spread as error bars, one panel per scenario."""
@@ -38,6 +56,8 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
             lo = min(r["mass_loss_g_std"], 0.9 * x)  # keep the lower bar positive on the log axis
             ax.errorbar(x, r["mean_force_kN"], xerr=[[lo], [r["mass_loss_g_std"]]],
                         yerr=r["mean_force_kN_std"], fmt="o", color=col[r["policy"]], label=r["policy"], ms=6)
+        for (x, y), label in pareto_goals(rows, sc):  # issue 13's Pareto goals, as points to reach
+            ax.plot(x, y, marker="*", ms=12, mfc="none", mec="k", ls="none", label=label)
         ax.set_xscale("log")
         ax.set_title(sc, fontsize=10)
         ax.set_xlabel("cumulative mass loss, all wheels (g)")

@@ -28,6 +28,7 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
         raise ValueError(f"{ppo_yml}: rl_zoo3 takes env kwargs on its command line (--env-kwargs), not here")
     mode = cfg.pop("action_mode", "absolute")
     residual = cfg.pop("residual", None)
+    cfg.pop("critic_warmup", None)  # a train.py callback, not an rl_zoo3 setting
     if mode == "residual":
         from agents.residual import check_residual
         res = check_residual(residual)

@@ -10,6 +10,8 @@ Chua et al. 2018, "PETS"):
                          R_j^(k) = Σ_h r_j(x_h^(k))   (per-axle share of the env's reward)
                          μ_j, σ_j ← mean, std of axle j's elite sequences (top ``elite``)
     plan_j = the sequence of the best sample of axle j in the last iteration
+    plan   = the best, rolled out jointly, of that plan, the notch demand alone (a = 0) and the
+             previous plan shifted
 
 with r_j = F_j / F_env − (wear_weight / 6) · (p_j + κ max(0, p_j − 1)), p_j = (P/A)_j / 34 W/mm²
 (``loco_env/reward.py``; Σ_j r_j is the env's reward).  The plan is piecewise constant over
@@ -76,27 +78,27 @@ class Planner:
     def _allocate(self, b: int) -> None:
         self.n = b
         self.rng = np.random.default_rng(self.seed)
-        self._sims: dict[int, LocoPhysics] = {}  # planning copies by number of episodes planned at once
+        self._sims: dict[tuple[int, int], LocoPhysics] = {}  # planning copies by (episodes, clones each)
         self.plan = np.zeros((b, self.horizon, 6))
         self.age = np.full(b, self.replan)  # periods since the last plan: plan now
 
-    def _clone(self, rows: np.ndarray) -> LocoPhysics:
-        """Planning copies holding ``samples`` clones of each env copy in ``rows``."""
+    def _clone(self, rows: np.ndarray, k: int) -> LocoPhysics:
+        """Planning copies holding ``k`` clones of each env copy in ``rows``."""
         src = self.task.physics
-        dst = self._sims.get(len(rows))
+        dst = self._sims.get((len(rows), k))
         if dst is None:
-            dst = self._sims[len(rows)] = LocoPhysics(len(rows) * self.samples, self.task.cfg.params, self.task.dt)
-        k = src.track.pos.shape[1]
-        if dst.track.pos.shape[1] < k:
-            dst._grow(k)
-        rep = np.repeat(rows, self.samples)
+            dst = self._sims[(len(rows), k)] = LocoPhysics(len(rows) * k, self.task.cfg.params, self.task.dt)
+        width = src.track.pos.shape[1]
+        if dst.track.pos.shape[1] < width:
+            dst._grow(width)
+        rep = np.repeat(rows, k)
         dst.X[:] = src.X[rep]
         dst.out[:] = src.out[rep]
         dst.notch[:] = src.notch[rep]
         dst.track.pos[:] = PAD_POSITION  # padding beyond the source's table
-        dst.track.pos[:, :k] = src.track.pos[rep]
+        dst.track.pos[:, :width] = src.track.pos[rep]
         dst.track.par[:] = src.track.par[rep][:, -1:]
-        dst.track.par[:, :k] = src.track.par[rep]
+        dst.track.par[:, :width] = src.track.par[rep]
         dst.track.trans[:] = src.track.trans[rep]
         dst.track.trigger[:] = src.track.trigger[rep]
         return dst
@@ -104,7 +106,7 @@ class Planner:
     def _rollout(self, rows: np.ndarray, seqs: np.ndarray) -> np.ndarray:
         """Per-axle returns (b, K, 6) of knot sequences ``seqs`` (b, K, knots, 6) from the env's state."""
         b, k = seqs.shape[:2]
-        sim = self._clone(rows)
+        sim = self._clone(rows, k)
         seg = self.horizon // self.knots
         total = np.zeros((b * k, 6))
         flat = seqs.reshape(b * k, self.knots, 6) * self.task.max_torque
@@ -116,6 +118,7 @@ class Planner:
     def _optimise(self, rows: np.ndarray, mean: np.ndarray) -> np.ndarray:
         """Best knot plan (b, knots, 6) starting from ``mean``."""
         b, K = len(rows), self.samples
+        start = mean.copy()
         sigma = np.full_like(mean, self.sigma)
         for it in range(self.iterations):
             seqs = np.clip(mean[:, None] + sigma[:, None] * self.rng.standard_normal((b, K, self.knots, 6)), -1, 1)
@@ -128,7 +131,11 @@ class Planner:
             best = np.take_along_axis(seqs, order[:, :1, None, :].repeat(self.knots, axis=2), axis=1)[:, 0]
             mean = el.mean(axis=1)
             sigma = np.maximum(el.std(axis=1), 0.02)
-        return best
+        # the per-axle choice ignores how the axles couple (body, weight transfer): keep it only if,
+        # rolled out jointly, it earns at least the notch demand alone and the shifted previous plan
+        cands = np.stack([best, np.zeros_like(best), start], axis=1)  # (b, 3, knots, 6)
+        joint = self._rollout(rows, cands).sum(axis=2)                # (b, 3)
+        return cands[np.arange(b), np.argmax(joint, axis=1)]
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation)

@@ -77,7 +77,8 @@ class LocoTractionEnv(gym.Env):
     ``{"scenario": NAME}`` with NAME in ``thesis_low_speed``, ``thesis_medium_speed``,
     ``thesis_high_speed`` (all axles switch when the car body reaches the thesis' speeds,
     §4.2), ``thesis_wear_low_speed``, ``thesis_wear_high_speed`` (patches met axle by axle,
-    §4.3.2), ``thesis_*_speed_spatial`` (the §4.2 cases with spatial patches), ``random``; or
+    §4.3.2), ``thesis_*_speed_spatial`` (the §4.2 cases with spatial patches), ``random``,
+    ``random_low_speed_mix`` (the random generator with half its starts at 1–30 km/h); or
     a custom case ``{"friction": [(position_m, condition), ...], "initial_speed": m_per_s,
     "notch": n}`` (positions from the leading axle at reset, dry before the first;
     ``"transition_length"`` optional; a ``FrictionMap`` also takes ``trigger="time"`` or
@@ -126,6 +127,9 @@ class LocoTractionEnv(gym.Env):
       axle-by-axle patches; (3) the secondary longitudinal damping is 4.09e4 N·s/m (from thesis Table 5
       mode 3; was an assumed 2e4); (4) the friction map's trigger is stored in the golden files.  Reward,
       observations, sensors and the random scenarios are unchanged.
+      Issue 13: a second random family, ``scenario="random_low_speed_mix"`` (half the initial
+      speeds drawn from 1–30 km/h; a training distribution); the default ``random`` draws exactly as
+      before.  Dynamics, reward, observations and defaults unchanged.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}

@@ -22,7 +22,7 @@ def test_zoo_config_is_derived_from_ppo_yml():
     cfg = yaml.safe_load(Path(zoo_config.__file__).with_name("ppo.yml").read_text())
     hp = hyperparams[ENV_ID]
     for key, value in cfg.items():
-        if key not in ("action_mode", "env_kwargs", "residual"):
+        if key not in ("action_mode", "env_kwargs", "residual", "critic_warmup"):
             assert hp[key] == value, key
     if cfg["action_mode"] == "residual":
         from agents.residual import check_residual
@@ -30,7 +30,7 @@ def test_zoo_config_is_derived_from_ppo_yml():
         want = {"agents.residual.ResidualEnvWrapper": {k: res[k] for k in ("base", "scale", "target")}}
     else:
         want = {"agents.wrappers.ActionModeEnvWrapper": {"mode": cfg["action_mode"]}}
-    assert hp["env_wrapper"] == [want]
+    assert hp["env_wrapper"] == [want] and "critic_warmup" not in hp
 
 
 def test_single_env_action_wrapper_matches_the_vector_map():
