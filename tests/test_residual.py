@@ -102,7 +102,9 @@ def test_residual_training_and_loading(tmp_path):
                 "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                 "-o", str(out)])
     a, b = agents.load(out), agents.load(out)
-    assert a.action_mode == "residual" and a.residual_config == {"base": "pi_creep", "scale": 0.2}
+    # --params merges into ppo.yml's residual block: base and scale replaced, its target kept
+    assert a.action_mode == "residual" and {k: a.residual_config[k] for k in ("base", "scale")} == {
+        "base": "pi_creep", "scale": 0.2}
     env = gym.make("LocoTraction-v0")
     obs, _ = env.reset(seed=1, options={"scenario": "thesis_low_speed"})
     acts = []
