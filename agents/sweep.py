@@ -183,7 +183,7 @@ def write_report(spec: dict[str, Any], rows: list[dict[str, Any]], base: list[di
     for r in rows:
         lines.append("| " + " | ".join(f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols) + " |")
     lines += ["", "Baselines on the same episodes (their force and wear do not depend on the reward weight; "
-              "their reward is at the env's default weight):", "", "| baseline | eval reward | force (kN) | "
+              "their reward is at the first trial's env kwargs):", "", "| baseline | eval reward | force (kN) | "
               "mass loss (g) |", "|---|---|---|---|"]
     lines += [f"| {b['policy']} | {b['eval_reward']:.4f} | {b['force_kN']:.1f} | {b['mass_loss_g']:.4f} |" for b in base]
     (out / f"{spec['name']}.md").write_text("\n".join(lines) + "\n")
