@@ -39,7 +39,7 @@ import numpy as np
 from tqdm import tqdm
 
 from agents.seeds import BENCHMARK_SEED, EVAL_SEED
-from loco_env.params import WearParams
+from loco_env.params import DRIVE_KINDS, WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 from loco_env.task import DEFAULTS
@@ -374,6 +374,8 @@ def main(argv: list[str] | None = None) -> SuiteResult:
                                                     "docs/benchmark: the published tables)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--drive", default=None, choices=DRIVE_KINDS,
+                    help="traction drive model of the env (default: the env's, 'envelope'; docs/model.md §8)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
     import agents
@@ -388,10 +390,12 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
     out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))
     out.mkdir(parents=True, exist_ok=True)
-    res = run_suite(names, pairs, args.seconds, progress=not args.no_progress)
+    env_kwargs = {"drive": args.drive} if args.drive else None
+    res = run_suite(names, pairs, args.seconds, env_kwargs=env_kwargs, progress=not args.no_progress)
     rows = add_seed_rows(summarise(res.episodes), seed_groups(names[:len(names) - n_baselines]))
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
-              f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on); {platform.machine()} "
+              f"scenarios; LocoTraction-v0 defaults (10 ms, sensors on"
+              f"{', drive ' + args.drive if args.drive else ''}); {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
               + (f"evaluation seeds {EVAL_SEED}+ (not the benchmark's); " if args.eval_seeds else "") +
               f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`"

@@ -216,9 +216,142 @@ NOTCH_POWER_FRACTIONS: tuple[float, ...] = (0.0, 0.033, 0.096, 0.200, 0.324, 0.4
 """Fraction of rated power per notch 0–8 (GE B36-7 table, RD §5)."""
 
 
+DRIVE_KINDS: tuple[str, ...] = ("envelope", "induction", "induction_dtc", "dc")
+"""Traction drive models (``DriveParams.kind``; docs/model.md §Drives):
+'envelope' the thesis' simplified drive (the torque follows the notch command, eq. 3.17), 'induction'
+six induction motors under an averaged DTC loop (stator-flux amplitude and angle control with space-vector
+modulation, Paper F ref. [17]), 'induction_dtc' the same motors under switching-level DTC (hysteresis
+comparators, optimum switching table Fig. 22, two-level inverter), 'dc' six separately excited DC motors
+with armature and field choppers."""
+
+
+@dataclass(frozen=True)
+class InductionMotorParams:
+    """One traction induction motor, its inverter and its DTC loop (eq. 3.13–3.15).
+
+    The thesis does not print the motor (Paper F cites Kumsuwan et al. [17], whose parameters were not
+    found).  Sized here for the GT46C-ACe class (six motors, 3.2 MW at the rail at notch 8, 600 kN
+    starting effort, gear and wheel of ``DriveParams`` / ``LocomotiveParams``): rated flux at the
+    voltage limit at 40 km/h, then field weakening to the top speed with ≥ 1.4× torque margin;
+    leakage-to-magnetising ratio of the 2250-hp machine of Krause et al., *Analysis of Electric
+    Machinery* (Xls/Xm = 0.017); resistances for ≈ 96 % efficiency at the continuous rating
+    (docs/model.md §Drives, the sizing table; ``python -m loco_env.tools.drive_report`` checks it).
+    Values are per motor, peak (amplitude-invariant) space-vector quantities."""
+
+    pole_pairs: int = 2
+    """p, pole pairs (4-pole machine, assumed)."""
+    stator_resistance: float = 0.03
+    """R_s, Ω (assumed, ≈ 96 % efficiency)."""
+    rotor_resistance: float = 0.025
+    """R_r, referred to the stator, Ω (assumed)."""
+    stator_leakage: float = 1.6e-3
+    """L_ls, H (sized: pull-out torque ≈ 2.1× the starting torque at rated flux)."""
+    rotor_leakage: float = 1.6e-3
+    """L_lr, H (= L_ls, assumed)."""
+    magnetising_inductance: float = 95e-3
+    """L_m, H (L_ls / L_m of Krause's 2250-hp machine)."""
+    dc_link_voltage: float = 2800.0
+    """V_dc of the voltage-source inverter, V (assumed; diesel-electric AC locomotives run 2.6–3 kV links)."""
+    voltage_margin: float = 0.95
+    """Fraction of the linear-modulation limit V_dc/√3 the flux reference leaves to the controller, -."""
+    base_speed: float = 40.0 / 3.6
+    """Train speed at which rated flux meets the voltage limit (field weakening above), m/s (sized)."""
+    current_limit: float = 800.0
+    """Inverter peak phase-current limit, A (≈ 1.5× the starting current, assumed)."""
+    torque_gain: float = 2.0e-6
+    """K_p of the torque loop: load-angle increment per N·m of torque error, rad/(N·m) (tuned, averaged DTC)."""
+    torque_integral_time: float = 0.002
+    """T_i of the torque loop's PI, s (tuned)."""
+    flux_band: float = 0.02
+    """Switching DTC: width of the flux hysteresis band, fraction of the flux reference (assumed)."""
+    torque_band: float = 0.02
+    """Switching DTC: width of the torque hysteresis band, fraction of the starting torque (assumed)."""
+    switching_sample: float = 25e-6
+    """Switching DTC: sampling period of the comparators and of the electrical integration, s (40 kHz)."""
+    averaged_substeps: int = 4
+    """Averaged DTC: electrical substeps per mechanical substep (trapezoidal), -."""
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+        if not 0 < self.voltage_margin <= 1:
+            raise ValueError(f"InductionMotorParams.voltage_margin must lie in (0, 1], got {self.voltage_margin!r}")
+        for name in ("pole_pairs", "averaged_substeps"):
+            if not isinstance(getattr(self, name), int):
+                raise ValueError(f"InductionMotorParams.{name} must be an integer, got {getattr(self, name)!r}")
+
+    @property
+    def stator_inductance(self) -> float:
+        """L_s = L_ls + L_m, H."""
+        return self.stator_leakage + self.magnetising_inductance
+
+    @property
+    def rotor_inductance(self) -> float:
+        """L_r = L_lr + L_m, H."""
+        return self.rotor_leakage + self.magnetising_inductance
+
+    @property
+    def leakage_factor(self) -> float:
+        """σ = 1 − L_m² / (L_s L_r) (eq. 3.13), -."""
+        return 1.0 - self.magnetising_inductance ** 2 / (self.stator_inductance * self.rotor_inductance)
+
+
+@dataclass(frozen=True)
+class DCMotorParams:
+    """One separately excited DC traction motor with armature and field choppers (Paper A's DC
+    locomotive; the paper models only the notch look-up, so the machine is sized here for the same
+    envelope as the AC drive: docs/model.md §Drives).  E = K_m I_f ω, T = K_m I_f I_a."""
+
+    armature_resistance: float = 0.025
+    """R_a (armature, interpoles, compensating winding), Ω (≈ 96 % efficiency at the corner, assumed)."""
+    armature_inductance: float = 2e-3
+    """L_a, H (armature time constant 80 ms, assumed)."""
+    field_resistance: float = 2.0
+    """R_f, Ω (assumed)."""
+    field_inductance: float = 1.0
+    """L_f, H (field time constant 0.5 s, assumed)."""
+    field_constant: float = 0.1067
+    """K_m, back-EMF per field ampere and rad/s, V·s/A (sized: 1 235 V at 40 km/h at rated field)."""
+    rated_field_current: float = 100.0
+    """I_f at full field, A (assumed)."""
+    min_field_fraction: float = 0.3
+    """Deepest field weakening I_f / I_f,rated, - (field weakening 3.3:1 to the top speed)."""
+    armature_voltage: float = 1300.0
+    """Armature chopper supply (DC link), V (assumed)."""
+    field_voltage: float = 400.0
+    """Field chopper supply, V (2× forcing of the rated 200 V, assumed)."""
+    base_speed: float = 40.0 / 3.6
+    """Train speed above which the field is weakened ∝ 1/ω, m/s (sized)."""
+    current_limit: float = 1100.0
+    """Armature current limit, A (≈ 1.2× the starting current, assumed)."""
+    commutation_limit: float = 2.0e5
+    """Commutation limit on |I_a| · |ω_motor|, A·rad/s (reactance voltage ∝ I n; ≈ 1.25× the envelope's
+    need at the top speed, assumed)."""
+    current_bandwidth: float = 200.0
+    """Armature current loop bandwidth, rad/s (PI: K_p = L_a ω_c, K_i = R_a ω_c, tuned)."""
+    field_bandwidth: float = 20.0
+    """Field current loop bandwidth, rad/s (tuned)."""
+    substeps: int = 2
+    """Electrical substeps per mechanical substep (trapezoidal), -."""
+
+    def __post_init__(self) -> None:
+        _check_positive(self)
+        if not 0 < self.min_field_fraction <= 1:
+            raise ValueError(f"DCMotorParams.min_field_fraction must lie in (0, 1], got {self.min_field_fraction!r}")
+        if not isinstance(self.substeps, int):
+            raise ValueError(f"DCMotorParams.substeps must be an integer, got {self.substeps!r}")
+
+
 @dataclass(frozen=True)
 class DriveParams:
-    """Simplified AC traction drive (eq. 3.16–3.17) and notch envelopes."""
+    """Traction drive: notch envelopes, the simplified AC drive (eq. 3.16–3.17) and the detailed
+    drives (``kind``, ``DRIVE_KINDS``), which track the envelope torque as their torque reference."""
+
+    kind: str = "envelope"
+    """Drive model, one of ``DRIVE_KINDS`` ('envelope' = the thesis' simplified drive)."""
+    induction: InductionMotorParams = field(default_factory=InductionMotorParams)
+    """Motor, inverter and DTC loop of the 'induction' and 'induction_dtc' kinds."""
+    dc: DCMotorParams = field(default_factory=DCMotorParams)
+    """Motor and choppers of the 'dc' kind."""
 
     gear_ratio: float = 17.0 / 90.0
     """R_g, axle-to-rotor gear ratio (T1: 17/90)."""
@@ -242,7 +375,12 @@ class DriveParams:
     """Speed floor in the constant-power formula P/v, m/s (keeps P/v finite)."""
 
     def __post_init__(self) -> None:
+        if self.kind not in DRIVE_KINDS:
+            raise ValueError(f"DriveParams.kind={self.kind!r} is not a drive; choose one of {DRIVE_KINDS}")
         _check_positive(self, allow_zero=("torque_time_constant",))
+        if self.kind != "envelope" and self.torque_time_constant > 0:
+            raise ValueError(f"DriveParams.torque_time_constant={self.torque_time_constant!r} applies to the "
+                             f"'envelope' drive only; the {self.kind!r} drive has its own dynamics")
         if self.fade_width >= self.max_speed:
             raise ValueError(f"DriveParams.fade_width={self.fade_width!r} must be below max_speed")
 

@@ -9,13 +9,14 @@ to a single env seeded s + i.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from gymnasium import spaces
 
-from .params import DEFAULT_CONTROL_PERIOD, ModelParams
+from .params import DEFAULT_CONTROL_PERIOD, DRIVE_KINDS, ModelParams
 from .physics.layout import (N_OUT, OUT_CREEP, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL, OUT_POSITION,
+                             OUT_MOTOR_CURRENT, OUT_MOTOR_EFFICIENCY, OUT_MOTOR_FLUX, OUT_MOTOR_POWER,
                              OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA)
 from .physics.loco import SERIAL_BELOW, LocoPhysics
 from .reward import DEFAULT_WEAR_WEIGHT, EXCESS_FACTOR, MIN_ENVELOPE_FORCE
@@ -41,6 +42,10 @@ AXLE_INFO: tuple[tuple[str, int], ...] = (
     ("tractive_force", OUT_FORCE), ("creep", OUT_CREEP), ("normal_force", OUT_NORMAL),
     ("power_density", OUT_POWER_DENSITY), ("wear_index", OUT_WEAR_INDEX), ("mass_loss_rate", OUT_MASS_LOSS_RATE),
     ("slip_velocity", OUT_SLIP), ("axle_torque", OUT_TORQUE), ("mu0", OUT_MU0), ("axle_position", OUT_POSITION))
+# Per-axle info entries of the detailed drives (DriveParams.kind != 'envelope').
+MOTOR_INFO: tuple[tuple[str, int], ...] = (
+    ("motor_current", OUT_MOTOR_CURRENT), ("motor_flux", OUT_MOTOR_FLUX), ("electrical_power", OUT_MOTOR_POWER),
+    ("motor_efficiency", OUT_MOTOR_EFFICIENCY))
 # Per-copy scalar info entries and their column of the info block.
 SCALAR_INFO_COLUMNS: tuple[tuple[str, int], ...] = (
     ("total_mass_loss", tk.I_TOTAL_MASS_LOSS), ("total_tractive_force", tk.I_TOTAL_FORCE), ("speed", tk.I_SPEED),
@@ -66,8 +71,16 @@ class TaskConfig:
     episode_duration: float = 20.0
     """Episode length, s, over which random patches are placed; at the default period it is also
     the registered TimeLimit (``DEFAULTS.episode_steps`` = 2000 periods)."""
+    drive: str | None = None
+    """Traction drive model (``params.DRIVE_KINDS``); sets ``params.drive.kind`` (None: keep it)."""
 
     def __post_init__(self) -> None:
+        if self.drive is not None:
+            if self.drive not in DRIVE_KINDS:
+                raise ValueError(f"drive={self.drive!r} is not a drive; choose one of {DRIVE_KINDS}")
+            p = self.params
+            object.__setattr__(self, "params", replace(p, drive=replace(p.drive, kind=self.drive)))
+            object.__setattr__(self, "drive", None)  # one home: params.drive.kind
         if not (math.isfinite(self.wear_weight) and self.wear_weight >= 0):
             raise ValueError(f"wear_weight must be finite and >= 0, got {self.wear_weight!r}")
         if not (math.isfinite(self.episode_duration) and self.episode_duration > 0):
@@ -125,6 +138,7 @@ class TractionTask:
         self.physics = LocoPhysics(n, p, config.control_period)
         self.dt = config.control_period
         self.max_torque = self.physics.starting_axle_torque
+        self.axle_info = AXLE_INFO + (MOTOR_INFO if p.drive.kind != "envelope" else ())
         self.features = _axle_features(config.privileged, config.power_density_estimate)
         self.names = observation_names(config.privileged, config.power_density_estimate)
         # scalar scales: radar speed / the drive's maximum speed, envelope torque / T_max, notch / 8
@@ -286,7 +300,7 @@ class TractionTask:
         """Per-copy info arrays (first axis: copy), views of the info block (fresh every step)."""
         b = self.block
         o = tk.I_OUT
-        info = {k: b[:, o + 6 * row:o + 6 * row + 6] for k, row in AXLE_INFO}
+        info = {k: b[:, o + 6 * row:o + 6 * row + 6] for k, row in self.axle_info}
         seg = b[:, o + 6 * OUT_SEGMENT:o + 6 * OUT_SEGMENT + 6].astype(np.int64)
         info["condition"] = self._names_table[np.arange(self.n)[:, None], seg]
         info["mass_loss"] = b[:, tk.I_MASS_LOSS:tk.I_MASS_LOSS + 6]
@@ -303,7 +317,7 @@ class TractionTask:
         row = self.block[0]
         axles = row[tk.I_OUT:tk.I_OUT + 6 * N_OUT].reshape(N_OUT, 6)
         vals = row.tolist()
-        info = {k: axles[r] for k, r in AXLE_INFO}
+        info = {k: axles[r] for k, r in self.axle_info}
         names = self._names_list[0]
         seg = tk.I_OUT + 6 * OUT_SEGMENT
         info["condition"] = [names[int(vals[seg + j])] for j in range(6)]

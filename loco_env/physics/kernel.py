@@ -28,7 +28,9 @@ from numba import njit, prange
 from .contact import polach_force
 from .wear import mass_loss_rate
 from .drive import tractive_envelope
-from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_PEAK_SPEED, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER,
+from .motors import DRIVE_ENVELOPE, ME_INPUT, ME_SHAFT, N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_readings, motor_substep
+from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_MOTOR, AFTER_MOTOR_ENERGY, OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX,
+                     OUT_MOTOR_EFFICIENCY, OUT_MOTOR_POWER, P_DRIVE, P_GEAR, P_MOTOR, AFTER_PEAK_SPEED, AFTER_TIME, AFTER_TORQUE, E_CREEP, E_DAMPER,
                      E_GRADE, E_LIFT, E_MOTOR, E_RESIST, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE,
                      OUT_MU0, OUT_NORMAL, OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE,
                      OUT_WEAR_INDEX, P_AREA, P_CR, P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H,
@@ -126,20 +128,32 @@ def _flow(x, n, phi, iflex, buf):
 
 @njit(cache=True, error_model="numpy")
 def _drive_torques(x, n, comp, notch, P, tq, tenv):
-    """Update the axle torques towards clip(envelope + compensation) (first-order lag)."""
+    """Axle torques of this substep from the command clip(envelope + compensation): a first-order
+    lag (τ = 0: the command itself) for the 'envelope' drive, else the mean torque of each motor
+    over the substep (``motors.motor_substep``) tracking the command."""
     h = P[P_H]
     rw = P[P_RW]
     phi = P[P_PHI:P_PHI + 9]
+    kind = int(P[P_DRIVE])
     alpha = 1.0 if P[P_TAU] <= 0.0 else 1.0 - math.exp(-h / P[P_TAU])
+    gear = P[P_GEAR]
+    D = P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS]
     for j in range(6):
-        v_motor = x[n + SPIN0 + AXLE_STRIDE * j] * rw
-        env = tractive_envelope(v_motor, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
+        omega = x[n + SPIN0 + AXLE_STRIDE * j]
+        env = tractive_envelope(omega * rw, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
                                 P[P_VRAMP], P[P_VFLOOR], phi) * rw / 6.0
         tenv[j] = env
         lo = min(env, 0.0)
         hi = max(env, 0.0)
         cmd = min(max(env + comp[j], lo), hi)
-        tq[j] += alpha * (cmd - tq[j])
+        if kind == DRIVE_ENVELOPE:
+            tq[j] += alpha * (cmd - tq[j])
+            continue
+        m0 = 2 * n + AFTER_MOTOR + N_MOTOR_STATE * j
+        e0 = 2 * n + AFTER_MOTOR_ENERGY + N_MOTOR_ENERGY * j
+        em = x[e0:e0 + N_MOTOR_ENERGY]
+        # motor side: ω_m = ω_axle / R_g, T_m = T_axle R_g (R_g = axle-to-rotor ratio, eq. 3.17)
+        tq[j] = motor_substep(kind, x[m0:m0 + N_MOTOR_STATE], cmd * gear, omega / gear, h, D, em) / gear
 
 
 @njit(cache=True, error_model="numpy")
@@ -261,6 +275,15 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
             out[OUT_ENVELOPE, j] = tenv[j]
             out[OUT_MU0, j] = (1.0 - lam[i]) * fpar[ilo[i], 2] + lam[i] * fpar[ihi[i], 2]
             out[OUT_SEGMENT, j] = ilo[i] if lam[i] < 0.5 else ihi[i]
+            kind = int(P[P_DRIVE])
+            if kind:
+                m0 = 2 * n + AFTER_MOTOR + N_MOTOR_STATE * j
+                cur, flux, _ = motor_readings(kind, x[m0:m0 + N_MOTOR_STATE], P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS])
+                out[OUT_MOTOR_CURRENT, j] = cur
+                out[OUT_MOTOR_FLUX, j] = flux
+            else:
+                out[OUT_MOTOR_CURRENT, j] = 0.0
+                out[OUT_MOTOR_FLUX, j] = 0.0
     # Train resistance and grade, on the locomotive and on the train DOF.
     for grp in range(2):
         ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
@@ -314,6 +337,9 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out):
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
     track = P[P_ENERGY] > 0.0
     e0 = _mech_energy(x, n, mats, mdiag, iflex) if track else 0.0
+    kind = int(P[P_DRIVE])
+    me = x[2 * n + AFTER_MOTOR_ENERGY:2 * n + AFTER_MOTOR_ENERGY + 6 * N_MOTOR_ENERGY]
+    me0 = me.copy() if kind else me[:0]
     _flow(x, n, mats[1], iflex, buf)
     for it in range(n_sub):
         if track:
@@ -327,6 +353,23 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out):
     if track:
         energy[E_DAMPER] += e0 - _mech_energy(x, n, mats, mdiag, iflex)
     x[2 * n + AFTER_TIME] += n_sub * P[P_H]
+    if kind:
+        _motor_report(me, me0, n_sub * P[P_H], out)
+
+
+@njit(cache=True, error_model="numpy")
+def _motor_report(me, me0, period, out):
+    """Mean electrical input power (W) of each motor over the period, and its efficiency: shaft /
+    electrical work when motoring, electrical / shaft when generating (0 when either is ~0)."""
+    for j in range(6):
+        k = N_MOTOR_ENERGY * j
+        w_in = me[k + ME_INPUT] - me0[k + ME_INPUT]
+        w_shaft = me[k + ME_SHAFT] - me0[k + ME_SHAFT]
+        out[OUT_MOTOR_POWER, j] = w_in / period
+        eff = 0.0
+        if abs(w_in) > 1e-9 * period and abs(w_shaft) > 1e-9 * period and w_in * w_shaft > 0.0:
+            eff = w_shaft / w_in if w_in > 0.0 else w_in / w_shaft
+        out[OUT_MOTOR_EFFICIENCY, j] = eff
 
 
 @njit(cache=True, error_model="numpy")

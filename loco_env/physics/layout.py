@@ -8,6 +8,9 @@ spring coupler):
     MASS_LOSS       6 cumulative mass loss per axle (both wheels), kg
     ENERGY          6 work accumulators, J: motor, creep, damper, resistance, grade, lift correction
     TIME            1 simulated time, s
+    PEAK_SPEED      1 highest car-body speed since reset, m/s
+    MOTOR           6 × N_MOTOR_STATE electrical states of the detailed drives (motors.py; zero for 'envelope')
+    MOTOR_ENERGY    6 × N_MOTOR_ENERGY per-motor accumulators, J: electrical input, copper losses, shaft work
 Offsets after 2n are relative: use ``StateLayout``.
 """
 from __future__ import annotations
@@ -17,19 +20,23 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..params import GRAVITY, ModelParams
+from ..params import DRIVE_KINDS, GRAVITY, ModelParams
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
+from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
 from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
 
 # Offsets of the drive and bookkeeping blocks after the 2n coordinates and velocities.
-AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, N_AFTER = 0, 6, 12, 18, 19, 20
+AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, AFTER_MOTOR = 0, 6, 12, 18, 19, 20
+AFTER_MOTOR_ENERGY = AFTER_MOTOR + 6 * N_MOTOR_STATE
+N_AFTER = AFTER_MOTOR_ENERGY + 6 * N_MOTOR_ENERGY
 # Energy accumulator slots.
 E_MOTOR, E_CREEP, E_DAMPER, E_RESIST, E_GRADE, E_LIFT = range(6)
 # Per-axle outputs written by the kernel (rows of the (N_OUT, 6) output array).
 (OUT_CREEP, OUT_FORCE, OUT_NORMAL, OUT_POWER_DENSITY, OUT_WEAR_INDEX, OUT_MASS_LOSS_RATE,
- OUT_SLIP, OUT_TORQUE, OUT_MU0, OUT_POSITION, OUT_SEGMENT, OUT_ENVELOPE) = range(12)
-N_OUT = 12
+ OUT_SLIP, OUT_TORQUE, OUT_MU0, OUT_POSITION, OUT_SEGMENT, OUT_ENVELOPE,
+ OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX, OUT_MOTOR_POWER, OUT_MOTOR_EFFICIENCY) = range(16)
+N_OUT = 16
 
 # Scalar parameter slots of the packed parameter vector.
 (P_RW, P_IW, P_MBX, P_IB, P_LBH, P_RHO, P_KR, P_CR, P_MW, P_STIFF, P_HERTZ, P_QREF, P_AREA,
@@ -39,7 +46,10 @@ N_OUT = 12
 P_N0 = 39  # 6 static axle loads, N
 P_OFFSET = 45  # 6 axle distances behind the leading axle, m
 P_PHI = 51  # 9 notch power fractions
-N_PARAMS = 60
+P_DRIVE = 60  # drive kind (motors.DRIVE_*)
+P_GEAR = 61  # axle-to-rotor gear ratio R_g
+P_MOTOR = 62  # N_MOTOR_PARAMS packed motor parameters (motors.pack_motor)
+N_PARAMS = P_MOTOR + N_MOTOR_PARAMS
 
 
 @dataclass(frozen=True)
@@ -70,6 +80,16 @@ class StateLayout:
     def peak_speed(self) -> int:
         """Highest car-body speed since reset, m/s (the latch of speed-triggered friction changes)."""
         return 2 * self.n_dof + AFTER_PEAK_SPEED
+
+    def motor(self, axle: int) -> slice:
+        """Electrical state of the motor of ``axle`` (0–5), ``motors.N_MOTOR_STATE`` floats."""
+        start = 2 * self.n_dof + AFTER_MOTOR + N_MOTOR_STATE * axle
+        return slice(start, start + N_MOTOR_STATE)
+
+    @property
+    def motor_energy(self) -> slice:
+        """(6 × N_MOTOR_ENERGY) per-motor energy accumulators, J (``motors.ME_*``)."""
+        return slice(2 * self.n_dof + AFTER_MOTOR_ENERGY, 2 * self.n_dof + AFTER_MOTOR_ENERGY + 6 * N_MOTOR_ENERGY)
 
     @property
     def size(self) -> int:
@@ -161,11 +181,15 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_N0:P_N0 + 6] = n0
     P[P_OFFSET:P_OFFSET + 6] = lo.axle_offsets()
     P[P_PHI:P_PHI + 9] = POWER_FRACTIONS
+    P[P_DRIVE] = DRIVE_KINDS.index(dr.kind)
+    P[P_GEAR] = dr.gear_ratio
+    P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS] = pack_motor(p)
     return PackedModel(p, m, P, mats, m.mass.copy(), iflex, StateLayout(n), n0)
 
 
 def initial_state(pm: PackedModel, speed: float) -> np.ndarray:
-    """Static equilibrium, every body at ``speed`` (m/s), wheels rolling freely, zero torque."""
+    """Static equilibrium, every body at ``speed`` (m/s), wheels rolling freely, zero torque; the
+    motors of a detailed drive magnetised at zero torque (``motors.motor_initial_state``)."""
     x = np.zeros(pm.layout.size)
     n = pm.layout.n_dof
     m = pm.matrices
@@ -175,4 +199,9 @@ def initial_state(pm: PackedModel, speed: float) -> np.ndarray:
         elif name.startswith("phi_w"):
             x[n + i] = speed / pm.params.loco.wheel_radius
     x[pm.layout.peak_speed] = speed
+    kind = int(pm.P[P_DRIVE])
+    if kind:
+        wm = speed / pm.params.loco.wheel_radius / pm.params.drive.gear_ratio
+        for j in range(6):
+            motor_initial_state(kind, x[pm.layout.motor(j)], wm, pm.P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS])
     return x

@@ -83,6 +83,8 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
                        sample_dt: float = 0.01, rtol: float = 1e-8, atol: float = 1e-9,
                        method: str = "LSODA") -> ReferenceResult:
     """Integrate the model from static equilibrium at ``speed`` with constant notch, no compensation."""
+    if params.drive.kind != "envelope":
+        raise ValueError(f"the reference implements the 'envelope' drive only, got drive {params.drive.kind!r}")
     if params.drive.torque_time_constant > 0:
         raise ValueError("the reference implements the thesis drive (torque_time_constant = 0) only")
     pm = pack_model(params)
