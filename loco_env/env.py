@@ -96,11 +96,17 @@ class LocoTractionEnv(gym.Env):
     ## Arguments
     ``gymnasium.make("LocoTraction-v0", control_period=0.01, wear_weight=0.2,
     reward_mode="scalar", scenario="random", sensors=None, privileged=False,
-    power_density_estimate=True, params=None, episode_duration=20.0, render_mode=None)``
+    power_density_estimate=True, params=None, episode_duration=20.0, drive=None, render_mode=None)``
     — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
     takes the same); ``scenario``: default when reset gives none; ``params``: a
     ``ModelParams``; ``episode_duration``: seconds over which random patches are placed (the
-    registered TimeLimit is the default episode's 2000 periods, whatever the period).  ``env.unwrapped.physics`` is the
+    registered TimeLimit is the default episode's 2000 periods, whatever the period); ``drive``: the
+    traction drive model, one of ``params.DRIVE_KINDS`` — ``"envelope"`` (the thesis' simplified
+    drive, the default), ``"induction"`` (induction motors under averaged DTC), ``"induction_dtc"``
+    (switching-level DTC, for validation), ``"dc"`` (separately excited DC motors); docs/model.md §8.
+    The detailed drives add per-axle ``motor_current`` (A), ``motor_flux`` (V·s),
+    ``electrical_power`` (W, mean over the period) and ``motor_efficiency`` to ``info``; the
+    observations are the same for every drive.  ``env.unwrapped.physics`` is the
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
@@ -130,6 +136,10 @@ class LocoTractionEnv(gym.Env):
       Issue 13: a second random family, ``scenario="random_low_speed_mix"`` (half the initial
       speeds drawn from 1–30 km/h; a training distribution); the default ``random`` draws exactly as
       before.  Dynamics, reward, observations and defaults unchanged.
+      Issue 14: ``drive=`` selects a detailed traction drive (``induction``, ``induction_dtc``,
+      ``dc``; the state vector gains the motors' electrical states and energy accumulators, the
+      kernel's per-axle outputs four motor rows).  The default ``"envelope"`` drive is unchanged, bit
+      for bit against the golden trajectories; reward, observations and defaults unchanged.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}

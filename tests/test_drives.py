@@ -223,3 +223,42 @@ def test_every_baseline_runs_on_every_drive(kind):
             obs, r, term, trunc, info = env.step(ctrl.predict(obs)[0])
             assert np.isfinite(r)
         assert np.all(np.isfinite(info["axle_torque"]))
+
+
+@pytest.mark.parametrize("kind", ELECTRIC)
+def test_same_seed_same_trajectory_and_single_equals_vector(kind):
+    """Bit for bit: two runs of one seed, and the single env against copy 0 of the vector env."""
+    def run_single():
+        env = gym.make("LocoTraction-v0", drive=kind, scenario="random")
+        obs, _ = env.reset(seed=11)
+        rng = np.random.default_rng(0)
+        rows = [obs]
+        for _ in range(40):
+            obs, r, _, _, info = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+            rows.append(np.concatenate([obs, [r], info["motor_current"], info["electrical_power"]]))
+        return rows
+    a, b = run_single(), run_single()
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    venv = gym.make_vec("LocoTraction-v0", num_envs=2, drive=kind, scenario="random")
+    obs, _ = venv.reset(seed=11)
+    rng = np.random.default_rng(0)
+    assert np.array_equal(obs[0], a[0])
+    for k in range(40):
+        act = rng.uniform(-1, 1, 6).astype(np.float32)
+        obs, r, _, _, info = venv.step(np.stack([act, act]))
+        got = np.concatenate([obs[0], [r[0]], info["motor_current"][0], info["electrical_power"][0]])
+        assert np.array_equal(got, a[k + 1])
+
+
+def test_train_py_trains_on_a_detailed_drive(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    import json
+
+    import train
+
+    out = tmp_path / "dc"
+    train.main(["-n", "256", "--n-envs", "2", "-p", "n_steps=64", "batch_size=128", "n_epochs=1",
+                "action_mode=envelope_relative", "critic_warmup=0", "--env-kwargs", "drive=dc", "max_episode_steps=100",
+                "--eval-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["env_kwargs"]["drive"] == "dc" and meta["timesteps"] >= 256

@@ -26,7 +26,7 @@ def test_accessors_units():
 def test_validation_quick_writes_every_case(tmp_path):
     from loco_env.tools import validation
     cases = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
-    assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 11)]
+    assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 12)]
     text = (tmp_path / "validation.md").read_text()
     assert "| claim | thesis (section/figure) | ours | agrees? | class | why (not) |" in text
     assert all(c.claims for c in cases)
@@ -36,7 +36,7 @@ def test_validation_quick_writes_every_case(tmp_path):
         assert c.kind in kinds and (c.kind != validation.REPRODUCED or c.agrees)
         assert c.kind in (validation.REPRODUCED, validation.DISAGREES) or c.why, c.claim  # a class has its reason
     for fig in ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png",
-                "oil_transients.png"):
+                "oil_transients.png", "drives.png"):
         assert (tmp_path / "validation" / fig).is_file(), fig
 
 

@@ -80,40 +80,54 @@ def _im_torque(ps, i_s, D):
     return 1.5 * D[D_P] * (ps.real * i_s.imag - ps.imag * i_s.real)
 
 
-@njit(cache=True, error_model="numpy")
-def _im_advance(xm, vs, wm, he, D, em):
-    """One trapezoidal electrical step of length ``he`` under voltage ``vs`` (complex, V) at shaft
-    speed ``wm`` (rad/s); returns the midpoint torque, N·m, and accumulates the energies."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _im_matrices(wm, he, D):
+    """Coefficients of one trapezoidal step of length ``he`` at shaft speed ``wm``: A of
+    dy/dt = A y + b, y = (ψs, ψr), and (I − he/2 A)⁻¹ (both 2 × 2 complex, row-major)."""
     rs, rr, ls, lr, lm = D[D_RS], D[D_RR], D[D_LS], D[D_LR], D[D_LM]
     det = ls * lr - lm * lm
-    we = D[D_P] * wm
-    # dy/dt = A y + b,  y = (ψs, ψr):  A = [[-rs lr/det, rs lm/det], [rr lm/det, -rr ls/det + j we]]
-    a11 = -rs * lr / det
-    a12 = rs * lm / det
-    a21 = rr * lm / det
-    a22 = complex(-rr * ls / det, we)
-    ps = complex(xm[M_PSA], xm[M_PSB])
-    pr = complex(xm[M_PRA], xm[M_PRB])
+    a11 = complex(-rs * lr / det, 0.0)
+    a12 = complex(rs * lm / det, 0.0)
+    a21 = complex(rr * lm / det, 0.0)
+    a22 = complex(-rr * ls / det, D[D_P] * wm)
     k = 0.5 * he
-    r1 = ps + k * (a11 * ps + a12 * pr) + he * vs
-    r2 = pr + k * (a21 * ps + a22 * pr)
     m11 = 1.0 - k * a11
     m12 = -k * a12
     m21 = -k * a21
     m22 = 1.0 - k * a22
     dm = m11 * m22 - m12 * m21
-    ps_new = (r1 * m22 - m12 * r2) / dm
-    pr_new = (m11 * r2 - m21 * r1) / dm
+    return a11, a12, a21, a22, m22 / dm, -m12 / dm, -m21 / dm, m11 / dm
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _im_step(xm, vs, wm, he, D, em, a11, a12, a21, a22, n11, n12, n21, n22):
+    """One trapezoidal electrical step under voltage ``vs`` (complex, V) with the coefficients of
+    ``_im_matrices``; returns the midpoint torque, N·m, and accumulates the energies."""
+    ps = complex(xm[M_PSA], xm[M_PSB])
+    pr = complex(xm[M_PRA], xm[M_PRB])
+    k = 0.5 * he
+    r1 = ps + k * (a11 * ps + a12 * pr) + he * vs
+    r2 = pr + k * (a21 * ps + a22 * pr)
+    ps_new = n11 * r1 + n12 * r2
+    pr_new = n21 * r1 + n22 * r2
     ps_mid = 0.5 * (ps + ps_new)
     pr_mid = 0.5 * (pr + pr_new)
     i_s, i_r = _im_currents(ps_mid, pr_mid, D)
     te = _im_torque(ps_mid, i_s, D)
     em[ME_INPUT] += 1.5 * (vs.real * i_s.real + vs.imag * i_s.imag) * he
-    em[ME_COPPER] += 1.5 * (rs * abs(i_s) ** 2 + rr * abs(i_r) ** 2) * he
+    em[ME_COPPER] += 1.5 * (D[D_RS] * abs(i_s) ** 2 + D[D_RR] * abs(i_r) ** 2) * he
     em[ME_SHAFT] += te * wm * he
     xm[M_PSA], xm[M_PSB] = ps_new.real, ps_new.imag
     xm[M_PRA], xm[M_PRB] = pr_new.real, pr_new.imag
     return te
+
+
+@njit(cache=True, error_model="numpy")
+def _im_advance(xm, vs, wm, he, D, em):
+    """One trapezoidal electrical step of length ``he`` under voltage ``vs`` (complex, V) at shaft
+    speed ``wm`` (rad/s); returns the midpoint torque, N·m, and accumulates the energies."""
+    a11, a12, a21, a22, n11, n12, n21, n22 = _im_matrices(wm, he, D)
+    return _im_step(xm, vs, wm, he, D, em, a11, a12, a21, a22, n11, n12, n21, n22)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -169,9 +183,10 @@ def _im_averaged(xm, t_ref, wm, h, D, em):
     xm[M_INT] = integ
     n_sub = int(D[D_NSUB])
     he = h / n_sub
+    a11, a12, a21, a22, n11, n12, n21, n22 = _im_matrices(wm, he, D)  # shaft speed frozen over h
     acc = 0.0
     for _ in range(n_sub):
-        acc += _im_advance(xm, v_applied, wm, he, D, em)
+        acc += _im_step(xm, v_applied, wm, he, D, em, a11, a12, a21, a22, n11, n12, n21, n22)
     xm[M_VA], xm[M_VB] = v_cmd.real, v_cmd.imag
     xm[M_TMEAN] = acc / n_sub
     return acc / n_sub
@@ -210,6 +225,7 @@ def _im_switching(xm, t_ref, wm, h, D, em):
     mean torque error (``MEAN_TORQUE_TIME``, bounded by ±2 ΔT).  The optimum switching table picks V_{k+1}, V_{k+2} (raise torque), V_{k−1}, V_{k−2} (lower it) or a zero vector."""
     n_sub = int(D[D_NSUB])
     he = h / n_sub
+    a11, a12, a21, a22, n11, n12, n21, n22 = _im_matrices(wm, he, D)  # shaft speed frozen over h
     band_psi = D[D_FBAND]
     band_t = D[D_TBAND]
     acc = 0.0
@@ -250,7 +266,7 @@ def _im_switching(xm, t_ref, wm, h, D, em):
             step = (1 if c_psi > 0.0 else 2) * (1 if c_t > 0.0 else -1)
             state = ACTIVE_STATES[(k + step) % 6]
         xm[M_SW] = float(state)
-        acc += _im_advance(xm, _inverter_voltage(state, D[D_VDC]), wm, he, D, em)
+        acc += _im_step(xm, _inverter_voltage(state, D[D_VDC]), wm, he, D, em, a11, a12, a21, a22, n11, n12, n21, n22)
     # A comparator sampled at a few tens of kHz leaves a mean-torque bias of a few % (the torque
     # overshoots the band by a sample's rise, and rises and falls at different rates): shift the
     # band's centre by the integral of the mean error (time constant MEAN_TORQUE_TIME).
