@@ -262,3 +262,18 @@ def test_train_py_trains_on_a_detailed_drive(tmp_path):
                 "--eval-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["env_kwargs"]["drive"] == "dc" and meta["timesteps"] >= 256
+
+
+@pytest.mark.parametrize("kind", ["induction", "dc"])
+def test_closed_loop_matches_the_numpy_reference(kind):
+    """The kernel's controller + trapezoidal machine against the NumPy controller + solve_ivp
+    machine: a torque step and a cut at 10 km/h, mean torque per substep within 0.1 % of the step."""
+    from loco_env.physics.motor_reference import averaged_dtc_reference, dc_loop_reference
+
+    p = ModelParams(drive=DriveParams(kind=kind))
+    v = 10.0 / 3.6
+    target = envelope_motor_torque(v, 8, p)
+    t_ref = np.concatenate([np.zeros(5), np.full(60, target), np.full(60, 0.4 * target)])
+    ours = bench(kind, t_ref, v)
+    ref = (averaged_dtc_reference if kind == "induction" else dc_loop_reference)(p, t_ref, motor_speed(v, p))
+    assert np.abs(ours - ref).max() < 1e-3 * target

@@ -589,6 +589,15 @@ def _oscillation(t: np.ndarray, y: np.ndarray, dt: float) -> tuple[float, float]
     return 0.5 * float(osc.max() - osc.min()), float(freq[band][np.argmax(spec[band])])
 
 
+def _mode_of(f: float) -> str:
+    """The model's mode nearest to frequency f (Hz): family, frequency, damping ratio."""
+    modes = modal_analysis()
+    dominant = dominant_dofs(modes)
+    k = int(np.argmin(np.abs(modes.frequency_hz - f)))
+    fam = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k] in dofs), dominant[k])
+    return f"{fam} {modes.frequency_hz[k]:.1f} Hz, ζ = {modes.damping_ratio[k]:.3f}"
+
+
 def case_oscillations(out: Path, quick: bool) -> Case:
     sec = 10.0 if quick else 14.0  # the all-axle wet change comes at 11 km/h: ≈ 8 s in with this controller
     runs = controlled({"pi_creep_bogie": "pi_creep_bogie", "pi_creep": "pi_creep", "notch": "notch"},
@@ -610,10 +619,7 @@ def case_oscillations(out: Path, quick: bool) -> Case:
     near = float(modes.frequency_hz[k_near])
     dominant = dominant_dofs(modes)
     family = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k_near] in dofs), dominant[k_near])
-    def mode_of(f):
-        k = int(np.argmin(np.abs(modes.frequency_hz - f)))
-        fam = next((n for n, dofs in FAMILY_DOFS.items() if dominant[k] in dofs), dominant[k])
-        return f"{fam} {modes.frequency_hz[k]:.1f} Hz, ζ = {modes.damping_ratio[k]:.3f}"
+    mode_of = _mode_of
     bounce = float(min(f for f, d in zip(modes.frequency_hz, dominant) if d in FAMILY_DOFS["bogie vertical"]))
     mean = float(n.mean())
     explain = (f"on wet the bogie PI modulates the axle-1 torque by ±{tq_amp / 1e3:.0f} kN·m at {tq_f:.1f} Hz "
@@ -828,6 +834,18 @@ def case_drives(out: Path, quick: bool) -> Case:
                         "(“after 45 s the locomotive reached its maximum velocity”) on its own model; ours is "
                         "`thesis_low_speed` (dry → wet at 11 km/h, notch 8); neither the initial speed nor the "
                         "train load of that run is printed", "" if ok else NOT_PRINTED))
+    hl = long["induction"]
+    after, t0 = _after_change(hl)
+    sel = after & (hl["time"] > t0 + 5.0) & (hl["time"] < t0 + 25.0)
+    amp_l, f_l = _oscillation(hl["time"][sel], hl["tractive_force"][sel, 0], hl["time"][1] - hl["time"][0])
+    var_l = amp_l / float(hl["tractive_force"][sel, 0].mean())
+    ok = abs(var_l - 0.05) <= 0.02
+    claims.append(Claim("later traction-force variation (5–25 s after the change), detailed drive",
+                        "up to ≈ 5 %, from the creep variations (Paper F §3)", f"{var_l * 100:.1f} % at {f_l:.1f} Hz", ok,
+                        "" if ok else f"the bogie PI keeps the force swinging at {f_l:.1f} Hz (nearest mode: "
+                        f"{_mode_of(f_l)}) on this model, with its bogie pitch ringing at 14 Hz (the settling claim); "
+                        "Paper F's model differs from Table 1 (line 2708)", "" if ok else
+                        THESIS_INCONSISTENCY))
     # Paper A on the DC drive: bogie PI at 6 %, notch 8 from 10 km/h, dry → oil on all axles
     sec_a = 3.0 if quick else 6.0
     amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")
