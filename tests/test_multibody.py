@@ -81,7 +81,8 @@ def test_kernel_impulse_matches_input_matrix():
     x = initial_state(pm, 5.0)
     x[21 + 10:21 + 22:2] *= 1.01  # 1 % creep on every axle
     fpos, fpar = FrictionMap.uniform("dry").packed(p.wear)
-    out = np.zeros((12, 6))
+    from loco_env.physics.layout import N_OUT
+    out = np.zeros((N_OUT, 6))  # the kernel writes every output row: a smaller array is a heap overrun
     y = x.copy()
     kernel._impulse(y, 21, np.zeros(6), 0, pm.P, pm.mdiag, fpos, fpar, 0.0, 0, 0.0, np.empty(kernel.N_SCRATCH),
                     np.empty(6, np.int64), out, True)
