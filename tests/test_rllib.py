@@ -34,7 +34,7 @@ def test_one_ppo_iteration_on_the_native_vector_env():
         algo = ppo_config(num_envs=4, train_batch=256, minibatch=128, epochs=1, seed=3).build_algo()
         env = algo.env_runner.env.unwrapped
         assert isinstance(env, LocoTractionVectorEnv) and env.num_envs == 4
-        weights = {k: np.array(v, copy=True) for k, v in algo.get_module().state_dict().items()}
+        weights = {k: np.asarray(v).copy() for k, v in algo.get_module().state_dict().items()}
         start = time.perf_counter()
         result = algo.train()
         print(f"RLlib PPO iteration (256 env steps): {time.perf_counter() - start:.1f} s")
