@@ -217,7 +217,7 @@ NOTCH_POWER_FRACTIONS: tuple[float, ...] = (0.0, 0.033, 0.096, 0.200, 0.324, 0.4
 
 
 DRIVE_KINDS: tuple[str, ...] = ("envelope", "induction", "induction_dtc", "dc")
-"""Traction drive models (``DriveParams.kind``; docs/model.md §Drives):
+"""Traction drive models (``DriveParams.kind``; docs/model.md §8):
 'envelope' the thesis' simplified drive (the torque follows the notch command, eq. 3.17), 'induction'
 six induction motors under an averaged DTC loop (stator-flux amplitude and angle control with space-vector
 modulation, Paper F ref. [17]), 'induction_dtc' the same motors under switching-level DTC (hysteresis
@@ -235,7 +235,7 @@ class InductionMotorParams:
     voltage limit at 40 km/h, then field weakening to the top speed with ≥ 1.4× torque margin;
     leakage-to-magnetising ratio of the 2250-hp machine of Krause et al., *Analysis of Electric
     Machinery* (Xls/Xm = 0.017); resistances for ≈ 96 % efficiency at the continuous rating
-    (docs/model.md §Drives, the sizing table; ``python -m loco_env.tools.drive_report`` checks it).
+    (docs/model.md §8; the sizing table is in docs/drives.md, from ``python -m loco_env.tools.drive_report``).
     Values are per motor, peak (amplitude-invariant) space-vector quantities."""
 
     pole_pairs: int = 2
@@ -299,7 +299,7 @@ class InductionMotorParams:
 class DCMotorParams:
     """One separately excited DC traction motor with armature and field choppers (Paper A's DC
     locomotive; the paper models only the notch look-up, so the machine is sized here for the same
-    envelope as the AC drive: docs/model.md §Drives).  E = K_m I_f ω, T = K_m I_f I_a."""
+    envelope as the AC drive: docs/model.md §8).  E = K_m I_f ω, T = K_m I_f I_a."""
 
     armature_resistance: float = 0.025
     """R_a (armature, interpoles, compensating winding), Ω (≈ 96 % efficiency at the corner, assumed)."""

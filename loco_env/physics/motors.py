@@ -13,9 +13,12 @@ Averaged DTC (kind 1; DTC-SVM with amplitude and angle control of the stator flu
 Paper F's ref. [17]): once per substep (the control sample Ts = h) the controller reads ψs, ψr
 (ideal estimator) and the last sample's mean torque T̄e, predicts ψs one sample ahead under the
 voltage already commanded (one-sample computational delay), and commands the voltage that moves
-ψs to the reference two samples ahead,   Δδ = (p ωm + ωslip*) Ts + PI(T* − Te)
-    ωslip* = 2 Rr T* / (3 p |ψr|²),   ψ* = min(ψrated, kv Vmax / |p ωm|)   (field weakening)
-    v* = (ψs* − ψs,pred) / Ts + Rs is,   |v*| ≤ Vmax = Vdc / √3              (linear SVM limit)
+ψs to its reference two samples ahead:
+    ψs* = ψ* exp(j(ρr + 2 ωψr Ts + δ*)),   ψ* = min(ψrated, kv Vmax / |p ωm|)   (field weakening)
+    δ* = asin(T* σ Ls Lr / (3/2 p Lm ψ* |ψr|)) + PI(T* − T̄e)                      (load angle)
+    ωψr = p ωm + 2 Rr T* / (3 p |ψr|²)                                          (rotation + slip)
+    v* = (ψs* − ψs,pred) / Ts + Rs is,   |v*| ≤ Vmax = Vdc / √3                (linear SVM limit)
+The inverter current limit scales T* down where |is| exceeds it.
 Switching DTC (kind 2): every ``switching_sample`` a two-level flux comparator and a three-level
 torque comparator pick one of the inverter's eight vectors (2/3 Vdc at k·60°, or a zero vector
 chosen to switch one leg) from the optimum switching table (Fig. 22) by the sector of ψs.
@@ -28,7 +31,7 @@ electrical substep is the trapezoidal rule (implicit, A-stable, second order), s
 form (2×2 complex for the induction machine, triangular for the DC machine).  Evaluated at the
 midpoint state it closes the energy balance exactly: input = Δ(magnetic energy) + copper losses
 + shaft work (accumulated per motor in ``N_MOTOR_ENERGY`` slots).  Iron and inverter losses are
-not modelled (docs/model.md §Drives).
+not modelled (docs/model.md §8).
 """
 from __future__ import annotations
 
