@@ -26,6 +26,14 @@ def test_soak_ci_size():
     assert 0 < rep.max_creep < 20 and rep.max_vertical < 0.05
 
 
+@pytest.mark.parametrize("drive", ["induction", "induction_dtc", "dc"])
+def test_soak_on_the_detailed_drives(drive):
+    """The adversarial action patterns (bang-bang, all ±1, alternating) on every detailed drive:
+    every value finite and within the soak's physical bounds."""
+    rep = soak(copies=12, steps=150, episode_steps=50, seed=5, progress=False, drive=drive)
+    assert rep.steps == 1800 and 0 < rep.max_creep < 20 and rep.max_vertical < 0.05
+
+
 def test_soak_patterns_cover_the_adversarial_cases():
     a = pattern_actions(0, 12, np.random.default_rng(0))
     assert set(PATTERNS) == {"random", "extreme", "bang_bang", "all_max", "all_min", "alternating"}

@@ -4,6 +4,7 @@ actions; every observation, reward and info value checked at every step.
     python -m loco_env.tools.soak                          # full size: 256 copies x 4000 steps = 1 024 000
                                                      # steps, episodes of 1000 steps -> 1024 scenarios
     python -m loco_env.tools.soak --copies 32 --steps 600 --episode-steps 150     # CI size
+    python -m loco_env.tools.soak --drive induction_dtc ...                       # a detailed drive
 
 Copy i plays action pattern i mod 6: ``random`` (uniform), ``extreme`` (uniform over the
 corners ±1), ``bang_bang`` (all axles +1 / −1, switching every 5 steps), ``all_max`` (+1),
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from ..params import DRIVE_KINDS
 from ..physics.multibody import BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, WHEEL_Z_DOFS
 from ..vector import LocoTractionVectorEnv
 
@@ -121,8 +123,10 @@ def main(argv: list[str] | None = None) -> SoakReport:
     ap.add_argument("--episode-steps", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--drive", default=None, choices=DRIVE_KINDS, help="traction drive model (default: 'envelope')")
     args = ap.parse_args(argv)
-    rep = soak(args.copies, args.steps, args.episode_steps, args.seed, progress=not args.no_progress)
+    kw = {"drive": args.drive} if args.drive else {}
+    rep = soak(args.copies, args.steps, args.episode_steps, args.seed, progress=not args.no_progress, **kw)
     print(rep)
     return rep
 
