@@ -12,7 +12,7 @@ field.  ``dataclasses.replace(obj, field=value)`` makes a modified copy.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 GRAVITY = 9.81
@@ -468,3 +468,11 @@ class ModelParams:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")
+
+    def with_drive(self, kind: str) -> "ModelParams":
+        """A copy with ``drive.kind = kind`` (one of ``DRIVE_KINDS``; ``ValueError`` otherwise)."""
+        return replace(self, drive=replace(self.drive, kind=kind))
+
+    def motor_speed(self, v: float) -> float:
+        """Motor shaft speed of a rolling wheelset at train speed v (m/s): v / r_w / R_g, rad/s."""
+        return v / self.loco.wheel_radius / self.drive.gear_ratio

@@ -9,7 +9,7 @@ to a single env seeded s + i.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from gymnasium import spaces
@@ -78,8 +78,7 @@ class TaskConfig:
         if self.drive is not None:
             if self.drive not in DRIVE_KINDS:
                 raise ValueError(f"drive={self.drive!r} is not a drive; choose one of {DRIVE_KINDS}")
-            p = self.params
-            object.__setattr__(self, "params", replace(p, drive=replace(p.drive, kind=self.drive)))
+            object.__setattr__(self, "params", self.params.with_drive(self.drive))
             object.__setattr__(self, "drive", None)  # one home: params.drive.kind
         if not (math.isfinite(self.wear_weight) and self.wear_weight >= 0):
             raise ValueError(f"wear_weight must be finite and >= 0, got {self.wear_weight!r}")

@@ -3,7 +3,6 @@ step responses, steady torque on the notch curves, energy balance, switching vs 
 the switching ripple spectrum, bad input, and every baseline on every drive."""
 from __future__ import annotations
 
-from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
@@ -17,7 +16,7 @@ from loco_env.physics.loco import LocoPhysics
 from loco_env.physics.motor_reference import induction_torque, integrate_open_loop
 from loco_env.scenarios import thesis_low_speed
 from loco_env.tools import drive_report
-from loco_env.tools.drive_report import envelope_motor_torque, motor_speed
+from loco_env.tools.drive_report import envelope_motor_torque, reference_deviation, steady_error, step_metrics
 
 ELECTRIC = DRIVE_KINDS[1:]
 H = ModelParams().substep
@@ -39,7 +38,7 @@ def _induction_open_loop_error(n: int, he: float) -> tuple[float, float]:
     steps against solve_ivp over n steps of he under the same piecewise-constant voltage."""
     k, D, p = packed("induction")
     m = p.drive.induction
-    wm = motor_speed(8.0, p)
+    wm = p.motor_speed(8.0)
     xm = np.zeros(M.N_MOTOR_STATE)
     M.motor_initial_state(k, xm, wm, D)
     ws = m.pole_pairs * wm + 1.5  # a rotating supply, 1.5 rad/s of slip
@@ -67,7 +66,7 @@ def test_induction_machine_matches_scipy_open_loop():
 def test_dc_machine_matches_scipy_open_loop():
     k, D, p = packed("dc")
     m = p.drive.dc
-    wm = motor_speed(5.0, p)
+    wm = p.motor_speed(5.0)
     y0 = np.array([0.0, 60.0])
     volts = np.column_stack([np.linspace(300, 900, 200), np.full(200, 150.0)])
     ref = integrate_open_loop("dc", y0, volts, H / 2, wm, m)
@@ -90,38 +89,20 @@ STEP_LIMITS = {"induction": (3e-3, 10e-3, 0.10), "induction_dtc": (3e-3, 10e-3, 
 @pytest.mark.parametrize("kind", ELECTRIC)
 @pytest.mark.parametrize("v_kmh", [10.0, 60.0])
 def test_torque_step_response(kind, v_kmh):
-    """0 → envelope torque step: 10–90 % rise time and overshoot within the drive's figures."""
-    p = ModelParams()
-    v = v_kmh / 3.6
-    target = envelope_motor_torque(v, 8, p)
-    n = 400
-    t_ref = np.full(n, target)
-    t_ref[:10] = 0.0
-    torque = bench(kind, t_ref, v)
+    """0 → envelope torque step: 10–90 % rise time and overshoot within the drive's figures
+    (``drive_report.step_metrics``: the figures of docs/drives.md)."""
+    rise_ms, overshoot_pct = step_metrics(kind, v_kmh / 3.6)
     rise_low, rise_high, overshoot_limit = STEP_LIMITS[kind]
-    rise_limit = rise_low if v_kmh < 40.0 else rise_high
-    t10 = np.argmax(torque >= 0.1 * target)
-    t90 = np.argmax(torque >= 0.9 * target)
-    assert torque[9] == pytest.approx(0.0, abs=0.02 * target)
-    assert 0 < (t90 - t10) * H <= rise_limit + H
-    assert torque.max() <= (1.0 + overshoot_limit) * target
-
-
-STEADY_SPEEDS_KMH = (3.0, 15.0, 30.0, 55.0, 90.0, 120.0)
+    assert 0 < rise_ms * 1e-3 <= (rise_low if v_kmh < 40.0 else rise_high) + H
+    assert overshoot_pct <= overshoot_limit * 100
 
 
 @pytest.mark.parametrize("kind", ELECTRIC)
 def test_steady_torque_follows_every_notch_curve(kind):
-    """Mean torque over the last 0.25 s of a 1 s hold equals the envelope at each notch (±8) within 2 %."""
-    p = ModelParams()
-    for notch in (*range(1, 9), -4, -8):
-        for v_kmh in STEADY_SPEEDS_KMH:
-            v = v_kmh / 3.6
-            target = envelope_motor_torque(v, notch, p)
-            if abs(target) < 1.0:
-                continue
-            torque = bench(kind, np.full(2000, target), v)
-            assert torque[-500:].mean() == pytest.approx(target, rel=0.02), (notch, v_kmh)
+    """Mean torque over the last 0.25 s of a 1 s hold equals the envelope at notches 1–8, −4, −8 and
+    3–120 km/h within 2 % (``drive_report.steady_error``)."""
+    worst, where = steady_error(kind)
+    assert worst < 2.0, where
 
 
 def test_switching_and_averaged_dtc_agree_in_mean_torque():
@@ -135,18 +116,10 @@ def test_switching_and_averaged_dtc_agree_in_mean_torque():
 
 
 def test_switching_ripple_has_its_energy_above_1_khz():
-    """Torque at every 25 µs comparator sample (substep = one sample): the spectrum of its AC part
-    holds most of its energy above 1 kHz."""
-    p_over = {"substep": InductionMotorParams().switching_sample}
-    p = ModelParams(**p_over)
-    v = 20.0 / 3.6
-    target = envelope_motor_torque(v, 8, p)
-    torque = bench("induction_dtc", np.full(24000, target), v, p_over=p_over)[8000:]
-    ac = torque - torque.mean()
-    power = np.abs(np.fft.rfft(ac)) ** 2
-    freq = np.fft.rfftfreq(ac.size, p_over["substep"])
-    assert power[freq > 1000.0].sum() > 0.5 * power.sum()
-    assert ac.std() > 0.002 * target  # there is a ripple to speak of
+    """Torque at every 25 µs comparator sample (``drive_report.ripple``, 20 km/h, notch 8): the
+    spectrum of its AC part holds most of its energy above 1 kHz, and there is a ripple to speak of."""
+    share, std_pct, _, _ = drive_report.ripple()
+    assert share > 0.5 and std_pct > 0.2
 
 
 # -- energy ---------------------------------------------------------------------------------------
@@ -268,12 +241,4 @@ def test_train_py_trains_on_a_detailed_drive(tmp_path):
 def test_closed_loop_matches_the_numpy_reference(kind):
     """The kernel's controller + trapezoidal machine against the NumPy controller + solve_ivp
     machine: a torque step and a cut at 10 km/h, mean torque per substep within 0.1 % of the step."""
-    from loco_env.physics.motor_reference import averaged_dtc_reference, dc_loop_reference
-
-    p = ModelParams(drive=DriveParams(kind=kind))
-    v = 10.0 / 3.6
-    target = envelope_motor_torque(v, 8, p)
-    t_ref = np.concatenate([np.zeros(5), np.full(60, target), np.full(60, 0.4 * target)])
-    ours = bench(kind, t_ref, v)
-    ref = (averaged_dtc_reference if kind == "induction" else dc_loop_reference)(p, t_ref, motor_speed(v, p))
-    assert np.abs(ours - ref).max() < 1e-3 * target
+    assert reference_deviation(kind) < 1e-3

@@ -201,7 +201,7 @@ def initial_state(pm: PackedModel, speed: float) -> np.ndarray:
     x[pm.layout.peak_speed] = speed
     kind = int(pm.P[P_DRIVE])
     if kind:
-        wm = speed / pm.params.loco.wheel_radius / pm.params.drive.gear_ratio
+        wm = pm.params.motor_speed(speed)
         for j in range(6):
             motor_initial_state(kind, x[pm.layout.motor(j)], wm, pm.P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS])
     return x

@@ -81,11 +81,6 @@ def _hold(rhs, y: np.ndarray, dt: float, extra: int = 1) -> np.ndarray:
     return solve_ivp(f, (0.0, dt), np.append(y, 0.0), method="DOP853", rtol=1e-10, atol=1e-9).y[:, -1]
 
 
-def _base_motor_speed(params, base_speed: float) -> float:
-    """Shaft speed (rad/s) at the train speed ``base_speed`` (m/s)."""
-    return base_speed / params.loco.wheel_radius / params.drive.gear_ratio
-
-
 def averaged_dtc_reference(params, t_ref: np.ndarray, wm: float) -> np.ndarray:
     """The averaged DTC loop of ``motors._im_averaged`` in plain NumPy, the machine integrated
     exactly (solve_ivp) under the held voltage of each sample (h = ``params.substep``); returns the
@@ -95,7 +90,7 @@ def averaged_dtc_reference(params, t_ref: np.ndarray, wm: float) -> np.ndarray:
     det = ls * lr - lm * lm
     p, rs, rr = m.pole_pairs, m.stator_resistance, m.rotor_resistance
     vmax = m.dc_link_voltage / np.sqrt(3)
-    psi_rated = m.voltage_margin * vmax / (p * _base_motor_speed(params, m.base_speed))
+    psi_rated = m.voltage_margin * vmax / (p * params.motor_speed(m.base_speed))
     psi_ref = min(psi_rated, m.voltage_margin * vmax / max(abs(p * wm), 1e-9))
     delta_max = 1.2
     # magnetised at zero torque: ψs = ψ*, ψr = (Lm/Ls) ψ*, voltage Rs is + j p ωm ψs
@@ -133,7 +128,7 @@ def dc_loop_reference(params, t_ref: np.ndarray, wm: float) -> np.ndarray:
     """The DC drive's current loops of ``motors._dc_drive`` in plain NumPy, the machine integrated
     exactly under the held voltages of each sample; returns the mean torque per sample."""
     m, h = params.drive.dc, params.substep
-    w_base = _base_motor_speed(params, m.base_speed)
+    w_base = params.motor_speed(m.base_speed)
     if_ref = m.rated_field_current * np.clip(w_base / max(abs(wm), 1e-9), m.min_field_fraction, 1.0)
     ia, i_f = 0.0, if_ref
     aint, fint = 0.0, m.field_resistance * if_ref

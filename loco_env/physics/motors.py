@@ -338,16 +338,15 @@ def pack_motor(params) -> np.ndarray:
     """The packed motor parameters of ``params.drive`` (``params.ModelParams``), for its substep."""
     from ..params import DRIVE_KINDS
 
-    drive, substep, radius = params.drive, params.substep, params.loco.wheel_radius
+    drive, substep = params.drive, params.substep
     kind = DRIVE_KINDS.index(drive.kind)
     D = np.zeros(N_MOTOR_PARAMS)
-    rw_speed = lambda v: v / radius / drive.gear_ratio  # noqa: E731  train speed -> motor rad/s
     if kind in (DRIVE_INDUCTION, DRIVE_INDUCTION_DTC):
         m = drive.induction
         D[D_RS], D[D_RR] = m.stator_resistance, m.rotor_resistance
         D[D_LS], D[D_LR], D[D_LM] = m.stator_inductance, m.rotor_inductance, m.magnetising_inductance
         D[D_P], D[D_VDC], D[D_KV] = m.pole_pairs, m.dc_link_voltage, m.voltage_margin
-        D[D_PSI] = m.voltage_margin * m.dc_link_voltage / SQRT3 / (m.pole_pairs * rw_speed(m.base_speed))
+        D[D_PSI] = m.voltage_margin * m.dc_link_voltage / SQRT3 / (m.pole_pairs * params.motor_speed(m.base_speed))
         D[D_KP], D[D_TI], D[D_IMAX] = m.torque_gain, m.torque_integral_time, m.current_limit
         if kind == DRIVE_INDUCTION:
             D[D_NSUB] = m.averaged_substeps
@@ -364,7 +363,7 @@ def pack_motor(params) -> np.ndarray:
         D[D_RA], D[D_LA], D[D_RF], D[D_LF], D[D_KM] = (m.armature_resistance, m.armature_inductance,
                                                       m.field_resistance, m.field_inductance, m.field_constant)
         D[D_IFR], D[D_IFMIN] = m.rated_field_current, m.min_field_fraction
-        D[D_VA], D[D_VF], D[D_DC_WBASE] = m.armature_voltage, m.field_voltage, rw_speed(m.base_speed)
+        D[D_VA], D[D_VF], D[D_DC_WBASE] = m.armature_voltage, m.field_voltage, params.motor_speed(m.base_speed)
         D[D_DC_IMAX], D[D_COMM] = m.current_limit, m.commutation_limit
         D[D_WCA], D[D_WCF], D[D_DC_NSUB] = m.current_bandwidth, m.field_bandwidth, m.substeps
     return D

@@ -28,10 +28,6 @@ STEP_SPEEDS_KMH = (10.0, 60.0)
 STEADY_SPEEDS_KMH = (3.0, 15.0, 30.0, 55.0, 90.0, 120.0)
 
 
-def motor_speed(v: float, p: ModelParams) -> float:
-    return v / p.loco.wheel_radius / p.drive.gear_ratio
-
-
 def envelope_motor_torque(v: float, notch: int, p: ModelParams) -> float:
     """The notch envelope at speed v (m/s) as one motor's shaft torque, N·m."""
     return float(tractive_envelope_numpy(v, notch, p.drive)) * p.loco.wheel_radius / 6.0 * p.drive.gear_ratio
@@ -40,10 +36,9 @@ def envelope_motor_torque(v: float, notch: int, p: ModelParams) -> float:
 def bench(kind: str, t_ref: np.ndarray, v: float, params: ModelParams | None = None):
     """One motor at train speed v (m/s) under the shaft-torque references ``t_ref`` (one per substep):
     (mean torque per substep, energy accumulators, magnetic energy before and after)."""
-    p = params or ModelParams()
-    p = ModelParams(drive=DriveParams(kind=kind, induction=p.drive.induction, dc=p.drive.dc), substep=p.substep)
+    p = (params or ModelParams()).with_drive(kind)
     k, D = DRIVE_KINDS.index(kind), M.pack_motor(p)
-    wm = motor_speed(v, p)
+    wm = p.motor_speed(v)
     xm = np.zeros(M.N_MOTOR_STATE)
     M.motor_initial_state(k, xm, wm, D)
     em = np.zeros(M.N_MOTOR_ENERGY)
@@ -91,7 +86,7 @@ def sizing_rows() -> list[str]:
     slip = np.linspace(1e-3, 40.0, 40000)
     for v_kmh in SIZING_SPEEDS_KMH:
         v = v_kmh * KMH
-        wm = motor_speed(v, p)
+        wm = p.motor_speed(v)
         need = envelope_motor_torque(v, 8, p)
         psi = min(D[M.D_PSI], m.voltage_margin * vmax / (m.pole_pairs * wm))
         torque, cur, volt = induction_steady_torque(m, wm, psi, slip)
@@ -112,6 +107,37 @@ def ripple(v_kmh: float = 20.0) -> tuple[float, float, np.ndarray, np.ndarray]:
     power = np.abs(np.fft.rfft(ac)) ** 2
     freq = np.fft.rfftfreq(ac.size, sample)
     return float(power[freq > 1000].sum() / power.sum()), float(ac.std() / tq.mean() * 100), freq, power
+
+
+def efficiency_range(kind: str, seconds: float = 3.0) -> tuple[float, float]:
+    """Lowest and highest ``info["motor_efficiency"]`` over the axles and periods of ``seconds`` of
+    ``thesis_low_speed`` at notch 8 with zero compensation (motoring periods only)."""
+    import gymnasium as gym
+
+    import loco_env  # noqa: F401
+
+    env = gym.make("LocoTraction-v0", drive=kind, scenario="thesis_low_speed")
+    env.reset(seed=0)
+    eff = []
+    for _ in range(int(round(seconds / env.unwrapped.config.control_period))):
+        eff.append(env.step(np.zeros(6, np.float32))[4]["motor_efficiency"])
+    eff = np.asarray(eff)
+    eff = eff[eff > 0]
+    return float(eff.min()), float(eff.max())
+
+
+def reference_deviation(kind: str) -> float:
+    """Largest |kernel − NumPy/SciPy reference| of the mean torque per substep, as a fraction of the
+    step (0 → notch-8 torque → 40 % of it at 10 km/h): ``motor_reference`` re-implements the averaged
+    DTC and the DC current loops around the exactly integrated machine."""
+    from ..physics.motor_reference import averaged_dtc_reference, dc_loop_reference
+
+    p = ModelParams().with_drive(kind)
+    v = 10.0 * KMH
+    target = envelope_motor_torque(v, 8, p)
+    t_ref = np.concatenate([np.zeros(5), np.full(60, target), np.full(60, 0.4 * target)])
+    ref = (averaged_dtc_reference if kind == "induction" else dc_loop_reference)(p, t_ref, p.motor_speed(v))
+    return float(np.abs(bench(kind, t_ref, v)[0] - ref).max() / target)
 
 
 def env_speed(kind: str, copies: int = 0, steps: int = 400) -> float:
@@ -181,7 +207,14 @@ def main(argv: list[str] | None = None) -> str:
         fig.savefig(fig_dir / "ripple_spectrum.png", dpi=80)
         plt.close(fig)
         lines += [f"![ripple]({fig_dir.name}/ripple_spectrum.png)", ""]
-    lines += ["## Speed (env steps per second, zero actions, after warm-up)", "",
+    lines += ["## Efficiency and reference checks", "",
+              "| drive | motor efficiency on `thesis_low_speed` (3 s, notch 8, all axles; copper losses only) | "
+              "closed loop vs NumPy/SciPy reference (max torque error / step) |", "|---|---|---|"]
+    for kind in ELECTRIC:
+        lo, hi = efficiency_range(kind)
+        dev = f"{reference_deviation(kind):.1e}" if kind != "induction_dtc" else "— (switching: mean torque vs averaged, tested)"
+        lines.append(f"| {kind} | {lo:.2f}–{hi:.2f} | {dev} |")
+    lines += ["", "## Speed (env steps per second, zero actions, after warm-up)", "",
               "| drive | single env (`gymnasium.make`) | vector env, 64 copies |", "|---|---|---|"]
     for kind in DRIVE_KINDS:
         lines.append(f"| {kind} | {env_speed(kind):,.0f} | {env_speed(kind, 64, 100):,.0f} |")

@@ -744,12 +744,6 @@ DRIVE_DIFFERENCE = ("Paper F prints neither the motor parameters (it cites [17])
                     "bogie-pitch mode on every drive, before and after the change)")
 
 
-def _drive_params(kind: str, base: ModelParams | None = None) -> ModelParams:
-    from dataclasses import replace
-    p = base or ModelParams()
-    return replace(p, drive=replace(p.drive, kind=kind))
-
-
 def _after_change(h: dict, axle: int = 0) -> tuple[np.ndarray, float]:
     """(mask of samples after the first change of axle's condition, time of the change)."""
     cond = h["condition"][:, axle]
@@ -783,7 +777,7 @@ def case_drives(out: Path, quick: bool) -> Case:
     # the designed gains: with the thesis' gains at 1 ms the bogie PI chatters between zero and full torque
     # on this model (a limit cycle, case 9), which leaves no transient to time
     bogie_pi = {"pi_creep_bogie": lambda env: make("pi_creep_bogie", env)}
-    runs = {k: controlled(bogie_pi, "thesis_low_speed", sec, _drive_params(k))["pi_creep_bogie"]
+    runs = {k: controlled(bogie_pi, "thesis_low_speed", sec, ModelParams().with_drive(k))["pi_creep_bogie"]
             for k in ("envelope", "induction", "induction_dtc")}
     rise = {k: _rise_to_peak(h) for k, h in runs.items()}
     claims = []
@@ -818,7 +812,7 @@ def case_drives(out: Path, quick: bool) -> Case:
                         "excites (case 9); Paper F's model differs from Table 1 (line 2708: its bogie mode is 3.72 Hz)",
                         "" if ok_var and ok_f else THESIS_INCONSISTENCY))
     long_sec = 50.0  # Paper F: settled after ≈ 30 s; the run must be well longer for the measure to mean anything
-    long = {k: controlled(bogie_pi, "thesis_low_speed", long_sec, _drive_params(k))["pi_creep_bogie"]
+    long = {k: controlled(bogie_pi, "thesis_low_speed", long_sec, ModelParams().with_drive(k))["pi_creep_bogie"]
             for k in ("envelope", "induction")}
     settle = {k: _settling_time(v) for k, v in long.items()}
     horizon = long_sec - _after_change(long["induction"])[1] - 3.0  # a later "settling" is the run ending
@@ -851,7 +845,7 @@ def case_drives(out: Path, quick: bool) -> Case:
     amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")
     ha = controlled({"pi_creep_bogie": lambda env: make("pi_creep_bogie", env, gains="thesis", threshold=PAPER_A["threshold"],
                                                         target_offset=0.0, filter_tau=0.0)},
-                    {"friction": amap, "initial_speed": 10.0 * KMH, "notch": 8}, sec_a, _drive_params("dc"))["pi_creep_bogie"]
+                    {"friction": amap, "initial_speed": 10.0 * KMH, "notch": 8}, sec_a, ModelParams().with_drive("dc"))["pi_creep_bogie"]
     t = ha["time"]
     after = t > PAPER_A["switch_s"]
     steady = t > sec_a - 1.0
@@ -880,7 +874,7 @@ def case_drives(out: Path, quick: bool) -> Case:
     for n in notches:
         hn = controlled({"pi_creep": lambda env: make("pi_creep", env, gains="thesis", threshold=OIL_PI_THRESHOLD)},
                         {"friction": fmap, "initial_speed": OIL_SWITCH_KMH * KMH, "notch": n}, 2.0,
-                        _drive_params("dc"))["pi_creep"]
+                        ModelParams().with_drive("dc"))["pi_creep"]
         oil = np.array([c == "oil" for c in hn["condition"][:, 0]])
         peaks[n] = float(hn["creep"][oil, 0].max()) if oil.any() else float("nan")
     order = [peaks[n] for n in notches]
