@@ -101,7 +101,7 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.axle_policy import AxleVecEnv
-    from agents.residual import ResidualVecWrapper, check_residual
+    from agents.residual import ResidualVecWrapper, check_residual, residual_args
     from agents.seeds import EVAL_SEED, check_train_seeds
     from agents.wrappers import ActionModeWrapper, check_action_mode
     from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
@@ -119,7 +119,7 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
         info_keys = (*SB3_INFO_KEYS, "tractive_force") if shared else SB3_INFO_KEYS
 
         def action_map(v):
-            return (AxleVecEnv if shared else ResidualVecWrapper)(v, res_kw["base"], res_kw["scale"], res_kw["target"])
+            return (AxleVecEnv if shared else ResidualVecWrapper)(v, **residual_args(res_kw))
     else:
         def action_map(v):
             return ActionModeWrapper(v, mode, **obs_kw)

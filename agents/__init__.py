@@ -123,9 +123,8 @@ class PPOAgent:
         cols = np.array([names.index(n) for n in mine])
         self._columns = None if np.array_equal(cols, np.arange(len(names))) else cols
         if self.action_mode == "residual":
-            from .residual import Residual
-            cfg = self.residual_config
-            self._residual = Residual(env, cfg["base"], cfg["scale"], cfg["target"])
+            from .residual import Residual, residual_args
+            self._residual = Residual(env, **residual_args(self.residual_config))
         return self
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

@@ -28,6 +28,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from loco_env.reward import axle_rewards
 
 from .residual import Residual, extra_names
+from .wrappers import LOWPASS_ALPHA
 
 N_AXLES = 6
 _AXLE_NAME = re.compile(r"^(.*)_([1-6])$")
@@ -69,10 +70,10 @@ def layout_for(env_names: list[str]) -> AxleLayout:
 class AxleVecEnv(VecEnv):
     """SB3 VecEnv of 6 N axle agents over an SB3 VecEnv of N LocoTraction-v0 copies (residual mode)."""
 
-    def __init__(self, venv, base: str, scale: float, target: str = "torque") -> None:
+    def __init__(self, venv, base: str, scale: float, target: str = "torque", alpha: float = LOWPASS_ALPHA) -> None:
         self.venv = venv
         self.n = venv.num_envs
-        self.residual = Residual(venv, base, scale, target)
+        self.residual = Residual(venv, base, scale, target, alpha)
         self.layout = layout_for(list(venv.get_attr("observation_names")[0]))
         task = venv.venv.task
         self.wear_weight, self.threshold = task.cfg.wear_weight, task.cfg.params.wear.type3_power_density

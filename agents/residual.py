@@ -5,8 +5,8 @@
 
 b_k is the baseline's action (``baselines.make(base, env)``, default the designed ``wear_pi``,
 which reads only the ordinary observation) at the same observation, u_k ∈ [−1, 1] the policy
-output, r_k the low-passed residual (α = ``agents.wrappers.LOWPASS_ALPHA``: a memoryless
-Gaussian policy otherwise chatters, see ``agents/wrappers.py``), ``scale`` its authority as a
+output, r_k the low-passed residual (α: ``alpha``, default ``agents.wrappers.LOWPASS_ALPHA``: a
+memoryless Gaussian policy otherwise chatters, see ``agents/wrappers.py``), ``scale`` its authority as a
 fraction of the env's torque scale.  With ``target: thresholds`` the residual instead scales the
 base's creep and P/A thresholds per axle (``scale`` 0.5: 0.5–1.5 ×, i.e. 2–6 % creep and
 17–51 W/mm² for ``wear_pi``): the agent supervises the designed loop and chooses how hard each
@@ -44,15 +44,20 @@ def extra_names() -> list[str]:
     return [f"base_action_{j}" for j in range(1, 7)] + [f"residual_{j}" for j in range(1, 7)]
 
 
+# the keys of a residual config that build a ``Residual`` (``residual_args``)
+RESIDUAL_ARGS = ("base", "scale", "target", "alpha")
+
+
 def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
-    """``{"base": name, "scale": s, "shared_axles": bool}`` with defaults; ``ValueError`` naming a
-    bad entry.  ``shared_axles``: one policy per axle, learning from the axle's share of the
-    reward (``agents/axle_policy.py``)."""
+    """``{"base": name, "scale": s, "target": t, "alpha": α, "shared_axles": bool}`` with defaults;
+    ``ValueError`` naming a bad entry.  ``alpha``: the residual's low-pass coefficient per control
+    period (time constant ≈ T/α).  ``shared_axles``: one policy per axle, learning from the axle's
+    share of the reward (``agents/axle_policy.py``)."""
     cfg = dict(cfg or {})
-    unknown = set(cfg) - {"base", "scale", "shared_axles", "target"}
+    valid = sorted({*RESIDUAL_ARGS, "shared_axles"})
+    unknown = set(cfg) - set(valid)
     if unknown:
-        raise ValueError(f"residual: unknown keys {sorted(unknown)}; valid: ['base', 'scale', 'shared_axles', "
-                         "'target']")
+        raise ValueError(f"residual: unknown keys {sorted(unknown)}; valid: {valid}")
     target = cfg.get("target", "torque")
     if target not in TARGETS:
         raise ValueError(f"residual target {target!r}: must be one of {list(TARGETS)}")
@@ -66,10 +71,19 @@ def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
     scale = float(cfg.get("scale", DEFAULT_SCALE))
     if not (np.isfinite(scale) and 0.0 < scale <= 2.0):
         raise ValueError(f"residual scale {scale!r}: must lie in (0, 2]")
+    alpha = float(cfg.get("alpha", LOWPASS_ALPHA))
+    if not (np.isfinite(alpha) and 0.0 < alpha <= 1.0):
+        raise ValueError(f"residual alpha {alpha!r}: must lie in (0, 1]")
     if target == "thresholds" and base not in THRESHOLD_BASES:
         raise ValueError(f"residual target 'thresholds' needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
                          f"got {base!r}")
-    return {"base": base, "scale": scale, "shared_axles": shared, "target": target}
+    return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha}
+
+
+def residual_args(cfg: dict[str, Any] | None) -> dict[str, Any]:
+    """The keyword arguments of ``Residual`` (and its wrappers) for a residual config."""
+    full = check_residual(cfg)
+    return {k: full[k] for k in RESIDUAL_ARGS}
 
 
 def observation_space(inner: gym.spaces.Box) -> gym.spaces.Box:
@@ -82,10 +96,11 @@ def observation_space(inner: gym.spaces.Box) -> gym.spaces.Box:
 class Residual:
     """Per-copy residual state over a batch; ``observe`` then ``act`` once per control period."""
 
-    def __init__(self, env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque") -> None:
+    def __init__(self, env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque",
+                 alpha: float = LOWPASS_ALPHA) -> None:
         import baselines
-        cfg = check_residual({"base": base, "scale": scale, "target": target})
-        self.base_name, self.scale, self.target = cfg["base"], cfg["scale"], cfg["target"]
+        cfg = check_residual({"base": base, "scale": scale, "target": target, "alpha": alpha})
+        self.base_name, self.scale, self.target, self.alpha = cfg["base"], cfg["scale"], cfg["target"], cfg["alpha"]
         self.base = baselines.make(self.base_name, env)
         # thresholds target: the base's own thresholds, scaled per axle by m = 1 + scale · r
         self.thresholds = {k: getattr(self.base, k) for k in ("threshold", "wear_threshold") if hasattr(self.base, k)}
@@ -129,7 +144,7 @@ class Residual:
     def act(self, u: np.ndarray) -> np.ndarray:
         """Env actions for policy outputs ``u`` (B, 6), after ``observe`` of the same step."""
         u = np.clip(np.asarray(u, np.float32).reshape(self.r.shape), -1.0, 1.0)
-        self.r = (self.r + LOWPASS_ALPHA * (u - self.r)).astype(np.float32)
+        self.r = (self.r + self.alpha * (u - self.r)).astype(np.float32)
         if self.target == "torque":
             return np.clip(self.b + self.scale * self.r, -1.0, 1.0).astype(np.float32)
         m = 1.0 + self.scale * self.r.astype(np.float64)
@@ -142,9 +157,10 @@ class Residual:
 class ResidualVecWrapper(VecEnvWrapper):
     """The residual mode between an SB3 policy and an SB3 VecEnv of LocoTraction-v0."""
 
-    def __init__(self, venv, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque") -> None:
+    def __init__(self, venv, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque",
+                 alpha: float = LOWPASS_ALPHA) -> None:
         super().__init__(venv, observation_space=observation_space(venv.observation_space))
-        self.residual = Residual(venv, base, scale, target)
+        self.residual = Residual(venv, base, scale, target, alpha)
 
     def reset(self):
         self.residual.r = None
@@ -165,10 +181,10 @@ class ResidualEnvWrapper(gym.Wrapper):
     """The residual mode around a single LocoTraction-v0 env (rl_zoo3's ``env_wrapper``)."""
 
     def __init__(self, env: gym.Env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE,
-                 target: str = "torque") -> None:
+                 target: str = "torque", alpha: float = LOWPASS_ALPHA) -> None:
         super().__init__(env)
         self.observation_space = observation_space(env.observation_space)
-        self.residual = Residual(env, base, scale, target)
+        self.residual = Residual(env, base, scale, target, alpha)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)

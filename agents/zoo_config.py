@@ -30,9 +30,9 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
     residual = cfg.pop("residual", None)
     cfg.pop("critic_warmup", None)  # a train.py callback, not an rl_zoo3 setting
     if mode == "residual":
-        from agents.residual import check_residual
+        from agents.residual import check_residual, residual_args
         res = check_residual(residual)
-        cfg["env_wrapper"] = [{"agents.residual.ResidualEnvWrapper": {k: res[k] for k in ("base", "scale", "target")}}]
+        cfg["env_wrapper"] = [{"agents.residual.ResidualEnvWrapper": residual_args(res)}]
     else:
         cfg["env_wrapper"] = [{"agents.wrappers.ActionModeEnvWrapper": {"mode": mode}}]
     return cfg

@@ -10,7 +10,8 @@ import agents
 import baselines
 import loco_env  # noqa: F401  (registers the env)
 import train
-from agents.residual import Residual, ResidualEnvWrapper, ResidualVecWrapper, check_residual, extra_names
+from agents.residual import (Residual, ResidualEnvWrapper, ResidualVecWrapper, check_residual, extra_names,
+                             residual_args)
 from agents.wrappers import LOWPASS_ALPHA
 from loco_env.sb3 import SB3VecEnv
 from loco_env.vector import LocoTractionVectorEnv
@@ -48,15 +49,19 @@ def test_thresholds_target_scales_the_base_thresholds():
     assert np.all(up >= ref.predict(obs)[0] - 1e-6)
 
 
-def test_residual_is_low_passed_and_scaled():
+@pytest.mark.parametrize("alpha", [None, 0.1])
+def test_residual_is_low_passed_and_scaled(alpha):
+    """r_k = r_{k-1} + α (u_k − r_{k-1}), α the config's ``alpha`` (default LOWPASS_ALPHA)."""
     venv = LocoTractionVectorEnv(num_envs=1)
     obs, _ = venv.reset(seed=0, options={"scenario": "thesis_medium_speed"})
-    res = Residual(venv, "notch", 0.3)  # notch: base action 0, so the action is the scaled residual
+    cfg = {"base": "notch", "scale": 0.3, **({} if alpha is None else {"alpha": alpha})}
+    a = LOWPASS_ALPHA if alpha is None else alpha
+    res = Residual(venv, **residual_args(cfg))  # notch: base action 0, so the action is the scaled residual
     res.observe(obs, None)
-    np.testing.assert_allclose(res.act(np.ones((1, 6))), 0.3 * LOWPASS_ALPHA, rtol=1e-6)
+    np.testing.assert_allclose(res.act(np.ones((1, 6))), 0.3 * a, rtol=1e-6)
     aug = res.observe(obs, None)
-    np.testing.assert_allclose(aug[0, -6:], LOWPASS_ALPHA, rtol=1e-6)  # the policy sees r_{k-1}
-    r2 = LOWPASS_ALPHA + LOWPASS_ALPHA * (1 - LOWPASS_ALPHA)
+    np.testing.assert_allclose(aug[0, -6:], a, rtol=1e-6)  # the policy sees r_{k-1}
+    r2 = a + a * (1 - a)
     np.testing.assert_allclose(res.act(np.full((1, 6), 5.0)), 0.3 * r2, rtol=1e-6)  # u clipped to 1
     res.observe(obs, np.ones(1, bool))  # an episode start forgets the residual
     np.testing.assert_array_equal(res.act(np.zeros((1, 6))), 0.0)
@@ -65,7 +70,8 @@ def test_residual_is_low_passed_and_scaled():
 @pytest.mark.parametrize("cfg, match", [({"base": "bogus"}, "bogus"), ({"base": "oracle"}, "oracle"),
                                         ({"scale": 0.0}, "scale"), ({"scale": float("nan")}, "scale"),
                                         ({"gain": 1}, "gain"), ({"target": "speed"}, "target"),
-                                        ({"target": "thresholds", "base": "fuzzy"}, "fuzzy")])
+                                        ({"target": "thresholds", "base": "fuzzy"}, "fuzzy"),
+                                        ({"alpha": 0.0}, "alpha"), ({"alpha": 1.5}, "alpha")])
 def test_bad_residual_settings_raise(cfg, match):
     with pytest.raises(ValueError, match=match):
         check_residual(cfg)
