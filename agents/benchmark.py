@@ -77,11 +77,33 @@ class SuiteResult:
     wall_s: float = 0.0
 
 
-def build_policy(spec: str, venv):
-    """A baseline name or an agent (shipped name or train.py directory), bound to ``venv`` (any env)."""
+def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
+    """``NAME`` or ``NAME:KEY=VALUE,KEY=VALUE`` (numeric parameters of ``baselines.make``) →
+    (name, parameters); ``None`` when NAME is not a baseline (an agent).  ``ValueError`` names a
+    malformed or non-numeric parameter."""
     import baselines
-    if spec in baselines.NAMES or spec in baselines.PLANNERS:
-        return baselines.make(spec, venv)
+    name, _, rest = spec.partition(":")
+    if name not in baselines.NAMES and name not in baselines.PLANNERS:
+        return None
+    params: dict[str, float] = {}
+    for item in filter(None, rest.split(",")):
+        key, eq, value = item.partition("=")
+        try:
+            params[key.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"baseline spec {spec!r}: parameter {item!r} is not KEY=NUMBER") from None
+        if not eq or not key.strip():
+            raise ValueError(f"baseline spec {spec!r}: parameter {item!r} is not KEY=NUMBER")
+    return name, params
+
+
+def build_policy(spec: str, venv):
+    """A baseline (``NAME`` or ``NAME:KEY=VALUE,...``, see ``parse_baseline_spec``) or an agent
+    (shipped name or train.py directory), bound to ``venv`` (any env)."""
+    import baselines
+    parsed = parse_baseline_spec(spec)
+    if parsed is not None:
+        return baselines.make(parsed[0], venv, **parsed[1])
     import agents
     return agents.load(spec).bind(venv)
 
@@ -361,7 +383,8 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--agents", nargs="*", default=None, help="agents (shipped names or train.py dirs); default: shipped")
-    ap.add_argument("--baselines", nargs="*", default=None, help="baseline names; default: all")
+    ap.add_argument("--baselines", nargs="*", default=None, help="baseline names, or NAME:KEY=VALUE,... with numeric parameters (e.g. "
+                         "wear_pi:threshold=0.03,wear_threshold=25.5); default: all")
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
     ap.add_argument("--episodes", type=int, default=4, help="episodes per thesis scenario")
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")

@@ -113,6 +113,22 @@ def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
     assert "| notch |" in (tmp_path / "benchmark.md").read_text()
 
 
+def test_baseline_specs_carry_parameters():
+    """``NAME:KEY=VALUE,...`` builds the baseline with those parameters; agents parse to None."""
+    from loco_env.vector import LocoTractionVectorEnv
+    assert benchmark.parse_baseline_spec("wear_pi") == ("wear_pi", {})
+    assert benchmark.parse_baseline_spec("wear_pi:threshold=0.03,wear_threshold=25.5") == (
+        "wear_pi", {"threshold": 0.03, "wear_threshold": 25.5})
+    assert benchmark.parse_baseline_spec("ppo") is None
+    pol = benchmark.build_policy("wear_pi:threshold=0.03,wear_threshold=25.5", LocoTractionVectorEnv(num_envs=1))
+    assert (pol.threshold, pol.wear_threshold) == (0.03, 25.5)
+    for bad in ("wear_pi:threshold", "wear_pi:threshold=abc", "wear_pi:=3"):
+        with pytest.raises(ValueError, match="KEY=NUMBER"):
+            benchmark.parse_baseline_spec(bad)
+    with pytest.raises(TypeError):  # an unknown parameter of the baseline
+        benchmark.build_policy("wear_pi:gain=2", LocoTractionVectorEnv(num_envs=1))
+
+
 def test_benchmark_rejects_unknown_scenario():
     with pytest.raises(ValueError, match="unknown scenario"):
         benchmark.suite(1, 1, ["nowhere"])
