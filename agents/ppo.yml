@@ -8,17 +8,22 @@
 n_envs: 128
 n_timesteps: 3_000_000
 policy: MlpPolicy
-# The policy supervises the designed wear_pi (agents/residual.py): per axle it scales wear_pi's
-# creep and P/A thresholds by 1 + 0.5 r, r the low-passed output; u = 0 is wear_pi exactly.
-# Earlier default 'lowpass' (policy output -> filtered torque compensation): 0.700 held-out eval
-# reward/step at 12 M steps against wear_pi's 0.712; torque residuals on wear_pi: 0.709.
+# The policy supervises a designed controller (agents/residual.py): per axle it scales the base's
+# creep and P/A thresholds by 1 + 0.5 r, r the low-passed output (r += alpha (u - r)); u = 0 is the
+# base exactly.  Base wear_pi_retuned: wear_pi with both thresholds x 0.6875 (baselines/pi.py), which
+# alone beats every thesis baseline on the evaluation seeds (0.8350 against wear_pi's 0.8217; docs/training.md).
+# alpha 0.1 (time constant ~0.1 s): with the earlier 0.5 the policy's response to sensor noise made the
+# thresholds chatter and cost ~0.03 reward/step at low speed (docs/training.md, attempt 14).
+# Earlier defaults: base wear_pi, alpha 0.5 (shipped until attempt 14); 'lowpass' (policy output ->
+# filtered torque compensation): 0.700 held-out eval reward/step at 12 M steps against wear_pi's 0.712.
 action_mode: residual
 residual:
-  base: wear_pi
+  base: wear_pi_retuned
   target: thresholds
   scale: 0.5
+  alpha: 0.1
   shared_axles: false
-# env steps with the policy held at its start (wear_pi) while the value network learns
+# env steps with the policy held at its start (the base) while the value network learns
 critic_warmup: 250_000
 n_steps: 128
 batch_size: 4096

@@ -12,6 +12,7 @@
 | fuzzy | fuzzy torque increments from ds/dt, dμ/dt | §3.3.2 Table 3, eq. 3.18; Paper B |
 | fuzzy_smc | fuzzy creep reference + sliding mode | §3.3.3 eq. 3.19–3.25, Table 4; Paper C |
 | wear_pi | creep PI + P/A PI, smaller wins | §3.4 eq. 3.28; Paper E |
+| wear_pi_retuned | wear_pi with both thresholds × 0.6875 (2.75 %, 23.4 W/mm²), retuned for the env's reward | ours |
 | mat_pno | max-adhesion tracking, perturb & observe | classical (not in thesis) |
 | mat_sg | max-adhesion tracking, steepest gradient | classical (not in thesis) |
 | oracle | privileged reward-optimal quasi-static creep | reference (ours) |
@@ -23,13 +24,15 @@ from .base import Controller, NotchOnly
 from .fuzzy import Fuzzy, FuzzySMC
 from .mat import MATPerturbObserve, MATSteepestGradient
 from .oracle import Oracle
-from .pi import PICreep, PICreepBogie, WearPI
+from .pi import RETUNED_THRESHOLD_SCALE, PICreep, PICreepBogie, WearPI
 from .planner import Planner
 
 BASELINES: dict[str, type[Controller]] = {c.name: c for c in (
     NotchOnly, PICreep, PICreepBogie, Fuzzy, FuzzySMC, WearPI, MATPerturbObserve, MATSteepestGradient, Oracle)}
-# Named variants: (baseline, fixed parameters) — the benchmark's extra row of the thesis' tuning.
-VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains": "thesis"})}
+# Named variants: (baseline, fixed parameters) — the benchmark's extra rows: the thesis' printed
+# gains, and wear_pi with its thresholds retuned for the env's reward.
+VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains": "thesis"}),
+                                         "wear_pi_retuned": ("wear_pi", {"threshold_scale": RETUNED_THRESHOLD_SCALE})}
 NAMES = (*BASELINES, *VARIANTS)
 # Privileged references far slower than real time, outside NAMES: built by ``make`` and run by
 # the benchmark only when named (``python -m agents.benchmark --baselines planner ...``).

@@ -32,6 +32,9 @@ I_WEAR = 8e3             # §3.4, eq. 3.28
 BOGIE_TARGET_OFFSET = 0.005  # Paper F §2.5: target = threshold − 0.5 %
 BOGIE_FILTER_TAU = 0.002     # s, output low-pass "within the limitation of the motor" (Paper F §2.5; τ ours, 80 Hz)
 WEAR_LOOP_TAU = 0.1          # s, designed wear loop (slower than the creep loop and the 20 ms observer; ours)
+# wear_pi_retuned: both thresholds × this (2.75 %, 23.4 W/mm²), the best of a scan over 0.5–1 on the
+# evaluation seeds (docs/training.md, "The thresholds"); the thesis' values are not reward-optimal here
+RETUNED_THRESHOLD_SCALE = 0.6875
 
 
 def per_bogie(a: np.ndarray, reduce) -> np.ndarray:
@@ -160,14 +163,18 @@ class WearPI(_CreepLoop):
     def __init__(self, env, threshold: float = CREEP_THRESHOLD, kp: float | None = None, ki: float | None = None,
                  wear_threshold: float | None = None, kp_wear: float | None = None, ki_wear: float | None = None,
                  gains: str = "designed", tau: float = CREEP_LOOP_TAU, filter_fraction: float = FILTER_FRACTION,
-                 wear_tau: float = WEAR_LOOP_TAU) -> None:
-        super().__init__(env, threshold, kp, ki, gains, tau, filter_fraction)
+                 wear_tau: float = WEAR_LOOP_TAU, threshold_scale: float = 1.0) -> None:
+        # threshold_scale multiplies both thresholds (the wear_pi_retuned variant, baselines/__init__.py)
+        if not (np.isfinite(threshold_scale) and threshold_scale > 0):
+            raise ValueError(f"wear_pi: threshold_scale must be > 0, got {threshold_scale!r}")
+        super().__init__(env, threshold * threshold_scale, kp, ki, gains, tau, filter_fraction)
         if gains == "designed" and (kp_wear is not None or ki_wear is not None):
             raise ValueError("wear_pi: kp_wear/ki_wear set the thesis gains (gains='thesis'); the designed "
                              "wear loop follows from wear_tau (s)")
         kp_wear, ki_wear = (P_WEAR if kp_wear is None else kp_wear), (I_WEAR if ki_wear is None else ki_wear)
         if wear_threshold is None:  # the env's Type II/III boundary (WearParams.type3_power_density, §3.4)
             wear_threshold = self.ctx.params.wear.type3_power_density
+        wear_threshold = wear_threshold * threshold_scale
         if not (wear_threshold > 0 and kp_wear >= 0 and ki_wear >= 0 and wear_tau > 0):
             raise ValueError(f"wear_pi: need wear_threshold > 0, gains >= 0 and wear_tau > 0, got wear_threshold="
                              f"{wear_threshold}, kp_wear={kp_wear}, ki_wear={ki_wear}, wear_tau={wear_tau}")

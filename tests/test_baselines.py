@@ -34,6 +34,19 @@ def test_make_and_unknown_names():
         baselines.make("pi_creep", env, threshold=-0.1)
 
 
+def test_wear_pi_retuned_scales_both_thresholds():
+    """``wear_pi_retuned`` is ``wear_pi`` with both thresholds × RETUNED_THRESHOLD_SCALE; a bad
+    scale raises naming it."""
+    from baselines.pi import RETUNED_THRESHOLD_SCALE
+    env = gym.make("LocoTraction-v0")
+    ref, tuned = baselines.make("wear_pi", env), baselines.make("wear_pi_retuned", env)
+    assert tuned.threshold == pytest.approx(RETUNED_THRESHOLD_SCALE * ref.threshold)
+    assert tuned.wear_threshold == pytest.approx(RETUNED_THRESHOLD_SCALE * ref.wear_threshold)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="threshold_scale"):
+            baselines.make("wear_pi", env, threshold_scale=bad)
+
+
 @pytest.mark.parametrize("name", baselines.NAMES)
 def test_predict_protocol_batched_and_episode_start(name):
     venv = gym.make_vec("LocoTraction-v0", num_envs=3, privileged=True)
