@@ -25,9 +25,9 @@ def test_zoo_config_is_derived_from_ppo_yml():
         if key not in ("action_mode", "env_kwargs", "residual", "critic_warmup"):
             assert hp[key] == value, key
     if cfg["action_mode"] == "residual":
-        from agents.residual import check_residual
+        from agents.residual import RESIDUAL_ARGS, check_residual
         res = check_residual(cfg.get("residual"))
-        want = {"agents.residual.ResidualEnvWrapper": {k: res[k] for k in ("base", "scale", "target")}}
+        want = {"agents.residual.ResidualEnvWrapper": {k: res[k] for k in RESIDUAL_ARGS}}
     else:
         want = {"agents.wrappers.ActionModeEnvWrapper": {"mode": cfg["action_mode"]}}
     assert hp["env_wrapper"] == [want] and "critic_warmup" not in hp
