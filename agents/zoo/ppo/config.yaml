@@ -3,9 +3,10 @@ n_timesteps: 3000000
 policy: MlpPolicy
 action_mode: residual
 residual:
-  base: wear_pi
+  base: wear_pi_retuned
   target: thresholds
   scale: 0.5
+  alpha: 0.1
   shared_axles: false
 critic_warmup: 250000
 n_steps: 128

@@ -1,0 +1,32 @@
+n_envs: 128
+n_timesteps: 3000000
+policy: MlpPolicy
+action_mode: residual
+residual:
+  base: wear_pi
+  target: thresholds
+  scale: 0.5
+  shared_axles: false
+critic_warmup: 250000
+n_steps: 128
+batch_size: 4096
+n_epochs: 10
+gamma: 0.98
+gae_lambda: 0.95
+learning_rate: 0.0003
+clip_range: 0.2
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
+policy_kwargs:
+  net_arch:
+  - 64
+  - 64
+  log_std_init: -1.0
+normalize:
+  norm_obs: true
+  norm_reward: true
+  clip_obs: 10.0
+env_kwargs: {}
+seed: 0
+hyperparams_file: /work/main/agents/ppo.yml
