@@ -87,13 +87,13 @@ def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
         return None
     params: dict[str, float] = {}
     for item in filter(None, rest.split(",")):
-        key, eq, value = item.partition("=")
+        key, eq, value = (part.strip() for part in item.partition("="))
         try:
-            params[key.strip()] = float(value)
+            if not (eq and key):
+                raise ValueError
+            params[key] = float(value)
         except ValueError:
             raise ValueError(f"baseline spec {spec!r}: parameter {item!r} is not KEY=NUMBER") from None
-        if not eq or not key.strip():
-            raise ValueError(f"baseline spec {spec!r}: parameter {item!r} is not KEY=NUMBER")
     return name, params
 
 

@@ -12,6 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import loco_env as le
+from loco_env.params import DRIVE_KINDS
 from loco_env.params import CONDITIONS
 from loco_env.scenarios import SCENARIO_NAMES
 from loco_env.tools.soak import PATTERNS, SoakFailure, pattern_actions, soak
@@ -26,7 +27,7 @@ def test_soak_ci_size():
     assert 0 < rep.max_creep < 20 and rep.max_vertical < 0.05
 
 
-@pytest.mark.parametrize("drive", ["induction", "induction_dtc", "dc"])
+@pytest.mark.parametrize("drive", DRIVE_KINDS[1:])  # every kind but the envelope
 def test_soak_on_the_detailed_drives(drive):
     """The adversarial action patterns (bang-bang, all ±1, alternating) on every detailed drive:
     every value finite and within the soak's physical bounds."""
