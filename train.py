@@ -42,7 +42,7 @@ DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
 OUTPUT_DEFAULT = "runs/ppo"
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "residual", "critic_warmup",
-                "hyperparams_file")
+                "hyperparams_file", "algo", "frame_stack")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -82,6 +82,15 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     for key in ("n_envs", "n_timesteps"):
         if not (isinstance(cfg.get(key), int) and cfg[key] >= 1):
             raise ValueError(f"{key} must be a positive integer, got {cfg.get(key)!r}")
+    from agents.algorithms import DEFAULT_ALGORITHM, check_algorithm, check_frame_stack
+    cfg["algo"] = check_algorithm(cfg.get("algo", DEFAULT_ALGORITHM))
+    cfg["frame_stack"] = check_frame_stack(cfg.get("frame_stack", 1))
+    policy = cfg.get("policy")
+    if policy is not None and cfg["algo"] == "recurrent_ppo" and "Lstm" not in str(policy):
+        raise ValueError(f"algo 'recurrent_ppo' with policy {policy!r}: give a recurrent policy "
+                         "(policy=MlpLstmPolicy)")
+    if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
+        raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
     return cfg
 
 
@@ -135,17 +144,23 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
 
 
 def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: str | None = None):
-    """A fresh SB3 PPO for ``venv`` with the config's PPO keyword arguments and seed."""
-    from stable_baselines3 import PPO
-    ppo_kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
-    return PPO(cfg.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=verbose,
-               tensorboard_log=tensorboard_log, device="cpu", **ppo_kwargs)
+    """A fresh model of the config's ``algo`` (default SB3 PPO) for ``venv`` with the config's
+    keyword arguments and seed."""
+    from agents.algorithms import DEFAULT_ALGORITHM, algorithm_class, default_policy
+    algo = cfg.get("algo", DEFAULT_ALGORITHM)
+    kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
+    return algorithm_class(algo)(cfg.get("policy", default_policy(algo)), venv, seed=cfg["seed"], verbose=verbose,
+                                 tensorboard_log=tensorboard_log, device="cpu", **kwargs)
 
 
 def config_callbacks(cfg: dict[str, Any], per: int) -> list:
     """Callbacks a config asks for: ``critic_warmup`` (env steps with the policy held fixed, the value
     network learning alone; ``per`` SB3 agents per env copy)."""
+    from agents.algorithms import is_on_policy
     from agents.callbacks import CriticWarmup
+    if cfg.get("critic_warmup") and not is_on_policy(cfg.get("algo", "ppo")):
+        raise ValueError(f"critic_warmup {cfg['critic_warmup']!r}: only for the on-policy algorithms (PPO, "
+                         f"RecurrentPPO), not algo {cfg['algo']!r}")
     return [CriticWarmup(int(cfg["critic_warmup"]) * per)] if cfg.get("critic_warmup") else []
 
 
@@ -154,6 +169,7 @@ def run_metadata(cfg: dict[str, Any], venv) -> dict[str, Any]:
     return {"env_kwargs": cfg["env_kwargs"], "observation_names": list(venv.get_attr("observation_names")[0]),
             "observation_scales": [float(s) for s in venv.get_attr("observation_scales")[0]],
             "action_mode": cfg.get("action_mode", "absolute"),
+            "algo": cfg.get("algo", "ppo"), "frame_stack": cfg.get("frame_stack", 1),
             **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {})}
 
 
@@ -227,22 +243,27 @@ def checkpoint_vecnormalize(checkpoint: Path) -> Path:
     return pkl
 
 
-def trained_action_mode(checkpoint: Path, default: str) -> str:
-    """The action parameterisation a checkpoint was trained with (its run's config.yaml, next to
-    ``model.zip`` or one level above ``checkpoints/``); ``default`` if there is none."""
+# config entries a checkpoint fixes (how it acts, learns and remembers), with the value an old run lacking them had
+TRAINED_KEYS = {"action_mode": "absolute", "algo": "ppo", "frame_stack": 1}
+
+
+def trained_settings(checkpoint: Path) -> dict[str, Any]:
+    """The entries of ``TRAINED_KEYS`` a checkpoint was trained with (its run's config.yaml, next to
+    ``model.zip`` or one level above ``checkpoints/``); ``{}`` if there is none."""
     for d in ([checkpoint] if checkpoint.is_dir() else [checkpoint.parent, checkpoint.parent.parent]):
         cfg = d / "config.yaml"
         if cfg.is_file():
-            return (yaml.safe_load(cfg.read_text()) or {}).get("action_mode", "absolute")
-    return default
+            saved = yaml.safe_load(cfg.read_text()) or {}
+            return {k: saved.get(k, v) for k, v in TRAINED_KEYS.items()}
+    return {}
 
 
 def train(args: argparse.Namespace) -> Path:
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.algorithms import algorithm_class, stack_frames
     from agents.callbacks import DomainMetricsCallback
 
     run_dir = Path(args.resume) if args.resume else None
@@ -255,8 +276,9 @@ def train(args: argparse.Namespace) -> Path:
         if args.output == OUTPUT_DEFAULT:
             args.output = str(run_dir)
     cfg = resolve_config(args)
-    if resume is not None and "action_mode" not in parse_kv(args.params, "--params"):
-        cfg["action_mode"] = trained_action_mode(resume, cfg.get("action_mode", "absolute"))
+    if resume is not None:  # act, learn and remember as the checkpoint did, unless --params says otherwise
+        given = parse_kv(args.params, "--params")
+        cfg.update({k: v for k, v in trained_settings(resume).items() if k not in given})
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(args.torch_threads)
@@ -273,11 +295,14 @@ def train(args: argparse.Namespace) -> Path:
         ckpt = resume
         pkl = checkpoint_vecnormalize(ckpt)
         venv = VecNormalize.load(str(pkl), venv.venv)
-        model = PPO.load(str(ckpt / "model.zip" if ckpt.is_dir() else ckpt), env=venv,
-                         tensorboard_log=args.tensorboard_log, device="cpu")
+        venv = stack_frames(venv, cfg["frame_stack"])
+        model = algorithm_class(cfg["algo"]).load(str(ckpt / "model.zip" if ckpt.is_dir() else ckpt), env=venv,
+                                                  tensorboard_log=args.tensorboard_log, device="cpu")
         print(f"resumed from {ckpt} at {model.num_timesteps} timesteps")
     else:
+        venv = stack_frames(venv, cfg["frame_stack"])
         model = build_model(cfg, venv, args.verbose, args.tensorboard_log)
+    eval_env = stack_frames(eval_env, cfg["frame_stack"])
     n_envs = cfg["n_envs"]
     per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
     callbacks = [DomainMetricsCallback(), *config_callbacks(cfg, per)]
@@ -296,20 +321,21 @@ def train(args: argparse.Namespace) -> Path:
                 progress_bar=not args.no_progress, reset_num_timesteps=resume is None,
                 tb_log_name=out.name)
     wall = time.perf_counter() - t0
-    _atomic(lambda t: venv.save(str(t)), out / "vecnormalize.pkl")
+    _atomic(lambda t: model.get_vec_normalize_env().save(str(t)), out / "vecnormalize.pkl")
     tmp = out / "model.tmp.zip"
     model.save(str(tmp))
     os.replace(tmp, out / "model.zip")
     run = run_metadata(cfg, venv)
     meta = {
-        "algorithm": "PPO", "timesteps": int(model.num_timesteps) // per, "seed": cfg["seed"], "n_envs": n_envs,
+        "algorithm": type(model).__name__, "timesteps": int(model.num_timesteps) // per, "seed": cfg["seed"], "n_envs": n_envs,
         "wall_time_s": round(wall, 1), "steps_per_second": round(steps / per / wall, 1) if wall > 0 else None,
         "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
         "python": platform.python_version(), "env_kwargs": run["env_kwargs"],
         "observation_names": run["observation_names"], "observation_scales": run["observation_scales"],
         "resumed_from": str(resume) if resume is not None else None,
-        "action_mode": run["action_mode"], **({"residual": run["residual"]} if "residual" in run else {}),
+        "action_mode": run["action_mode"], "algo": run["algo"], "frame_stack": run["frame_stack"],
+        **({"residual": run["residual"]} if "residual" in run else {}),
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     venv.close()

@@ -6,8 +6,10 @@
     actions, _ = agent.predict(obs, deterministic=True)
 
 A loaded agent normalises observations with the ``VecNormalize`` statistics saved at
-training (frozen), takes the deterministic PPO output and maps it to env actions with the
-action parameterisation it was trained with (``agents/wrappers.py``).  ``bind(env)`` lets it read
+training (frozen), stacks them if it was trained with ``frame_stack``, takes the deterministic
+output of its algorithm (PPO, RecurrentPPO with its LSTM state, TQC: ``agents/algorithms.py``) and
+maps it to env actions with the action parameterisation it was trained with (``agents/wrappers.py``).
+Agents with memory (frame stack, LSTM, residual) forget it where ``episode_start`` is true.  ``bind(env)`` lets it read
 observations of an env whose layout differs (e.g. ``privileged=True``, as the benchmark
 uses for the oracle): it picks its own columns by observation name.
 
@@ -72,20 +74,18 @@ def available() -> list[str]:
 
 
 class PPOAgent:
-    """A trained SB3 PPO policy with frozen observation normalisation (predictor protocol)."""
+    """A trained SB3 policy (PPO by default; the run's ``algo``) with frozen observation
+    normalisation (predictor protocol)."""
 
     def __init__(self, directory: Path) -> None:
-        from stable_baselines3 import PPO
         from stable_baselines3.common.vec_env import VecNormalize
+
+        from .algorithms import FrameStacker, algorithm_class, check_algorithm, is_recurrent
         self.directory = Path(directory)
         self.name = self.directory.name
         zip_path, pkl_path = self.directory / "model.zip", self.directory / "vecnormalize.pkl"
         if not zipfile.is_zipfile(zip_path):
             raise ValueError(f"{zip_path}: not a zip archive (truncated or not an SB3 model)")
-        try:
-            self.model = PPO.load(str(zip_path), device="cpu")
-        except Exception as exc:  # a zip that is not an SB3 PPO model
-            raise ValueError(f"{zip_path}: not a loadable SB3 PPO model ({type(exc).__name__}: {exc})") from exc
         try:
             with open(pkl_path, "rb") as fh:
                 self.vecnormalize = pickle.load(fh)  # SB3 drops the wrapped env when pickling
@@ -99,6 +99,15 @@ class PPOAgent:
             self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
         except json.JSONDecodeError as exc:
             raise ValueError(f"{meta}: not valid JSON ({exc})") from exc
+        self.algo = check_algorithm(self.metadata.get("algo", "ppo"))
+        try:
+            self.model = algorithm_class(self.algo).load(str(zip_path), device="cpu")
+        except Exception as exc:  # a zip that is not an SB3 model of the run's algorithm
+            raise ValueError(f"{zip_path}: not a loadable SB3 {self.algo} model ({type(exc).__name__}: {exc})") from exc
+        self._stacker = FrameStacker(self.metadata.get("frame_stack", 1))
+        self._recurrent = is_recurrent(self.algo)
+        self._lstm_state = None  # RecurrentPPO: the LSTM's (hidden, cell) per copy
+        self._lstm_n = 0
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
         self._columns: np.ndarray | None = None
@@ -138,7 +147,7 @@ class PPOAgent:
                 self._layout = layout_for(self.observation_names or observation_names(False))
             want = len(self.observation_names or observation_names(False))
         else:
-            want = self.model.observation_space.shape[0] - (12 if residual else 0)
+            want = self.model.observation_space.shape[0] // self._stacker.k - (12 if residual else 0)
         if obs.shape[-1] != want:
             raise ValueError(f"agent {self.name} expects {want} observation entries, got {obs.shape[-1]}; "
                              "use agent.bind(env) for an env with a different layout")
@@ -150,17 +159,35 @@ class PPOAgent:
             aug = self._residual.observe(full, episode_start, policy_obs=obs)
             if shared:  # one row per axle, then back to (B, 6)
                 aug = self._layout.split(aug)
-            u, _ = self.model.predict(self.vecnormalize.normalize_obs(aug), deterministic=deterministic)
+            u = self._policy(self.vecnormalize.normalize_obs(aug), episode_start, deterministic)
             act = self._residual.act(np.asarray(u).reshape(-1, 6))
             return (act[0] if single else act), state
-        norm = self.vecnormalize.normalize_obs(obs)
-        u, _ = self.model.predict(norm, deterministic=deterministic)
+        u = self._policy(self.vecnormalize.normalize_obs(obs), episode_start, deterministic)
         return to_env_action(u, obs, self.action_mode, self._mode_columns), state
 
+    def _policy(self, norm: np.ndarray, episode_start, deterministic: bool) -> np.ndarray:
+        """The model's output for normalised observations (B, n) or (n,), through the frame stack and
+        the LSTM state of each copy (both reset where ``episode_start`` is true, or for a new batch size)."""
+        single = norm.ndim == 1
+        x = norm[None] if single else norm
+        n = x.shape[0]
+        start = np.zeros(n, bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool), (n,))
+        x = self._stacker(x, start)
+        if self._recurrent:
+            if self._lstm_state is None or self._lstm_n != n:
+                self._lstm_state, self._lstm_n, start = None, n, np.ones(n, bool)
+            u, self._lstm_state = self.model.predict(x, state=self._lstm_state, episode_start=start,
+                                                     deterministic=deterministic)
+        else:
+            u, _ = self.model.predict(x, deterministic=deterministic)
+        return u[0] if single else u
+
     def reset(self) -> None:
-        """Forget the residual mode's memories (the other modes are stateless)."""
+        """Forget every memory: the residual's, the frame stack, the LSTM state."""
         if self._residual is not None:
             self._residual.r = None
+        self._stacker.reset()
+        self._lstm_state = None
 
 
 def load(name_or_path: str | Path) -> PPOAgent:

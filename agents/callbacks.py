@@ -58,6 +58,8 @@ class CriticWarmup(BaseCallback):
 
     def _policy_parameters(self):
         p = self.model.policy
+        if getattr(p, "lstm_actor", None) is not None and not getattr(p, "shared_lstm", False):
+            yield from p.lstm_actor.parameters()  # RecurrentPPO: the actor's own LSTM
         yield from p.mlp_extractor.policy_net.parameters()
         yield from p.action_net.parameters()
         if hasattr(p, "log_std"):

@@ -1,0 +1,97 @@
+"""The learning algorithms ``train.py`` can run (config key ``algo``) and the observation memory
+(config key ``frame_stack``); ``agents.load`` reads both back from a run's metadata.
+
+    algo: ppo            # stable-baselines3 PPO (the default)
+    algo: recurrent_ppo  # sb3-contrib RecurrentPPO (an LSTM before the policy and value heads)
+    algo: tqc            # sb3-contrib TQC (off-policy, distributional critics)
+    frame_stack: 4       # the policy sees the last 4 normalised observations (SB3 VecFrameStack)
+
+The friction under each axle is not observed: a policy must infer it from the history of creep and
+adhesion.  ``frame_stack`` and ``recurrent_ppo`` give the policy that history (issue 13, "Memory");
+the low-passed residual (``agents/residual.py``) carries only its own output.
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+# name -> (module, class, default policy, on-policy?)
+ALGORITHMS: dict[str, tuple[str, str, str, bool]] = {
+    "ppo": ("stable_baselines3", "PPO", "MlpPolicy", True),
+    "recurrent_ppo": ("sb3_contrib", "RecurrentPPO", "MlpLstmPolicy", True),
+    "tqc": ("sb3_contrib", "TQC", "MlpPolicy", False),
+}
+DEFAULT_ALGORITHM = "ppo"
+MAX_FRAME_STACK = 64
+
+
+def check_algorithm(name: Any) -> str:
+    """``name`` if it is a known algorithm, else ``ValueError`` naming it and the valid ones."""
+    if name not in ALGORITHMS:
+        raise ValueError(f"unknown algo {name!r}; valid: {list(ALGORITHMS)}")
+    return name
+
+
+def check_frame_stack(k: Any) -> int:
+    """The number of stacked observations, an integer in [1, MAX_FRAME_STACK] (1: no stack)."""
+    if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= MAX_FRAME_STACK:
+        raise ValueError(f"frame_stack {k!r}: must be an integer in [1, {MAX_FRAME_STACK}]")
+    return k
+
+
+def algorithm_class(name: str):
+    """The SB3 / sb3-contrib class of algorithm ``name``."""
+    module, cls, _, _ = ALGORITHMS[check_algorithm(name)]
+    try:
+        return getattr(importlib.import_module(module), cls)
+    except ImportError as exc:  # sb3-contrib is in the train extra, but a user may lack it
+        raise ImportError(f"algo {name!r} needs {module} (pip install -e '.[train]')") from exc
+
+
+def default_policy(name: str) -> str:
+    return ALGORITHMS[check_algorithm(name)][2]
+
+
+def is_recurrent(name: str) -> bool:
+    return check_algorithm(name) == "recurrent_ppo"
+
+
+def is_on_policy(name: str) -> bool:
+    return ALGORITHMS[check_algorithm(name)][3]
+
+
+def stack_frames(venv, k: int):
+    """``venv`` behind SB3's ``VecFrameStack`` of ``k`` observations (``venv`` itself for k = 1)."""
+    if check_frame_stack(k) == 1:
+        return venv
+    from stable_baselines3.common.vec_env import VecFrameStack
+    return VecFrameStack(venv, k)
+
+
+class FrameStacker:
+    """The stack of a deployed agent, as ``VecFrameStack`` builds it in training (oldest first;
+    a copy starting an episode is zeroed, then gets the new observation last)."""
+
+    def __init__(self, k: int) -> None:
+        self.k = check_frame_stack(k)
+        self._stack = None
+
+    def __call__(self, obs, episode_start=None):
+        import numpy as np
+        from gymnasium import spaces
+        from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
+        obs = np.asarray(obs, np.float32)
+        n = obs.shape[0]
+        if self.k == 1:
+            return obs
+        if self._stack is None or self._stack.stacked_obs.shape[0] != n:
+            box = spaces.Box(-np.inf, np.inf, (obs.shape[1],), np.float32)
+            self._stack = StackedObservations(n, self.k, box)
+            return self._stack.reset(obs).copy()
+        done = np.zeros(n, bool) if episode_start is None else np.asarray(episode_start, bool).reshape(n)
+        # VecFrameStack reads the terminal observation of a finished copy; a deployed agent has none
+        infos = [{"terminal_observation": obs[i]} if done[i] else {} for i in range(n)]
+        return self._stack.update(obs, done, infos)[0].copy()
+
+    def reset(self) -> None:
+        self._stack = None

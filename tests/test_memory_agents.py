@@ -1,0 +1,133 @@
+"""Agents with memory and other algorithms (agents/algorithms.py): frame stack, RecurrentPPO, TQC.
+Tiny real training runs through train.py; the loaded agents act as they did in training."""
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+import agents
+import train
+from agents.algorithms import FrameStacker, check_algorithm, check_frame_stack, stack_frames
+from loco_env.sb3 import SB3VecEnv
+from loco_env.vector import LocoTractionVectorEnv
+
+
+
+def tiny(*params: str) -> list[str]:
+    """train.py arguments of a tiny run of the default config with ``params`` overridden."""
+    return ["-n", "512", "--n-envs", "4", "-p", "n_steps=64", "batch_size=128", "n_epochs=1", "critic_warmup=128",
+            *params, "--env-kwargs", "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "256",
+            "--no-progress", "-v", "0"]
+
+
+def _rollout(agent, steps=30, seed=5):
+    venv = LocoTractionVectorEnv(num_envs=2, max_episode_steps=steps + 1)
+    agent.bind(venv)
+    obs, _ = venv.reset(seed=[seed, seed + 1], options={"scenario": "thesis_low_speed"})
+    out = []
+    for t in range(steps):
+        act, _ = agent.predict(obs, episode_start=np.ones(2, bool) if t == 0 else None)
+        out.append(act)
+        obs, *_ = venv.step(act)
+    return np.array(out)
+
+
+@pytest.fixture(scope="module", params=[["frame_stack=3"], ["algo=recurrent_ppo", "policy=MlpLstmPolicy"]],
+                ids=["frame_stack", "recurrent_ppo"])
+def memory_run(request, tmp_path_factory):
+    out = tmp_path_factory.mktemp("mem") / "run"
+    train.main([*tiny(*request.param), "-o", str(out)])
+    return out
+
+
+def test_memory_agent_records_and_replays_its_settings(memory_run):
+    meta = json.loads((memory_run / "metadata.json").read_text())
+    a = agents.load(memory_run)
+    assert a.algo == meta["algo"] and a._stacker.k == meta["frame_stack"]
+    assert (meta["algo"], meta["frame_stack"]) in {("ppo", 3), ("recurrent_ppo", 1)}
+    first = _rollout(a)
+    again = _rollout(agents.load(memory_run))
+    np.testing.assert_array_equal(first, again)  # same agent, same episode: same actions, bit for bit
+    a.reset()
+    np.testing.assert_array_equal(_rollout(a), first)  # reset forgets the memory
+
+
+def test_memory_agent_acts_as_in_training(memory_run):
+    """A deployed agent, fed the raw observations, steps its env exactly as the training wrappers
+    (residual -> frozen VecNormalize -> VecFrameStack, LSTM state carried) step a twin env, across an
+    episode end: same rewards and ends, bit for bit."""
+    import yaml
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.residual import ResidualVecWrapper, residual_args
+    cfg = yaml.safe_load((memory_run / "config.yaml").read_text())
+    a = agents.load(memory_run)
+    twin = SB3VecEnv(2, fixed_seed=123, **cfg["env_kwargs"])
+    chain = VecNormalize.load(str(memory_run / "vecnormalize.pkl"),
+                              ResidualVecWrapper(twin, **residual_args(cfg["residual"])))
+    chain.training, chain.norm_reward = False, False
+    chain = stack_frames(chain, cfg["frame_stack"])
+    env = SB3VecEnv(2, fixed_seed=123, **cfg["env_kwargs"])
+    a.bind(env)
+    seen = []  # what the deployed agent hands its model, and what the model answers
+    model_predict = a.model.predict
+
+    def spy(x, **kw):
+        out = model_predict(x, **kw)
+        seen.append((np.array(x), np.array(out[0])))
+        return out
+
+    a.model.predict = spy
+    obs, raw = chain.reset(), env.reset()
+    state, start = None, np.ones(2, bool)
+    ends = 0
+    for _ in range(130):  # max_episode_steps 100: crosses an episode end
+        u, state = model_predict(obs, state=state, episode_start=start, deterministic=True)
+        act, _ = a.predict(raw, episode_start=start)
+        np.testing.assert_array_equal(seen[-1][0], obs)  # the same policy input (stack, normalisation)
+        np.testing.assert_array_equal(seen[-1][1], u)    # the same output (LSTM state carried and reset)
+        obs, rew_train, start, _ = chain.step(u)
+        raw, rew, done, _ = env.step(act)
+        np.testing.assert_array_equal(rew, rew_train)
+        np.testing.assert_array_equal(done, start)
+        ends += int(done.sum())
+    assert ends == 2
+
+
+def test_frame_stacker_matches_vec_frame_stack():
+    venv = SB3VecEnv(3, fixed_seed=7, max_episode_steps=5)
+    n = venv.observation_space.shape[0]
+    stacked = stack_frames(venv, 3)
+    mine = FrameStacker(3)
+    got = stacked.reset()
+    np.testing.assert_array_equal(mine(got[:, -n:]), got)
+    rng = np.random.default_rng(0)
+    for _ in range(12):  # crosses two episode ends; the older frames come from the stacker's own history
+        obs, _, done, _ = stacked.step(rng.uniform(-0.2, 0.2, (3, 6)).astype(np.float32))
+        np.testing.assert_array_equal(mine(obs[:, -n:], done), obs)
+
+
+def test_tqc_trains_and_loads(tmp_path):
+    out = tmp_path / "tqc"
+    train.main(["--hyperparams", str(train.ROOT / "agents" / "tqc.yml"), "-n", "256", "--n-envs", "4",
+                "-p", "learning_starts=64", "batch_size=64", "--env-kwargs", "max_episode_steps=100",
+                "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
+    a = agents.load(out)
+    assert a.algo == "tqc" and type(a.model).__name__ == "TQC"
+    np.testing.assert_array_equal(_rollout(a, 10), _rollout(agents.load(out), 10))
+
+
+def test_bad_memory_settings_raise():
+    with pytest.raises(ValueError, match="unknown algo 'dqn'"):
+        check_algorithm("dqn")
+    for k in (0, 2.5, True, 65):
+        with pytest.raises(ValueError, match="frame_stack"):
+            check_frame_stack(k)
+    with pytest.raises(ValueError, match="MlpLstmPolicy"):
+        train.main(["-n", "64", "-p", "algo=recurrent_ppo", "-o", "/tmp/never"])
+    with pytest.raises(ValueError, match="critic_warmup"):
+        train.main(["--hyperparams", str(train.ROOT / "agents" / "tqc.yml"), "-n", "64", "-p", "critic_warmup=10",
+                    "-o", "/tmp/never_tqc"])
