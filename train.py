@@ -42,7 +42,7 @@ DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 # Entries of the YAML file that are not PPO keyword arguments.
 OUTPUT_DEFAULT = "runs/ppo"
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "residual", "critic_warmup",
-                "hyperparams_file", "algo", "frame_stack")
+                "hyperparams_file", "algo", "frame_stack", "bc")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -89,6 +89,11 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     if policy is not None and cfg["algo"] == "recurrent_ppo" and "Lstm" not in str(policy):
         raise ValueError(f"algo 'recurrent_ppo' with policy {policy!r}: give a recurrent policy "
                          "(policy=MlpLstmPolicy)")
+    if cfg.get("bc") is not None:
+        from agents.bc import check_bc
+        cfg["bc"] = check_bc(cfg["bc"], cfg.get("action_mode", "absolute"))
+        if cfg["algo"] != "ppo" or cfg["frame_stack"] != 1:
+            raise ValueError("bc warm-starts PPO without a frame stack")
     if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
         raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
     return cfg
@@ -291,6 +296,7 @@ def train(args: argparse.Namespace) -> Path:
         (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
                                                         sort_keys=False))
     venv, eval_env = build_envs(cfg, out, args.eval_envs)
+    bc_summary = None
     if resume is not None:
         ckpt = resume
         pkl = checkpoint_vecnormalize(ckpt)
@@ -302,6 +308,13 @@ def train(args: argparse.Namespace) -> Path:
     else:
         venv = stack_frames(venv, cfg["frame_stack"])
         model = build_model(cfg, venv, args.verbose, args.tensorboard_log)
+        if cfg.get("bc"):
+            from agents.bc import warm_start
+            t_bc = time.perf_counter()
+            bc_summary = warm_start(model, venv, cfg["bc"], cfg.get("action_mode", "absolute"), cfg["seed"],
+                                    cfg["n_envs"], cfg["env_kwargs"])
+            bc_summary["wall_time_s"] = round(time.perf_counter() - t_bc, 1)
+            print(f"behaviour cloning: {bc_summary}")
     eval_env = stack_frames(eval_env, cfg["frame_stack"])
     n_envs = cfg["n_envs"]
     per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
@@ -334,6 +347,7 @@ def train(args: argparse.Namespace) -> Path:
         "python": platform.python_version(), "env_kwargs": run["env_kwargs"],
         "observation_names": run["observation_names"], "observation_scales": run["observation_scales"],
         "resumed_from": str(resume) if resume is not None else None,
+        **({"bc": bc_summary} if bc_summary else {}),
         "action_mode": run["action_mode"], "algo": run["algo"], "frame_stack": run["frame_stack"],
         **({"residual": run["residual"]} if "residual" in run else {}),
     }

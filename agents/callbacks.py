@@ -45,6 +45,16 @@ class DomainMetricsCallback(BaseCallback):
             self.logger.record("domain/episode_mass_loss_g", np.mean(self._mass))
 
 
+def actor_parameters(p):
+    """The parameters of an SB3 actor-critic policy's actor (not the value network's)."""
+    if getattr(p, "lstm_actor", None) is not None and not getattr(p, "shared_lstm", False):
+        yield from p.lstm_actor.parameters()  # RecurrentPPO: the actor's own LSTM
+    yield from p.mlp_extractor.policy_net.parameters()
+    yield from p.action_net.parameters()
+    if hasattr(p, "log_std"):
+        yield p.log_std
+
+
 class CriticWarmup(BaseCallback):
     """Hold the policy fixed for the first ``steps`` SB3 timesteps and train only the value
     network: a fresh critic's advantages are mostly its own error, and a residual policy that
@@ -56,17 +66,8 @@ class CriticWarmup(BaseCallback):
         self.steps = int(steps)
         self.frozen = False
 
-    def _policy_parameters(self):
-        p = self.model.policy
-        if getattr(p, "lstm_actor", None) is not None and not getattr(p, "shared_lstm", False):
-            yield from p.lstm_actor.parameters()  # RecurrentPPO: the actor's own LSTM
-        yield from p.mlp_extractor.policy_net.parameters()
-        yield from p.action_net.parameters()
-        if hasattr(p, "log_std"):
-            yield p.log_std
-
     def _set(self, frozen: bool) -> None:
-        for param in self._policy_parameters():
+        for param in actor_parameters(self.model.policy):
             param.requires_grad_(not frozen)
         self.frozen = frozen
 

@@ -56,6 +56,23 @@ def to_env_action(u: np.ndarray, raw_obs: np.ndarray, mode: str, columns: np.nda
     return (u * np.clip(x, 0.0, 1.0)).astype(np.float32)
 
 
+def from_env_action(a: np.ndarray, raw_obs: np.ndarray, mode: str, columns: np.ndarray) -> np.ndarray:
+    """The policy outputs u ∈ [−1, 1] that ``to_env_action`` maps to env actions ``a`` (…, 6), the
+    nearest in range where none does (behaviour cloning's targets, ``agents/bc.py``)."""
+    if mode == "residual":
+        raise ValueError("action_mode 'residual' is stateful: its policy output has no inverse of one env action")
+    a = np.asarray(a, dtype=np.float64)
+    if mode == "absolute":
+        return np.clip(a, -1.0, 1.0).astype(np.float32)
+    x = np.asarray(raw_obs, dtype=np.float64)[..., columns]
+    if mode == "lowpass":  # a = x + α (u − x)
+        u = x + (a - x) / LOWPASS_ALPHA
+    else:  # a = u · ratio; where the drive offers nothing any u gives 0
+        ratio = np.clip(x, 0.0, 1.0)
+        u = np.divide(a, ratio, out=np.zeros(np.broadcast(a, ratio).shape), where=ratio > 1e-9)
+    return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+
 class ActionModeWrapper(VecEnvWrapper):
     """Applies ``to_env_action`` between the policy and an SB3 VecEnv of LocoTraction-v0."""
 

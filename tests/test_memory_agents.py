@@ -131,3 +131,58 @@ def test_bad_memory_settings_raise():
     with pytest.raises(ValueError, match="critic_warmup"):
         train.main(["--hyperparams", str(train.ROOT / "agents" / "tqc.yml"), "-n", "64", "-p", "critic_warmup=10",
                     "-o", "/tmp/never_tqc"])
+
+
+@pytest.mark.parametrize("mode", ["absolute", "envelope_relative", "lowpass"])
+def test_bc_targets_invert_the_action_modes(mode):
+    from agents.wrappers import from_env_action, mode_columns, to_env_action
+    from loco_env.task import observation_names
+    names = observation_names(False)
+    cols = mode_columns(names, mode)
+    rng = np.random.default_rng(3)
+    obs = rng.uniform(0.05, 1.0, (50, len(names))).astype(np.float32)
+    u = rng.uniform(-1, 1, (50, 6)).astype(np.float32)
+    if mode == "lowpass":  # previous actions in [-1, 1]
+        obs[:, cols] = rng.uniform(-1, 1, (50, 6))
+    a = to_env_action(u, obs, mode, cols)
+    np.testing.assert_allclose(from_env_action(a, obs, mode, cols), u, atol=2e-6)
+
+
+def test_bc_fits_the_actor_to_the_teacher():
+    """The warm start moves the policy's mean toward the teacher's targets, and only the actor."""
+    import torch
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.bc import teacher_rollouts, warm_start
+    cfg = train.resolve_config(train.make_parser().parse_args(
+        [*tiny("action_mode=lowpass", "bc={teacher: oracle, epochs: 30, batch_size: 256}"),
+         "--env-kwargs", "scenario=thesis_low_speed", "max_episode_steps=100"]))
+    venv = VecNormalize(SB3VecEnv(4, **cfg["env_kwargs"]))
+    venv.seed(0)
+    model = train.build_model(cfg, venv)
+    names = list(venv.get_attr("observation_names")[0])
+    x, u = teacher_rollouts("oracle", cfg["env_kwargs"], 0, 4, names, "lowpass")
+    assert np.abs(u).max() > 0.1  # a teacher that acts: the fit has something to learn
+
+    def mse():
+        with torch.no_grad():
+            mean = model.policy.get_distribution(torch.as_tensor(venv.normalize_obs(x))).distribution.mean
+        return float(torch.mean((mean - torch.as_tensor(u)) ** 2))
+
+    critic = [p.detach().clone() for p in model.policy.mlp_extractor.value_net.parameters()]
+    warm_start(model, venv, cfg["bc"], "lowpass", 0, 4, cfg["env_kwargs"])
+    assert mse() < 0.5 * float(np.mean(u ** 2))  # better than half the fresh policy's (its u ≈ 0)
+    for p, q in zip(critic, model.policy.mlp_extractor.value_net.parameters()):
+        assert torch.equal(p, q)
+
+
+def test_bad_bc_settings_raise():
+    from agents.bc import check_bc
+    with pytest.raises(ValueError, match="residual"):
+        check_bc({}, "residual")
+    with pytest.raises(ValueError, match="teacher 'nobody'"):
+        check_bc({"teacher": "nobody"}, "lowpass")
+    with pytest.raises(ValueError, match="unknown keys"):
+        check_bc({"epoch": 3}, "lowpass")
+    with pytest.raises(ValueError, match="epochs"):
+        check_bc({"epochs": 0}, "lowpass")
