@@ -74,7 +74,7 @@ def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
     alpha = float(cfg.get("alpha", LOWPASS_ALPHA))
     if not (np.isfinite(alpha) and 0.0 < alpha <= 1.0):
         raise ValueError(f"residual alpha {alpha!r}: must lie in (0, 1]")
-    if target == "thresholds" and baselines.VARIANTS.get(base, (base,))[0] not in THRESHOLD_BASES:
+    if target == "thresholds" and baselines.controller_of(base) not in THRESHOLD_BASES:
         raise ValueError(f"residual target 'thresholds' needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
                          f"got {base!r}")
     return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha}

@@ -39,6 +39,11 @@ NAMES = (*BASELINES, *VARIANTS)
 PLANNERS: dict[str, type] = {Planner.name: Planner}
 
 
+def controller_of(name: str) -> str:
+    """The baseline a name builds: itself, or the baseline a variant fixes parameters of."""
+    return VARIANTS[name][0] if name in VARIANTS else name
+
+
 def has_gain_sets(name: str) -> bool:
     """Whether baseline ``name`` takes ``gains="designed" | "thesis"`` (the feedback baselines)."""
     import inspect

@@ -25,7 +25,7 @@ def thesis_gains(name: str):
 def test_make_and_unknown_names():
     env = gym.make("LocoTraction-v0", privileged=True)
     for name in baselines.NAMES:
-        assert baselines.make(name, env).name == baselines.VARIANTS.get(name, (name,))[0]
+        assert baselines.make(name, env).name == baselines.controller_of(name)
     with pytest.raises(ValueError, match="pi_creep"):
         baselines.make("pid", env)
     with pytest.raises(ValueError, match="privileged"):

@@ -186,3 +186,22 @@ def test_bad_bc_settings_raise():
         check_bc({"epoch": 3}, "lowpass")
     with pytest.raises(ValueError, match="epochs"):
         check_bc({"epochs": 0}, "lowpass")
+    with pytest.raises(ValueError, match="rounds"):
+        check_bc({"rounds": 1.5}, "lowpass")
+
+
+def test_dagger_rounds_label_the_students_states():
+    """With a student acting, the teacher labels the states the student visits (not its own)."""
+    from agents.bc import teacher_rollouts
+    from loco_env.task import observation_names
+    kw = {"scenario": "thesis_low_speed", "max_episode_steps": 60}
+    names = observation_names(False)
+    x_t, u_t = teacher_rollouts("oracle", kw, 0, 2, names, "absolute")
+    x_s, u_s = teacher_rollouts("oracle", kw, 0, 2, names, "absolute", student=lambda raw: np.zeros((len(raw), 6),
+                                                                                                     np.float32))
+    assert x_t.shape == x_s.shape and u_t.shape == u_s.shape == (120, 6)
+    np.testing.assert_array_equal(x_t[:2], x_s[:2])  # same start
+    assert not np.array_equal(x_t, x_s)               # then the student's own trajectory
+    prev = [names.index(f"previous_action_{j}") for j in range(1, 7)]
+    np.testing.assert_array_equal(x_s[2:, prev], 0.0)  # the applied actions were the student's zeros
+    assert np.abs(u_s).max() > 0.1                      # while the teacher's labels act

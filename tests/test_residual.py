@@ -131,7 +131,7 @@ def test_critic_warmup_holds_the_policy_and_trains_the_value_network():
     import torch
     from stable_baselines3 import PPO
 
-    from agents.callbacks import CriticWarmup
+    from agents.callbacks import CriticWarmup, actor_parameters
     venv = ResidualVecWrapper(SB3VecEnv(2, max_episode_steps=64), "wear_pi", 0.25)
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
     warm = CriticWarmup(10_000)
@@ -140,7 +140,7 @@ def test_critic_warmup_holds_the_policy_and_trains_the_value_network():
                                         pol.log_std)]
     vf0 = [p.detach().clone() for p in model.policy.mlp_extractor.value_net.parameters()]
     model.learn(256, callback=warm)
-    pi1 = list(warm._policy_parameters())
+    pi1 = list(actor_parameters(model.policy))
     assert all(torch.equal(a, b) for a, b in zip(pi0, pi1))
     assert not all(torch.equal(a, b) for a, b in zip(vf0, model.policy.mlp_extractor.value_net.parameters()))
     assert all(p.requires_grad for p in pi1)  # released at the end of training
