@@ -39,8 +39,8 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
-# Entries of the YAML file that are not PPO keyword arguments.
 OUTPUT_DEFAULT = "runs/ppo"
+# Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "residual", "critic_warmup",
                 "hyperparams_file", "algo", "frame_stack", "bc")
 

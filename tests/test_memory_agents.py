@@ -55,6 +55,19 @@ def test_memory_agent_records_and_replays_its_settings(memory_run):
     np.testing.assert_array_equal(_rollout(a), first)  # reset forgets the memory
 
 
+def test_resume_keeps_the_checkpoints_algorithm_and_stack(memory_run, tmp_path):
+    """Resuming under the default hyperparameter file learns and remembers as the checkpoint did."""
+    ckpt = sorted((memory_run / "checkpoints").glob("rl_model_*_steps.zip"))[-1]
+    out = tmp_path / "resumed"
+    train.main(["-n", "256", "--n-envs", "4", "-p", "n_steps=64", "batch_size=128", "n_epochs=1",
+                "--env-kwargs", "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "0",
+                "--no-progress", "-v", "0", "--resume", str(ckpt), "-o", str(out)])
+    first, again = (json.loads((d / "metadata.json").read_text()) for d in (memory_run, out))
+    assert (again["algo"], again["frame_stack"], again["algorithm"]) == (first["algo"], first["frame_stack"],
+                                                                         first["algorithm"])
+    assert again["timesteps"] > int(ckpt.stem.split("_")[2])
+
+
 def test_memory_agent_acts_as_in_training(memory_run):
     """A deployed agent, fed the raw observations, steps its env exactly as the training wrappers
     (residual -> frozen VecNormalize -> VecFrameStack, LSTM state carried) step a twin env, across an
