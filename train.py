@@ -82,9 +82,9 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     for key in ("n_envs", "n_timesteps"):
         if not (isinstance(cfg.get(key), int) and cfg[key] >= 1):
             raise ValueError(f"{key} must be a positive integer, got {cfg.get(key)!r}")
-    from agents.algorithms import DEFAULT_ALGORITHM, check_algorithm, check_frame_stack
-    cfg["algo"] = check_algorithm(cfg.get("algo", DEFAULT_ALGORITHM))
-    cfg["frame_stack"] = check_frame_stack(cfg.get("frame_stack", 1))
+    from agents.algorithms import DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK, check_algorithm, check_frame_stack, settings
+    algo, stack = settings(cfg)
+    cfg["algo"], cfg["frame_stack"] = check_algorithm(algo), check_frame_stack(stack)
     policy = cfg.get("policy")
     if policy is not None and cfg["algo"] == "recurrent_ppo" and "Lstm" not in str(policy):
         raise ValueError(f"algo 'recurrent_ppo' with policy {policy!r}: give a recurrent policy "
@@ -92,7 +92,7 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     if cfg.get("bc") is not None:
         from agents.bc import check_bc
         cfg["bc"] = check_bc(cfg["bc"], cfg.get("action_mode", "absolute"))
-        if cfg["algo"] != "ppo" or cfg["frame_stack"] != 1:
+        if (cfg["algo"], cfg["frame_stack"]) != (DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK):
             raise ValueError("bc warm-starts PPO without a frame stack")
     if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
         raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
@@ -151,8 +151,8 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
 def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: str | None = None):
     """A fresh model of the config's ``algo`` (default SB3 PPO) for ``venv`` with the config's
     keyword arguments and seed."""
-    from agents.algorithms import DEFAULT_ALGORITHM, algorithm_class, default_policy
-    algo = cfg.get("algo", DEFAULT_ALGORITHM)
+    from agents.algorithms import algorithm_class, default_policy, settings
+    algo = settings(cfg)[0]
     kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
     return algorithm_class(algo)(cfg.get("policy", default_policy(algo)), venv, seed=cfg["seed"], verbose=verbose,
                                  tensorboard_log=tensorboard_log, device="cpu", **kwargs)
@@ -161,20 +161,22 @@ def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: st
 def config_callbacks(cfg: dict[str, Any], per: int) -> list:
     """Callbacks a config asks for: ``critic_warmup`` (env steps with the policy held fixed, the value
     network learning alone; ``per`` SB3 agents per env copy)."""
-    from agents.algorithms import is_on_policy
+    from agents.algorithms import is_on_policy, settings
     from agents.callbacks import CriticWarmup
-    if cfg.get("critic_warmup") and not is_on_policy(cfg.get("algo", "ppo")):
+    if cfg.get("critic_warmup") and not is_on_policy(settings(cfg)[0]):
         raise ValueError(f"critic_warmup {cfg['critic_warmup']!r}: only for the on-policy algorithms (PPO, "
                          f"RecurrentPPO), not algo {cfg['algo']!r}")
     return [CriticWarmup(int(cfg["critic_warmup"]) * per)] if cfg.get("critic_warmup") else []
 
 
 def run_metadata(cfg: dict[str, Any], venv) -> dict[str, Any]:
-    """What ``agents.load`` needs besides the model: observation names and scales, action mode."""
+    """What ``agents.load`` needs besides the model: observation names and scales, action mode,
+    algorithm and frame stack."""
+    from agents.algorithms import settings
     return {"env_kwargs": cfg["env_kwargs"], "observation_names": list(venv.get_attr("observation_names")[0]),
             "observation_scales": [float(s) for s in venv.get_attr("observation_scales")[0]],
             "action_mode": cfg.get("action_mode", "absolute"),
-            "algo": cfg.get("algo", "ppo"), "frame_stack": cfg.get("frame_stack", 1),
+            **dict(zip(("algo", "frame_stack"), settings(cfg))),
             **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {})}
 
 
@@ -248,18 +250,17 @@ def checkpoint_vecnormalize(checkpoint: Path) -> Path:
     return pkl
 
 
-# config entries a checkpoint fixes (how it acts, learns and remembers), with the value an old run lacking them had
-TRAINED_KEYS = {"action_mode": "absolute", "algo": "ppo", "frame_stack": 1}
-
-
 def trained_settings(checkpoint: Path) -> dict[str, Any]:
-    """The entries of ``TRAINED_KEYS`` a checkpoint was trained with (its run's config.yaml, next to
-    ``model.zip`` or one level above ``checkpoints/``); ``{}`` if there is none."""
+    """How a checkpoint acts, learns and remembers (``action_mode``, ``algo``, ``frame_stack``; the
+    defaults where an older run's config.yaml lacks them), from its run's config.yaml next to
+    ``model.zip`` or one level above ``checkpoints/``; ``{}`` if there is none."""
     for d in ([checkpoint] if checkpoint.is_dir() else [checkpoint.parent, checkpoint.parent.parent]):
         cfg = d / "config.yaml"
         if cfg.is_file():
+            from agents.algorithms import settings
             saved = yaml.safe_load(cfg.read_text()) or {}
-            return {k: saved.get(k, v) for k, v in TRAINED_KEYS.items()}
+            algo, stack = settings(saved)
+            return {"action_mode": saved.get("action_mode", "absolute"), "algo": algo, "frame_stack": stack}
     return {}
 
 

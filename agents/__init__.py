@@ -80,7 +80,7 @@ class PPOAgent:
     def __init__(self, directory: Path) -> None:
         from stable_baselines3.common.vec_env import VecNormalize
 
-        from .algorithms import FrameStacker, algorithm_class, check_algorithm, is_recurrent
+        from .algorithms import FrameStacker, algorithm_class, check_algorithm, is_recurrent, settings
         self.directory = Path(directory)
         self.name = self.directory.name
         zip_path, pkl_path = self.directory / "model.zip", self.directory / "vecnormalize.pkl"
@@ -99,15 +99,15 @@ class PPOAgent:
             self.metadata: dict[str, Any] = json.loads(meta.read_text()) if meta.is_file() else {}
         except json.JSONDecodeError as exc:
             raise ValueError(f"{meta}: not valid JSON ({exc})") from exc
-        self.algo = check_algorithm(self.metadata.get("algo", "ppo"))
+        algo, stack = settings(self.metadata)
+        self.algo = check_algorithm(algo)
         try:
             self.model = algorithm_class(self.algo).load(str(zip_path), device="cpu")
         except Exception as exc:  # a zip that is not an SB3 model of the run's algorithm
             raise ValueError(f"{zip_path}: not a loadable SB3 {self.algo} model ({type(exc).__name__}: {exc})") from exc
-        self._stacker = FrameStacker(self.metadata.get("frame_stack", 1))
+        self._stacker = FrameStacker(stack)
         self._recurrent = is_recurrent(self.algo)
-        self._lstm_state = None  # RecurrentPPO: the LSTM's (hidden, cell) per copy
-        self._lstm_n = 0
+        self._lstm_state = None  # RecurrentPPO: the LSTM's (hidden, cell), each (layers, copies, units)
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
         self._columns: np.ndarray | None = None
@@ -174,8 +174,8 @@ class PPOAgent:
         start = np.zeros(n, bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool), (n,))
         x = self._stacker(x, start)
         if self._recurrent:
-            if self._lstm_state is None or self._lstm_n != n:
-                self._lstm_state, self._lstm_n, start = None, n, np.ones(n, bool)
+            if self._lstm_state is None or self._lstm_state[0].shape[1] != n:
+                self._lstm_state, start = None, np.ones(n, bool)
             u, self._lstm_state = self.model.predict(x, state=self._lstm_state, episode_start=start,
                                                      deterministic=deterministic)
         else:

@@ -15,6 +15,9 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+import numpy as np
+from gymnasium import spaces
+
 # name -> (module, class, default policy, on-policy?)
 ALGORITHMS: dict[str, tuple[str, str, str, bool]] = {
     "ppo": ("stable_baselines3", "PPO", "MlpPolicy", True),
@@ -22,7 +25,13 @@ ALGORITHMS: dict[str, tuple[str, str, str, bool]] = {
     "tqc": ("sb3_contrib", "TQC", "MlpPolicy", False),
 }
 DEFAULT_ALGORITHM = "ppo"
+DEFAULT_FRAME_STACK = 1  # no stack
 MAX_FRAME_STACK = 64
+
+
+def settings(cfg: dict[str, Any]) -> tuple[str, int]:
+    """A config's (algo, frame_stack), with the defaults for a config that names neither."""
+    return cfg.get("algo", DEFAULT_ALGORITHM), cfg.get("frame_stack", DEFAULT_FRAME_STACK)
 
 
 def check_algorithm(name: Any) -> str:
@@ -77,8 +86,6 @@ class FrameStacker:
         self._stack = None
 
     def __call__(self, obs, episode_start=None):
-        import numpy as np
-        from gymnasium import spaces
         from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
         obs = np.asarray(obs, np.float32)
         n = obs.shape[0]

@@ -29,10 +29,13 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
     mode = cfg.pop("action_mode", "absolute")
     residual = cfg.pop("residual", None)
     cfg.pop("critic_warmup", None)  # a train.py callback, not an rl_zoo3 setting
-    algo, stack = cfg.pop("algo", "ppo"), cfg.pop("frame_stack", 1)
-    if algo != "ppo":  # rl_zoo3 takes the algorithm on its command line (--algo)
+    from agents.algorithms import DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK, settings
+    algo, stack = settings(cfg)
+    cfg.pop("algo", None)
+    cfg.pop("frame_stack", None)
+    if algo != DEFAULT_ALGORITHM:  # rl_zoo3 takes the algorithm on its command line (--algo)
         raise ValueError(f"{ppo_yml}: algo {algo!r}; this entry is for rl_zoo3's --algo ppo")
-    if stack != 1:
+    if stack != DEFAULT_FRAME_STACK:
         cfg["frame_stack"] = stack  # rl_zoo3's own VecFrameStack key
     if mode == "residual":
         from agents.residual import check_residual, residual_args

@@ -33,6 +33,18 @@ def test_zoo_config_is_derived_from_ppo_yml():
     assert hp["env_wrapper"] == [want] and "critic_warmup" not in hp
 
 
+def test_zoo_config_passes_the_frame_stack_and_refuses_other_algorithms(tmp_path):
+    base = yaml.safe_load(Path(zoo_config.__file__).with_name("ppo.yml").read_text())
+    path = tmp_path / "stacked.yml"
+    path.write_text(yaml.safe_dump({**base, "frame_stack": 4}))
+    hp = zoo_config.zoo_hyperparams(path)
+    assert hp["frame_stack"] == 4 and "algo" not in hp   # rl_zoo3's own frame_stack key
+    assert "frame_stack" not in zoo_config.zoo_hyperparams(Path(zoo_config.__file__).with_name("ppo.yml"))
+    path.write_text(yaml.safe_dump({**base, "algo": "tqc"}))
+    with pytest.raises(ValueError, match="algo 'tqc'"):
+        zoo_config.zoo_hyperparams(path)
+
+
 def test_single_env_action_wrapper_matches_the_vector_map():
     """The env action the wrapper applies (read back as ``previous_action``) is ``to_env_action``'s."""
     env = ActionModeEnvWrapper(gym.make(ENV_ID), mode="lowpass")
