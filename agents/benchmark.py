@@ -8,7 +8,7 @@
 Suite (fixed, documented in the README): the five thesis scenarios, ``--episodes`` episodes
 each (seeds 200 000 + k: the friction is the thesis', the sensor noise differs), and
 ``--random`` randomised scenarios (seeds 201 000 + k, never used by training or by the
-evaluation during training, see ``agents/seeds.py``).  Every policy meets the same
+evaluation during training, see ``loco_env/suite.py``).  Every policy meets the same
 episodes: one batched env per scenario holds policies × episodes copies, reset with the
 same seeds for every policy.  The env is the default LocoTraction-v0 (10 ms, sensors on)
 with ``privileged=True`` so that the oracle can run; agents read their own observation
@@ -38,17 +38,15 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from agents.seeds import BENCHMARK_SEED, EVAL_SEED
 from loco_env.params import DRIVE_KINDS, WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
-from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
+from loco_env.scenarios import THESIS_CASES
+from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, RANDOM, suite
 from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
 
-RANDOM = "random"
 SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
 PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
-RANDOM_SEED_OFFSET = 1000    # random scenarios: BENCHMARK_SEED + 1000 + k
 
 # metric name -> (column header, format)
 METRICS: dict[str, tuple[str, str]] = {
@@ -175,21 +173,6 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
 
 # git-ignored (runs/): the main job leaves the tree clean; --output docs/benchmark publishes
 DEFAULT_OUTPUT, QUICK_OUTPUT = "runs/benchmark", "runs/benchmark_quick"
-
-def suite(episodes: int, n_random: int, scenarios: list[str] | None = None,
-          seed: int = BENCHMARK_SEED) -> list[tuple[str, list[int]]]:
-    """(scenario, seeds) pairs of the benchmark suite."""
-    names = scenarios or [*THESIS_SUITE, RANDOM]
-    out = []
-    for name in names:
-        if name == RANDOM:
-            if n_random > 0:
-                out.append((RANDOM, [seed + RANDOM_SEED_OFFSET + k for k in range(n_random)]))
-        elif name in THESIS_CASES:
-            out.append((name, [seed + k for k in range(episodes)]))
-        else:
-            raise ValueError(f"unknown scenario {name!r}; valid: {[*THESIS_CASES, RANDOM]}")
-    return out
 
 
 def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: float,
@@ -371,12 +354,6 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-
-
-def default_policies() -> list[str]:
-    import agents
-    import baselines
-    return [*agents.available(), *baselines.NAMES]
 
 
 def main(argv: list[str] | None = None) -> SuiteResult:

@@ -4,7 +4,7 @@
         -o docs/figures/learning_curves.png --baselines wear_pi mat_pno fuzzy oracle planner
 
 Each run's ``evaluations.npz`` (written by train.py's ``EvalCallback``: the deterministic policy on
-the evaluation episodes, random scenarios seeded ``agents.seeds.EVAL_SEED + i``) gives one line:
+the evaluation episodes, random scenarios seeded ``loco_env.suite.EVAL_SEED + i``) gives one line:
 mean reward per env step against env steps.  With shared axles SB3 evaluates one episode per axle
 agent; the six per-axle returns of a copy sum to its return, so the curve is 6 × the mean per-axle
 return.  Each baseline is run on the same episodes (same seeds, same length) and drawn as a
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from agents.seeds import EVAL_SEED
+from loco_env.suite import EVAL_SEED
 from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv
 

@@ -84,7 +84,7 @@ def _episode_return(result: dict[str, Any]) -> float | None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from train import parse_kv  # one parser for KEY=VALUE lists (train.py --env-kwargs)
+    from agents.training import parse_kv  # one parser for KEY=VALUE lists (train.py --env-kwargs)
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--iterations", type=int, default=20, help="algo.train() calls")

@@ -7,9 +7,9 @@
 A sweep file names a base hyperparameter file (default ``agents/ppo.yml``), the per-trial budget and
 a grid over its keys (``grid``: ``seed``, PPO hyperparameters, ``env_kwargs.NAME``, any key of the
 hyperparameter file; every combination is a trial).  Each trial trains PPO exactly as ``train.py``
-builds it (``train.build_envs`` / ``build_model`` / ``config_callbacks``) and every
+builds it (``training.build_envs`` / ``build_model`` / ``config_callbacks``) and every
 ``report_every`` env steps evaluates the deterministic policy on the held-out evaluation episodes
-(random scenarios, seeds ``agents.seeds.EVAL_SEED`` + i, through ``agents.benchmark.run_scenario``)
+(random scenarios, seeds ``loco_env.suite.EVAL_SEED`` + i, through ``agents.benchmark.run_scenario``)
 and reports to Tune: ``eval_reward`` (mean reward per step), ``force_kN`` (mean total tractive
 force) and ``mass_loss_g`` (mass loss per episode), with a checkpoint (model, normalisation
 statistics, metadata: a directory ``agents.load`` reads) through Tune's storage.  A failed trial is
@@ -88,7 +88,7 @@ def resolve(spec: dict[str, Any], point: dict[str, Any]) -> dict[str, Any]:
 def _evaluate(run_dir: Path, cfg: dict[str, Any], episodes: int, seconds: float) -> dict[str, float]:
     """Held-out metrics of the agent saved in ``run_dir`` (random scenarios, EVAL_SEED + i)."""
     from agents.benchmark import RANDOM, run_scenario
-    from agents.seeds import EVAL_SEED
+    from loco_env.suite import EVAL_SEED
     metrics, _ = run_scenario([str(run_dir)], RANDOM, [EVAL_SEED + i for i in range(episodes)], seconds,
                               cfg["env_kwargs"])
     m = metrics[str(run_dir)]
@@ -97,11 +97,11 @@ def _evaluate(run_dir: Path, cfg: dict[str, Any], episodes: int, seconds: float)
 
 
 def _save(model, venv, cfg: dict[str, Any], directory: Path) -> None:
-    import train
+    from agents import training
     directory.mkdir(parents=True, exist_ok=True)
     model.save(str(directory / "model.zip"))
     venv.save(str(directory / "vecnormalize.pkl"))
-    meta = {**train.run_metadata(cfg, venv), "timesteps": int(model.num_timesteps) // (venv.num_envs // cfg["n_envs"]),
+    meta = {**training.run_metadata(cfg, venv), "timesteps": int(model.num_timesteps) // (venv.num_envs // cfg["n_envs"]),
             "seed": cfg["seed"]}
     (directory / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     (directory / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
@@ -115,11 +115,11 @@ def trainable(config: dict[str, Any]) -> None:
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    import train
+    from agents import training
     torch.set_num_threads(1)
     cfg, spec = config["cfg"], config["spec"]
     work = Path(tempfile.mkdtemp(prefix="locosweep_"))
-    venv, _ = train.build_envs(cfg, work, 1)
+    venv, _ = training.build_envs(cfg, work, 1)
     per = venv.num_envs // cfg["n_envs"]
     ckpt = tune.get_checkpoint()
     if ckpt is not None:  # a retried trial: continue from its last report
@@ -127,7 +127,7 @@ def trainable(config: dict[str, Any]) -> None:
             venv = VecNormalize.load(str(Path(d) / "vecnormalize.pkl"), venv.venv)
             model = PPO.load(str(Path(d) / "model.zip"), env=venv, device="cpu")
     else:
-        model = train.build_model(cfg, venv)
+        model = training.build_model(cfg, venv)
     every = spec["report_every"] * per
 
     class Report(BaseCallback):
@@ -154,14 +154,14 @@ def trainable(config: dict[str, Any]) -> None:
                 tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(d))
 
     left = max(0, cfg["n_timesteps"] * per - model.num_timesteps)
-    model.learn(total_timesteps=left, callback=[Report(), *train.config_callbacks(cfg, per)],
+    model.learn(total_timesteps=left, callback=[Report(), *training.config_callbacks(cfg, per)],
                 reset_num_timesteps=ckpt is None, progress_bar=False)
 
 
 def baseline_points(spec: dict[str, Any], env_kwargs: dict) -> list[dict[str, Any]]:
     """Force and mass loss of the sweep's baselines on the trials' evaluation episodes."""
     from agents.benchmark import RANDOM, run_scenario
-    from agents.seeds import EVAL_SEED
+    from loco_env.suite import EVAL_SEED
     metrics, _ = run_scenario(spec["baselines"], RANDOM, [EVAL_SEED + i for i in range(spec["eval_envs"])],
                               spec["seconds"], env_kwargs)
     return [{"policy": b, "force_kN": float(np.mean(m["mean_force_kN"])), "mass_loss_g": float(np.mean(m["mass_loss_g"])),
@@ -262,7 +262,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     header = (f"# Sweep `{spec['name']}`\n\n`python -m agents.sweep {args.sweep}` on "
               f"{ray.cluster_resources().get('CPU', 0):.0f} CPUs; {len(rows)} trials of {spec['timesteps']:,} env steps "
               f"({spec['n_envs']} copies, base config {spec['hyperparams']}); wall time {wall:.0f} s; held-out metrics on "
-              f"{spec['eval_envs']} random scenarios (seeds from agents.seeds.EVAL_SEED), {spec['seconds']:g} s each.")
+              f"{spec['eval_envs']} random scenarios (seeds from loco_env.suite.EVAL_SEED), {spec['seconds']:g} s each.")
     write_report(spec, rows, base, out, header)
     print(f"wrote {out}/{spec['name']}.{{csv,md,png}} ({wall:.0f} s)")
     ray.shutdown()

@@ -10,7 +10,7 @@ The PPO settings, the VecNormalize settings (``normalize``) and the action param
 for the residual mode, as rl_zoo3's ``env_wrapper``) are train.py's.  rl_zoo3 steps single envs,
 so with ``residual: {shared_axles: true}`` it trains the joint residual policy (one network for
 the six axles, from the total reward): the per-axle agents need train.py's ``AxleVecEnv``.  rl_zoo3 builds ``n_envs`` single envs in a DummyVecEnv, not the native batched env,
-so it steps slower than ``python train.py``; its seeds are rl_zoo3's, not ``agents/seeds.py``'s.
+so it steps slower than ``python train.py``; its seeds are rl_zoo3's, not ``loco_env/suite.py``'s.
 """
 from __future__ import annotations
 

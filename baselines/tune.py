@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from agents.seeds import EVAL_SEED  # the evaluation range; the benchmark's seeds stay unseen
+from loco_env.suite import EVAL_SEED  # the evaluation range; the benchmark's seeds stay unseen
 from loco_env.scenarios import THESIS_SUITE
 from loco_env.task import DEFAULTS
 from loco_env.vector import LocoTractionVectorEnv

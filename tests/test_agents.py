@@ -11,8 +11,9 @@ import gymnasium as gym
 import agents
 import loco_env  # noqa: F401  (registers the env)
 import train
+from agents import training
 from agents import benchmark
-from agents.seeds import BENCHMARK_SEED, EVAL_SEED, check_train_seeds
+from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, check_train_seeds, suite
 
 TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
@@ -80,13 +81,13 @@ def test_resume_continues_the_timestep_count(trained, tmp_path):
     assert meta["action_mode"] == "envelope_relative"  # from the checkpoint's run, not the YAML default
 
 
-def test_bad_train_arguments_raise():
+def test_bad_train_arguments_raise(tmp_path):
     with pytest.raises(ValueError, match="held out"):
         check_train_seeds(EVAL_SEED - 2, 4)
     with pytest.raises(ValueError, match="key=value"):
-        train.parse_kv(["gamma"], "--params")
+        training.parse_kv(["gamma"], "--params")
     with pytest.raises(ValueError, match="n_envs"):
-        train.main(["--n-envs", "0", "-o", "/tmp/never"])
+        train.main(["--n-envs", "0", "-o", str(tmp_path / "never")])
     with pytest.raises(ValueError, match="unknown agent"):
         agents.load("no_such_agent")
 
@@ -131,7 +132,7 @@ def test_baseline_specs_carry_parameters():
 
 def test_benchmark_rejects_unknown_scenario():
     with pytest.raises(ValueError, match="unknown scenario"):
-        benchmark.suite(1, 1, ["nowhere"])
+        suite(1, 1, ["nowhere"])
 
 
 def test_action_modes_map_policy_outputs():
@@ -174,7 +175,7 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
         assert a.metadata["timesteps"] >= cfg["n_timesteps"] and a.metadata["command"].startswith("python train.py")
         act, _ = a.predict(obs)
         assert env.action_space.contains(act)
-    default = yaml.safe_load(open(train.DEFAULT_HYPERPARAMS))
+    default = yaml.safe_load(open(training.DEFAULT_HYPERPARAMS))
     for name in ("ppo", "ppo_seed1000", "ppo_seed2000"):  # the default config, trained as shipped
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
         assert {k: cfg[k] for k in default} == default, name
@@ -310,7 +311,7 @@ def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
         time.sleep(0.2)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    done = train.latest_checkpoint(run)
+    done = training.latest_checkpoint(run)
     assert done is not None and not (run / "model.zip").exists()
     n_done = int(done.stem.split("_")[2])
     # a half-written save (as a kill during it would leave) is ignored

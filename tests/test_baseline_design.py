@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import baselines
-from agents.seeds import BENCHMARK_SEED
+from loco_env.suite import BENCHMARK_SEED
 from baselines import design
 from baselines.base import EngagedPI
 from baselines.rollout import side_by_side

@@ -193,24 +193,54 @@ def test_step_before_reset_and_unknown_names_raise():
         baselines.make("nope", gym.make("LocoTraction-v0"))
 
 
-# -- the library stands alone ------------------------------------------------------------------------
+# -- the import direction: library <- baselines <- agents <- train.py ------------------------------------
+ROOT = Path(le.__file__).resolve().parent.parent
 FORBIDDEN = ("baselines", "agents", "train", "loco_env.tools")
+# package -> top-level modules it must never import (the tools and scripts are exempt in the library)
+NEVER_IMPORTS = {"loco_env": FORBIDDEN, "baselines": ("agents", "train"), "agents": ("train",)}
+
+
+def _absolute_imports(path: Path) -> list[str]:
+    names = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            names.append(node.module or "")
+    return names
+
+
+@pytest.mark.parametrize("package", sorted(NEVER_IMPORTS))
+def test_import_direction(package):
+    root = ROOT / package
+    for path in root.rglob("*.py"):
+        if package == "loco_env" and "tools" in path.relative_to(root).parts:
+            continue
+        for n in _absolute_imports(path):
+            assert not any(n == f or n.startswith(f + ".") for f in NEVER_IMPORTS[package]), f"{path}: imports {n}"
+        if package == "loco_env":
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.ImportFrom) and node.level > 0:
+                    assert not (node.module or "").startswith("tools"), f"{path}: imports .{node.module}"
 
 
 def test_library_never_imports_scripts_baselines_or_agents():
-    root = Path(le.__file__).resolve().parent
-    for path in root.rglob("*.py"):
-        if "tools" in path.relative_to(root).parts:
-            continue
-        for node in ast.walk(ast.parse(path.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
-                [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else [])
-            for n in names:
-                assert not any(n == f or n.startswith(f + ".") for f in FORBIDDEN), f"{path}: imports {n}"
-            if isinstance(node, ast.ImportFrom) and node.level > 0:
-                assert not (node.module or "").startswith("tools"), f"{path}: imports .{node.module}"
     code = ("import sys, numpy as np, gymnasium as gym, loco_env, loco_env.sb3, loco_env.render\n"
             "e = gym.make('LocoTraction-v0'); e.reset(seed=0); e.step(np.zeros(6, np.float32))\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in ('baselines', 'agents', 'train') "
             "or m.startswith('loco_env.tools')]\nassert not bad, bad\n")
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=root.parent.parent)
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_baselines_run_without_the_training_stack():
+    """Every baseline builds and steps with torch, stable-baselines3 and the agents package
+    unimportable (as in a core-only install, ``pip install -e .``)."""
+    code = ("import sys\n"
+            "for m in ('torch', 'stable_baselines3', 'sb3_contrib', 'yaml', 'agents', 'train'): sys.modules[m] = None\n"
+            "import numpy as np, baselines, loco_env.suite\n"
+            "from loco_env.vector import LocoTractionVectorEnv\n"
+            "v = LocoTractionVectorEnv(num_envs=2, privileged=True)\n"
+            "for name in baselines.NAMES:\n"
+            "    pol = baselines.make(name, v); obs, _ = v.reset(seed=[0, 1])\n"
+            "    for t in range(3): obs, *_ = v.step(pol.predict(obs, episode_start=None if t else np.ones(2, bool))[0])\n")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)

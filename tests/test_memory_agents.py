@@ -10,6 +10,7 @@ pytest.importorskip("sb3_contrib")
 
 import agents
 import train
+from agents import training
 from agents.algorithms import FrameStacker, check_algorithm, check_frame_stack, stack_frames
 from loco_env.sb3 import SB3VecEnv
 from loco_env.vector import LocoTractionVectorEnv
@@ -125,7 +126,7 @@ def test_frame_stacker_matches_vec_frame_stack():
 
 def test_tqc_trains_and_loads(tmp_path):
     out = tmp_path / "tqc"
-    train.main(["--hyperparams", str(train.ROOT / "agents" / "tqc.yml"), "-n", "256", "--n-envs", "4",
+    train.main(["--hyperparams", str(training.ROOT / "agents" / "tqc.yml"), "-n", "256", "--n-envs", "4",
                 "-p", "learning_starts=64", "batch_size=64", "--env-kwargs", "max_episode_steps=100",
                 "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
     a = agents.load(out)
@@ -133,17 +134,17 @@ def test_tqc_trains_and_loads(tmp_path):
     np.testing.assert_array_equal(_rollout(a, 10), _rollout(agents.load(out), 10))
 
 
-def test_bad_memory_settings_raise():
+def test_bad_memory_settings_raise(tmp_path):
     with pytest.raises(ValueError, match="unknown algo 'dqn'"):
         check_algorithm("dqn")
     for k in (0, 2.5, True, 65):
         with pytest.raises(ValueError, match="frame_stack"):
             check_frame_stack(k)
     with pytest.raises(ValueError, match="MlpLstmPolicy"):
-        train.main(["-n", "64", "-p", "algo=recurrent_ppo", "-o", "/tmp/never"])
+        train.main(["-n", "64", "-p", "algo=recurrent_ppo", "-o", str(tmp_path / "never")])
     with pytest.raises(ValueError, match="critic_warmup"):
-        train.main(["--hyperparams", str(train.ROOT / "agents" / "tqc.yml"), "-n", "64", "-p", "critic_warmup=10",
-                    "-o", "/tmp/never_tqc"])
+        train.main(["--hyperparams", str(training.ROOT / "agents" / "tqc.yml"), "-n", "64", "-p", "critic_warmup=10",
+                    "-o", str(tmp_path / "never_tqc")])
 
 
 @pytest.mark.parametrize("mode", ["absolute", "envelope_relative", "lowpass"])
@@ -167,12 +168,12 @@ def test_bc_fits_the_actor_to_the_teacher():
     from stable_baselines3.common.vec_env import VecNormalize
 
     from agents.bc import teacher_rollouts, warm_start
-    cfg = train.resolve_config(train.make_parser().parse_args(
+    cfg = training.resolve_config(train.make_parser().parse_args(
         [*tiny("action_mode=lowpass", "bc={teacher: oracle, epochs: 30, batch_size: 256}"),
          "--env-kwargs", "scenario=thesis_low_speed", "max_episode_steps=100"]))
     venv = VecNormalize(SB3VecEnv(4, **cfg["env_kwargs"]))
     venv.seed(0)
-    model = train.build_model(cfg, venv)
+    model = training.build_model(cfg, venv)
     names = list(venv.get_attr("observation_names")[0])
     x, u = teacher_rollouts("oracle", cfg["env_kwargs"], 0, 4, names, "lowpass")
     assert np.abs(u).max() > 0.1  # a teacher that acts: the fit has something to learn

@@ -40,10 +40,10 @@ def test_validation_quick_writes_every_case(tmp_path):
         assert (tmp_path / "validation" / fig).is_file(), fig
 
 
-def test_validation_agreement_is_computed_not_asserted():
+def test_validation_agreement_is_computed_not_asserted(tmp_path):
     """Claims carry what the case computed, and the report prints that verdict."""
     from loco_env.tools import validation
-    case = validation.case_polach(__import__("pathlib").Path("/tmp"), quick=True)
+    case = validation.case_polach(tmp_path, quick=True)
     assert case.claims[0].agrees  # our curves: the peak moves to lower creep with speed
     ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False)
     assert "| yes |" in validation.report([validation.Case("1. t", [ok], "")], "h")

@@ -3,6 +3,8 @@
     python -m loco_env.tools.golden            # regenerate tests/golden/*.npz (a deliberate act:
                                                # record it in the env's Version History)
     python -m loco_env.tools.golden --check    # replay and compare, print the worst deviation
+    python -m loco_env.tools.golden --check --perturb initial   # after a 1-ULP nudge of the state
+    python -m loco_env.tools.golden --check --perturb every_step  # a 1-ULP nudge after every step
 
 Each case is an episode through the public API only (``gymnasium.make`` with its default
 wrappers, or ``gymnasium.make_vec`` for the native vector env) under a fixed, seeded action
@@ -105,17 +107,36 @@ def _row(info: dict, obs, reward) -> dict[str, np.ndarray]:
     return row
 
 
-def record(case: Case) -> dict[str, np.ndarray]:
-    """Run the case and return its arrays, each stacked over steps (reset first: step 0)."""
+PERTURBATIONS = ("initial", "every_step")  # stand-ins for another platform's last-bit differences
+
+
+def perturb_state_one_ulp(env, direction: np.ndarray | float = np.inf) -> None:
+    """Move every non-zero entry of the physics state one ULP towards ``direction`` (±inf, per
+    entry): a stand-in for the last-bit differences another CPU or libm makes (issue 26)."""
+    x = env.unwrapped.physics.X
+    x[...] = np.where(x != 0.0, np.nextafter(x, direction), x)
+
+
+def record(case: Case, perturb: str | None = None) -> dict[str, np.ndarray]:
+    """Run the case and return its arrays, each stacked over steps (reset first: step 0).
+    ``perturb="initial"`` nudges the state by one ULP after the reset, ``"every_step"`` after the
+    reset and after every step in seeded random directions (``perturb_state_one_ulp``)."""
+    if perturb not in (None, *PERTURBATIONS):
+        raise ValueError(f"perturb={perturb!r}; valid: None, {list(PERTURBATIONS)}")
     env = case.make()
     acts = actions_for(case)
     obs, info = env.reset(seed=case.seed, options=case.options)
+    nudge = np.random.default_rng(case.seed + 11)
+    if perturb:
+        perturb_state_one_ulp(env)
     zero = np.zeros(case.copies) if case.copies else 0.0
     rows = [_row(info, obs, zero)]
     maps = env.unwrapped.friction_maps if case.copies else [env.unwrapped.friction]
     flags = []
     for a in acts:
         obs, r, term, trunc, info = env.step(a if case.copies else a[0])
+        if perturb == "every_step":
+            perturb_state_one_ulp(env, np.where(nudge.random(env.unwrapped.physics.X.shape) < 0.5, -np.inf, np.inf))
         rows.append(_row(info, obs, r))
         flags.append(np.stack([np.asarray(term), np.asarray(trunc)]))
     env.close()
@@ -189,9 +210,20 @@ def load(path: Path) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
+def deviations(case: Case, directory: Path = GOLDEN_DIR, perturb: str | None = None) -> dict[str, float]:
+    """``compare`` of the stored case with a fresh replay (the scalar speed observation as its own
+    key ``obs.speed``, so that the per-axle columns are measured against their own peak)."""
+    stored, fresh = load(directory / f"{case.name}.npz"), record(case, perturb)
+    cols = {"speed": int(stored["obs"].shape[-1]) - 3}
+    return compare(split_columns(stored, "obs", cols), split_columns(fresh, "obs", cols))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="replay the stored cases and report deviations")
+    ap.add_argument("--perturb", choices=PERTURBATIONS, default=None,
+                    help="with --check: nudge the state by one ULP after the reset (initial) or after every step")
+    ap.add_argument("--json", type=Path, default=None, help="with --check: write {case: {key: deviation}} here")
     ap.add_argument("--dir", type=Path, default=GOLDEN_DIR)
     args = ap.parse_args(argv)
     if not args.check:
@@ -199,14 +231,14 @@ def main(argv: list[str] | None = None) -> int:
         total = sum(p.stat().st_size for p in paths)
         print(f"wrote {len(paths)} cases to {args.dir} ({total / 1024:.0f} kB)")
         return 0
-    worst = 0.0
+    worst, table = 0.0, {}
     for case in CASES:
-        stored, fresh = load(args.dir / f"{case.name}.npz"), record(case)
-        cols = {"speed": int(stored["obs"].shape[-1]) - 3}
-        dev = compare(split_columns(stored, "obs", cols), split_columns(fresh, "obs", cols))
+        dev = table[case.name] = deviations(case, args.dir, args.perturb)
         k = max(dev, key=dev.get)
         worst = max(worst, dev[k])
-        print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k})")
+        print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k})", flush=True)
+    if args.json is not None:
+        args.json.write_text(json.dumps(table, indent=1) + "\n")
     return 0 if worst == 0.0 else 1
 
 

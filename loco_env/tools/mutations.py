@@ -4,6 +4,11 @@ which tests catch each (issue 17).  A mutation that no test catches is a hole in
     python -m loco_env.tools.mutations               # every mutation, the fast net of tests
     python -m loco_env.tools.mutations --list
     python -m loco_env.tools.mutations kappa creep_scale --tests tests/test_env.py
+    python -m loco_env.tools.mutations --golden      # the golden deviation each mutation causes
+
+``--golden`` replays the golden cases in each mutated copy and reports the largest deviation
+(relative to each signal's peak, ``golden.compare``) that the mutation causes: the figure the
+golden tolerance must stay far below (tests/test_golden.py, docs/testing.md).
 
 Each mutation runs in a fresh copy (``git ls-files``, no numba cache: a cached kernel would hide
 changes of the modules it inlines), so the working tree is never touched.
@@ -11,6 +16,8 @@ changes of the modules it inlines), so the working tree is never touched.
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import re
 import shutil
 import subprocess
@@ -85,19 +92,63 @@ def copy_tree(dest: Path) -> None:
             shutil.copy2(src, dest / f)
 
 
+def mutant_tree(m: Mutation, dest: Path) -> None:
+    """A copy of the tree in ``dest`` with mutation ``m`` applied."""
+    copy_tree(dest)
+    target = dest / m.path
+    text = target.read_text()
+    if text.count(m.old) != 1:
+        raise RuntimeError(f"mutation {m.name}: {m.old!r} must occur once in {m.path}")
+    target.write_text(text.replace(m.old, m.new))
+
+
 def run(m: Mutation, tests: list[str]) -> list[str]:
     """Names of the failing tests with mutation ``m`` applied (empty: not caught)."""
     with tempfile.TemporaryDirectory(prefix=f"mutant_{m.name}_") as tmp:
         d = Path(tmp)
-        copy_tree(d)
-        target = d / m.path
-        text = target.read_text()
-        if text.count(m.old) != 1:
-            raise RuntimeError(f"mutation {m.name}: {m.old!r} must occur once in {m.path}")
-        target.write_text(text.replace(m.old, m.new))
+        mutant_tree(m, d)
         out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--tb=no", "-rf",
                               *tests], cwd=d, capture_output=True, text=True)
         return sorted(set(re.findall(r"^FAILED (\S+)", out.stdout, re.M)))
+
+
+def golden_deviation(m: Mutation) -> dict[str, dict[str, float]]:
+    """{golden case: {key: deviation}} of the stored goldens against a replay with ``m`` applied."""
+    with tempfile.TemporaryDirectory(prefix=f"mutant_{m.name}_") as tmp:
+        d = Path(tmp)
+        mutant_tree(m, d)
+        out = d / "deviation.json"
+        subprocess.run([sys.executable, "-m", "loco_env.tools.golden", "--check", "--json", str(out)], cwd=d,
+                       capture_output=True, text=True)
+        if not out.is_file():
+            return {"(replay failed)": {"(all)": math.inf}}
+        return json.loads(out.read_text())
+
+
+def largest_finite(table: dict[str, dict[str, float]]) -> tuple[float, str]:
+    """(largest finite deviation, "case: key" where it occurs) — an infinite deviation (a string,
+    flag or shape that changed) fails any tolerance, so the finite ones decide the margin."""
+    best, where = 0.0, "-"
+    for case, dev in table.items():
+        for key, d in dev.items():
+            if math.isfinite(d) and d > best:
+                best, where = d, f"{case}: {key}"
+    return best, where
+
+
+def golden_report(chosen: tuple[Mutation, ...] | list[Mutation]) -> int:
+    """Print each mutation's golden deviation (markdown); 1 if one leaves every golden unchanged."""
+    print("| mutation | change | largest finite deviation | where | cases changed | exact mismatches |\n"
+          "|---|---|---|---|---|---|")
+    unchanged = 0
+    for m in chosen:
+        table = golden_deviation(m)
+        dev, where = largest_finite(table)
+        changed = sum(any(d > 0 for d in v.values()) for v in table.values())
+        exact = sum(1 for v in table.values() for d in v.values() if math.isinf(d))
+        unchanged += changed == 0
+        print(f"| {m.name} | {m.what} | {dev:.3g} | {where} | {changed} of {len(table)} | {exact} |", flush=True)
+    return 1 if unchanged else 0
 
 
 def by_module(failed: list[str]) -> dict[str, set[str]]:
@@ -114,12 +165,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("names", nargs="*", help="mutations to run (default all)")
     ap.add_argument("--tests", nargs="+", default=FAST_NET)
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--golden", action="store_true", help="report each mutation's golden deviation instead")
     args = ap.parse_args(argv)
     chosen = [m for m in MUTATIONS if not args.names or m.name in args.names]
     if args.list:
         for m in chosen:
             print(f"{m.name:15s} {m.path:28s} {m.what}")
         return 0
+    if args.golden:
+        return golden_report(chosen)
     print("| mutation | file | change | caught by |\n|---|---|---|---|")
     missed = 0
     for m in chosen:

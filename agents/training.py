@@ -1,0 +1,340 @@
+"""What ``train.py`` runs: configs, the training and evaluation VecEnvs, the model, callbacks,
+checkpoints and the training loop (``train``).  ``train.py`` is the command line around it;
+``agents.sweep`` and ``agents.rllib`` build their trials from the same blocks.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
+OUTPUT_DEFAULT = "runs/ppo"
+# Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
+NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "action_mode", "residual", "critic_warmup",
+                "hyperparams_file", "algo", "frame_stack", "bc")
+
+
+def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
+    """``["a=1", "b=[64, 64]"]`` -> ``{"a": 1, "b": [64, 64]}`` (values parsed as YAML)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"{what}: expected key=value, got {item!r}")
+        parsed = yaml.safe_load(value)
+        if isinstance(parsed, str):  # YAML 1.1 reads "1e-4" (no dot) as a string: take it as the number
+            try:
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key.strip()] = parsed
+    return out
+
+
+def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
+    """Hyperparameters from the YAML file, overridden by ``--params`` and the flags."""
+    path = Path(args.hyperparams)
+    if not path.is_file():
+        raise ValueError(f"--hyperparams {path}: no such file")
+    cfg = yaml.safe_load(path.read_text()) or {}
+    for key, value in parse_kv(args.params, "--params").items():
+        if isinstance(value, dict) and isinstance(cfg.get(key), dict):
+            cfg[key] = {**cfg[key], **value}
+        else:
+            cfg[key] = value
+    if args.timesteps is not None:
+        cfg["n_timesteps"] = args.timesteps
+    if args.n_envs is not None:
+        cfg["n_envs"] = args.n_envs
+    cfg["env_kwargs"] = {**(cfg.get("env_kwargs") or {}), **parse_kv(args.env_kwargs, "--env-kwargs")}
+    cfg["seed"] = args.seed
+    for key in ("n_envs", "n_timesteps"):
+        if not (isinstance(cfg.get(key), int) and cfg[key] >= 1):
+            raise ValueError(f"{key} must be a positive integer, got {cfg.get(key)!r}")
+    from agents.algorithms import DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK, check_algorithm, check_frame_stack, settings
+    algo, stack = settings(cfg)
+    cfg["algo"], cfg["frame_stack"] = check_algorithm(algo), check_frame_stack(stack)
+    policy = cfg.get("policy")
+    if policy is not None and cfg["algo"] == "recurrent_ppo" and "Lstm" not in str(policy):
+        raise ValueError(f"algo 'recurrent_ppo' with policy {policy!r}: give a recurrent policy "
+                         "(policy=MlpLstmPolicy)")
+    if cfg.get("bc") is not None:
+        from agents.bc import check_bc
+        cfg["bc"] = check_bc(cfg["bc"], cfg.get("action_mode", "absolute"))
+        if (cfg["algo"], cfg["frame_stack"]) != (DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK):
+            raise ValueError("bc warm-starts PPO without a frame stack")
+    if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
+        raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
+    return cfg
+
+
+def git_commit() -> str:
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.strip()
+        return sha + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
+    """Training and evaluation VecEnvs: SB3VecEnv -> VecMonitor -> VecNormalize."""
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from agents.axle_policy import AxleVecEnv
+    from agents.residual import ResidualVecWrapper, check_residual, residual_args
+    from loco_env.suite import EVAL_SEED, check_train_seeds
+    from agents.wrappers import ActionModeWrapper, check_action_mode
+    from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
+
+    check_train_seeds(cfg["seed"], cfg["n_envs"])
+    env_kwargs = cfg["env_kwargs"]
+    norm = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, **(cfg.get("normalize") or {})}
+    mode = check_action_mode(cfg.get("action_mode", "absolute"))
+    obs_kw = {k: env_kwargs[k] for k in ("privileged", "power_density_estimate") if k in env_kwargs}
+    info_keys = SB3_INFO_KEYS
+    if mode == "residual":
+        res_kw = check_residual(cfg.get("residual"))
+        cfg["residual"] = res_kw
+        shared = res_kw["shared_axles"]
+        info_keys = (*SB3_INFO_KEYS, "tractive_force") if shared else SB3_INFO_KEYS
+
+        def action_map(v):
+            return (AxleVecEnv if shared else ResidualVecWrapper)(v, **residual_args(res_kw))
+    else:
+        def action_map(v):
+            return ActionModeWrapper(v, mode, **obs_kw)
+    venv = SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs)
+    venv.seed(cfg["seed"])
+    venv = VecMonitor(action_map(venv), str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
+    venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
+    eval_env = SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs)
+    eval_env = VecMonitor(action_map(eval_env), str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
+    eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm["norm_obs"],
+                            clip_obs=norm["clip_obs"])
+    return venv, eval_env
+
+
+def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: str | None = None):
+    """A fresh model of the config's ``algo`` (default SB3 PPO) for ``venv`` with the config's
+    keyword arguments and seed."""
+    from agents.algorithms import algorithm_class, default_policy, settings
+    algo = settings(cfg)[0]
+    kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
+    return algorithm_class(algo)(cfg.get("policy", default_policy(algo)), venv, seed=cfg["seed"], verbose=verbose,
+                                 tensorboard_log=tensorboard_log, device="cpu", **kwargs)
+
+
+def config_callbacks(cfg: dict[str, Any], per: int) -> list:
+    """Callbacks a config asks for: ``critic_warmup`` (env steps with the policy held fixed, the value
+    network learning alone; ``per`` SB3 agents per env copy)."""
+    from agents.algorithms import is_on_policy, settings
+    from agents.callbacks import CriticWarmup
+    if cfg.get("critic_warmup") and not is_on_policy(settings(cfg)[0]):
+        raise ValueError(f"critic_warmup {cfg['critic_warmup']!r}: only for the on-policy algorithms (PPO, "
+                         f"RecurrentPPO), not algo {cfg['algo']!r}")
+    return [CriticWarmup(int(cfg["critic_warmup"]) * per)] if cfg.get("critic_warmup") else []
+
+
+def run_metadata(cfg: dict[str, Any], venv) -> dict[str, Any]:
+    """What ``agents.load`` needs besides the model: observation names and scales, action mode,
+    algorithm and frame stack."""
+    from agents.algorithms import settings
+    return {"env_kwargs": cfg["env_kwargs"], "observation_names": list(venv.get_attr("observation_names")[0]),
+            "observation_scales": [float(s) for s in venv.get_attr("observation_scales")[0]],
+            "action_mode": cfg.get("action_mode", "absolute"),
+            **dict(zip(("algo", "frame_stack"), settings(cfg))),
+            **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {})}
+
+
+def _atomic(save, path: Path) -> None:
+    """``save(tmp)`` then rename to ``path``: readers see the old file or the complete new one."""
+    tmp = path.with_name(path.name + ".tmp")
+    save(tmp)
+    os.replace(tmp, path)
+
+
+def make_checkpoint_callback(save_freq: int, save_path: Path):
+    """SB3 callback: every ``save_freq`` calls write ``rl_model_vecnormalize_N_steps.pkl`` and then
+    ``rl_model_N_steps.zip`` atomically (the zip's presence marks a complete checkpoint)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class AtomicCheckpoint(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.n_calls % save_freq == 0:
+                save_path.mkdir(parents=True, exist_ok=True)
+                n = self.num_timesteps
+                env = self.model.get_vec_normalize_env()
+                if env is not None:
+                    _atomic(lambda t: env.save(str(t)), save_path / f"rl_model_vecnormalize_{n}_steps.pkl")
+                # SB3 appends ".zip" to a name without it: save under "<tmp>.zip", then rename
+                zip_path = save_path / f"rl_model_{n}_steps.zip"
+                tmp = zip_path.with_name(zip_path.stem + ".tmp.zip")
+                self.model.save(str(tmp))
+                os.replace(tmp, zip_path)
+            return True
+
+    return AtomicCheckpoint()
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest complete checkpoint of a run directory (zip and statistics both present)."""
+    ckpts = []
+    for z in (run_dir / "checkpoints").glob("rl_model_*_steps.zip"):
+        try:
+            n = int(z.stem.split("_")[2])
+        except (IndexError, ValueError):
+            continue
+        if z.with_name(f"rl_model_vecnormalize_{n}_steps.pkl").is_file():
+            ckpts.append((n, z))
+    return max(ckpts)[1] if ckpts else None
+
+
+def resolve_resume(resume: str) -> tuple[Path, bool]:
+    """(checkpoint to load, whether it continues a run to its own target).  A run directory
+    without ``model.zip`` (a killed run) resumes from its latest complete checkpoint."""
+    path = Path(resume)
+    if path.is_dir() and not (path / "model.zip").is_file():
+        ckpt = latest_checkpoint(path)
+        if ckpt is None:
+            raise ValueError(f"--resume {path}: no model.zip and no complete checkpoint in {path / 'checkpoints'}")
+        return ckpt, True
+    return path, False
+
+
+def checkpoint_vecnormalize(checkpoint: Path) -> Path:
+    """The statistics saved next to a model: ``model.zip`` -> ``vecnormalize.pkl`` or
+    CheckpointCallback's ``rl_model_N_steps.zip`` -> ``rl_model_vecnormalize_N_steps.pkl``."""
+    if checkpoint.is_dir():
+        checkpoint = checkpoint / "model.zip"
+    name = checkpoint.name
+    if name.startswith("rl_model_") and name.endswith("_steps.zip"):
+        pkl = checkpoint.with_name(name.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl"))
+    else:
+        pkl = checkpoint.with_name("vecnormalize.pkl")
+    if not checkpoint.is_file() or not pkl.is_file():
+        raise ValueError(f"--resume {checkpoint}: needs the model zip and its statistics {pkl.name}")
+    return pkl
+
+
+def trained_settings(checkpoint: Path) -> dict[str, Any]:
+    """How a checkpoint acts, learns and remembers (``action_mode``, ``algo``, ``frame_stack``; the
+    defaults where an older run's config.yaml lacks them), from its run's config.yaml next to
+    ``model.zip`` or one level above ``checkpoints/``; ``{}`` if there is none."""
+    for d in ([checkpoint] if checkpoint.is_dir() else [checkpoint.parent, checkpoint.parent.parent]):
+        cfg = d / "config.yaml"
+        if cfg.is_file():
+            from agents.algorithms import settings
+            saved = yaml.safe_load(cfg.read_text()) or {}
+            algo, stack = settings(saved)
+            return {"action_mode": saved.get("action_mode", "absolute"), "algo": algo, "frame_stack": stack}
+    return {}
+
+
+def train(args: argparse.Namespace) -> Path:
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.algorithms import algorithm_class, stack_frames
+    from agents.callbacks import DomainMetricsCallback
+
+    run_dir = Path(args.resume) if args.resume else None
+    resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
+    if continue_run:  # a killed run: its own config, output directory and target
+        saved = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else {}
+        if saved and args.hyperparams == str(DEFAULT_HYPERPARAMS):
+            args.hyperparams = str(run_dir / "config.yaml")
+            args.seed = int(saved.get("seed", args.seed))
+        if args.output == OUTPUT_DEFAULT:
+            args.output = str(run_dir)
+    cfg = resolve_config(args)
+    if resume is not None:  # act, learn and remember as the checkpoint did, unless --params says otherwise
+        given = parse_kv(args.params, "--params")
+        cfg.update({k: v for k, v in trained_settings(resume).items() if k not in given})
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(args.torch_threads)
+    command = "python train.py " + " ".join(shlex.quote(a) for a in args.argv)
+    if continue_run and out.resolve() == run_dir.resolve():  # keep the run's own config and command
+        with open(out / "command.txt", "a") as fh:
+            fh.write(f"# resumed from {resume.name}: {command}\n")
+    else:
+        (out / "command.txt").write_text(command + "\n")
+        (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
+                                                        sort_keys=False))
+    venv, eval_env = build_envs(cfg, out, args.eval_envs)
+    bc_summary = None
+    if resume is not None:
+        ckpt = resume
+        pkl = checkpoint_vecnormalize(ckpt)
+        venv = VecNormalize.load(str(pkl), venv.venv)
+        venv = stack_frames(venv, cfg["frame_stack"])
+        model = algorithm_class(cfg["algo"]).load(str(ckpt / "model.zip" if ckpt.is_dir() else ckpt), env=venv,
+                                                  tensorboard_log=args.tensorboard_log, device="cpu")
+        print(f"resumed from {ckpt} at {model.num_timesteps} timesteps")
+    else:
+        venv = stack_frames(venv, cfg["frame_stack"])
+        model = build_model(cfg, venv, args.verbose, args.tensorboard_log)
+        if cfg.get("bc"):
+            from agents.bc import warm_start
+            t_bc = time.perf_counter()
+            bc_summary = warm_start(model, venv, cfg["bc"], cfg.get("action_mode", "absolute"), cfg["seed"],
+                                    cfg["n_envs"], cfg["env_kwargs"])
+            bc_summary["wall_time_s"] = round(time.perf_counter() - t_bc, 1)
+            print(f"behaviour cloning: {bc_summary}")
+    eval_env = stack_frames(eval_env, cfg["frame_stack"])
+    n_envs = cfg["n_envs"]
+    per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
+    callbacks = [DomainMetricsCallback(), *config_callbacks(cfg, per)]
+    if args.eval_freq > 0:
+        callbacks.append(EvalCallback(eval_env, n_eval_episodes=args.eval_envs * per,
+                                      eval_freq=max(1, args.eval_freq // n_envs), log_path=str(out),
+                                      best_model_save_path=str(out / "best"), deterministic=True,
+                                      verbose=args.verbose))
+    if args.checkpoint_freq > 0:
+        callbacks.append(make_checkpoint_callback(max(1, args.checkpoint_freq // n_envs), out / "checkpoints"))
+    # a continued run trains up to its target; a resumed checkpoint trains n_timesteps more
+    steps = (max(0, cfg["n_timesteps"] * per - model.num_timesteps) if continue_run
+             else cfg["n_timesteps"] * per)  # SB3 timesteps (axle-steps with shared axles)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps, callback=CallbackList(callbacks),
+                progress_bar=not args.no_progress, reset_num_timesteps=resume is None,
+                tb_log_name=out.name)
+    wall = time.perf_counter() - t0
+    _atomic(lambda t: model.get_vec_normalize_env().save(str(t)), out / "vecnormalize.pkl")
+    tmp = out / "model.tmp.zip"
+    model.save(str(tmp))
+    os.replace(tmp, out / "model.zip")
+    run = run_metadata(cfg, venv)
+    meta = {
+        "algorithm": type(model).__name__, "timesteps": int(model.num_timesteps) // per, "seed": cfg["seed"], "n_envs": n_envs,
+        "wall_time_s": round(wall, 1), "steps_per_second": round(steps / per / wall, 1) if wall > 0 else None,
+        "commit": git_commit(), "command": command, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch threads {args.torch_threads}",
+        "python": platform.python_version(), "env_kwargs": run["env_kwargs"],
+        "observation_names": run["observation_names"], "observation_scales": run["observation_scales"],
+        "resumed_from": str(resume) if resume is not None else None,
+        **({"bc": bc_summary} if bc_summary else {}),
+        "action_mode": run["action_mode"], "algo": run["algo"], "frame_stack": run["frame_stack"],
+        **({"residual": run["residual"]} if "residual" in run else {}),
+    }
+    (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
+    venv.close()
+    eval_env.close()
+    print(f"trained {meta['timesteps']} env steps in {wall:.0f} s ({meta['steps_per_second']:.0f} steps/s) "
+          f"-> {out}")
+    return out
