@@ -181,21 +181,42 @@ def test_wear_pi_against_pi_creep_low_speed():
     assert np.percentile(creep["power_density"][late, 0], 95) > 34.0
 
 
-def test_high_speed_all_baselines_same_force():
+# Every baseline side by side, once per (scenario, seconds) for the whole module.
+ALL_SECONDS = 10.0  # the thesis' low-speed run length (scenarios.thesis_low_speed)
+
+
+@pytest.fixture(scope="module")
+def all_baselines():
+    cache: dict[tuple[str, float], dict] = {}
+
+    def run(scenario: str, seconds: float = ALL_SECONDS) -> dict:
+        if (scenario, seconds) not in cache:
+            cache[scenario, seconds] = side_by_side({n: n for n in baselines.NAMES}, scenario, seconds)
+        return cache[scenario, seconds]
+    return run
+
+
+def test_high_speed_all_baselines_same_force(all_baselines):
     """§4.3.2 Case II: the power limit binds, every baseline gives the same force (±1 %)."""
-    h = side_by_side({n: n for n in baselines.NAMES}, "thesis_high_speed", 20.0)
-    forces = {n: v["total_tractive_force"].mean() for n, v in h.items()}
+    forces = {n: v["total_tractive_force"].mean() for n, v in all_baselines("thesis_high_speed").items()}
     ref = forces["notch"]
     assert all(abs(f / ref - 1) < 0.01 for f in forces.values()), forces
 
 
-@pytest.mark.parametrize("scenario", list(THESIS_CASES))
-def test_oracle_scores_highest_reward(scenario):
+# one case per regime: speed-triggered wet patch at low speed (where the controllers differ), the
+# axle-by-axle FM patches of the wear cases, and the envelope-bound high speed (where they tie)
+ORACLE_CASES = ("thesis_low_speed", "thesis_wear_low_speed", "thesis_high_speed")
+
+
+@pytest.mark.parametrize("scenario", ORACLE_CASES)
+def test_oracle_scores_highest_reward(scenario, all_baselines):
     """The quasi-static oracle is not a strict bound (docs/model.md interpretation 30): where the
     envelope binds, a policy that holds the wheels a little slower gets a little more of the
     constant-power envelope, which is evaluated at the wheel speed (fuzzy_smc: +0.015 % of the
-    reward on thesis_high_speed).  It must stay within 0.1 % of the best."""
-    h = side_by_side({n: n for n in baselines.NAMES}, scenario, 20.0)
-    total = {n: v["reward"].sum() for n, v in h.items()}
+    reward on thesis_high_speed over 20 s).  It must stay within 0.1 % of the best over the
+    thesis' 10 s run from each scenario's start.  Over a window that starts just before a
+    condition change it need not: from 10.9 km/h, 8 s, thesis_low_speed, pi_creep_bogie is
+    0.45 % ahead (the oracle is quasi-static, the change a transient)."""
+    total = {n: v["reward"].sum() for n, v in all_baselines(scenario).items()}
     best_other = max(v for n, v in total.items() if n != "oracle")
     assert total["oracle"] >= best_other - 1e-3 * abs(best_other), total

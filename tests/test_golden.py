@@ -1,9 +1,26 @@
-"""Golden trajectories: replay the recorded episodes of tests/golden/ and require equality.
+"""Golden trajectories: replay the recorded episodes of tests/golden/ at a stated tolerance.
 
 Regenerate with ``python -m loco_env.tools.golden`` only on purpose, and record why in the
-env's Version History (loco_env/env.py).  Each stored array must match to the bound of
-ALL_KEYS (or of its entry in TOLERANCE), relative to the array's peak |value|; each bound
-says why the computation is no longer bit-identical to the recording.
+env's Version History (loco_env/env.py).  A replay passes when every float array lies within
+``golden.REPLAY_TOLERANCE`` of the stored one, relative to the array's peak |value|, and every
+string, flag and shape matches exactly (issue 26).  The bound and its margins (docs/testing.md):
+
+- ``REPLAY_TOLERANCE`` = 1e-6 for every float array and case (no case needs its own bound:
+  the slip-unstable random cases grow 1-ULP differences no more than the others, see below).
+- Platform differences, measured: the recording machine against a second x86-64 machine
+  (``python -m loco_env.tools.golden --check``): ≤ 1.6e-11 on the float64 signals, 8.4e-11 on
+  the float32 observation; a 1-ULP nudge of the state after every step
+  (``--perturb every_step --sensitivity``): ≤ 2.1e-11 float64, 1.35e-9 float32 — one float32
+  ULP of a creep-rate entry that rounded the other way.  Such a flip is bounded by 2**-23 ≈
+  1.2e-7 of the peak: the tolerance is 8× above it and ≥ 1e4× above the float64 figures.
+- Mutations (``python -m loco_env.tools.mutations --golden``): the smallest deviation of a
+  mutation the goldens catch is 0.021 (drive_lag, Euler torque lag), 2e4× the tolerance; the
+  one mutation that leaves every golden unchanged (random_patch: the golden random cases draw
+  no patch longer than 250 m) is caught by tests/test_task_checks.py.
+
+Bit-for-bit checks live where they hold on every machine (one process, one libm): the same case
+twice here; single env ≡ vector-env copy, serial ≡ parallel kernel and NEXT_STEP ≡ SAME_STEP in
+tests/test_invariants.py; a pickled env in tests/test_env.py.
 """
 import json
 
@@ -12,10 +29,6 @@ import pytest
 
 from loco_env.tools import golden
 
-# Every key: max deviation relative to the key's peak |value|, and why it is not zero (0: unchanged).
-ALL_KEYS = (0.0, "the computation is unchanged since the recording")
-# key -> (tolerance, reason) where a key needs more than ALL_KEYS.
-TOLERANCE: dict[str, tuple[float, str]] = {}
 
 
 def test_every_case_is_stored_and_small():
@@ -38,10 +51,37 @@ def test_every_case_is_stored_and_small():
 def test_replay_matches_golden(case):
     stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
     assert json.loads(str(stored["__meta__"]))["case"]["name"] == case.name
-    cols = {"speed": int(stored["obs"].shape[-1]) - 3}  # the scalar 'speed' entry (see TOLERANCE)
-    dev = golden.compare(golden.split_columns(stored, "obs", cols), golden.split_columns(golden.record(case), "obs", cols))
-    bad = {k: d for k, d in dev.items() if d > TOLERANCE.get(k, ALL_KEYS)[0]}
-    assert not bad, f"{case.name}: deviations beyond tolerance (relative): {bad}"
+    bad = golden.beyond_tolerance(golden.deviations(case))
+    assert not bad, f"{case.name}: deviations beyond {golden.REPLAY_TOLERANCE:g} (relative to each peak): {bad}"
+
+
+def test_same_case_twice_in_one_process_is_bit_identical():
+    case = next(c for c in golden.CASES if c.copies)  # the vector env: autoresets and several copies
+    first, second = golden.record(case), golden.record(case)
+    assert set(golden.compare(first, second).values()) == {0.0}
+
+
+def test_one_ulp_nudge_stays_within_the_tolerance_and_is_seen():
+    """The stand-in for another platform: a 1-ULP nudge of the state after every step moves the
+    replay (the comparison sees it) but stays inside the tolerance: the float64 signals far inside,
+    the float32 observation within a float32 rounding flip."""
+    case = next(c for c in golden.CASES if c.name == "single_random_0")
+    dev = golden.sensitivity(case, "every_step")
+    float64 = {k: d for k, d in dev.items() if not k.startswith("obs")}
+    assert 0.0 < max(float64.values()) < golden.REPLAY_TOLERANCE / 1000, float64
+    assert max(dev.values()) < golden.REPLAY_TOLERANCE, dev
+
+
+def test_a_mutation_sized_change_fails_the_replay():
+    """A change of the dynamics as small as the smallest mutation's effect is caught: the stored
+    tractive force scaled by 1 + 100 × tolerance (one wheelset, one step) fails."""
+    case = golden.CASES[0]
+    stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
+    changed = dict(stored)
+    f = stored["info.tractive_force"].copy()
+    f[150, 2] += 100 * golden.REPLAY_TOLERANCE * np.abs(f).max()
+    changed["info.tractive_force"] = f
+    assert set(golden.beyond_tolerance(golden.compare(stored, changed))) == {"info.tractive_force"}
 
 
 def test_compare_detects_a_one_ulp_change():
@@ -55,3 +95,12 @@ def test_compare_detects_a_one_ulp_change():
     assert 0 < dev["info.tractive_force"] < 1e-15 and dev["obs"] == 0.0
     changed["info.condition"] = np.where(stored["info.condition"] == "dry", "wet", stored["info.condition"])
     assert golden.compare(stored, changed)["info.condition"] == np.inf
+
+
+def test_compare_sees_a_moved_patch_beside_the_pad_marker():
+    """A friction map's positions start with the packed −∞ (−1e30): a patch moved by 1 m must
+    not vanish against that peak, and a changed marker is an exact mismatch."""
+    pos = np.array([-1e30, 50.0, 150.0])
+    moved = np.array([-1e30, 50.0, 151.0])
+    assert golden.compare({"p": pos}, {"p": moved})["p"] == 1.0 / 151.0
+    assert golden.compare({"p": pos}, {"p": np.array([-1e29, 50.0, 150.0])})["p"] == np.inf

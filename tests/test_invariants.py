@@ -95,6 +95,28 @@ def test_invariants(scenario, kind, mode):
             assert np.all((r == summed) | (r == 0.0))
 
 
+def test_next_step_and_same_step_autoreset_give_the_same_trajectories_bit_for_bit():
+    """NEXT_STEP returns the final observation at the truncation and the reset one on the next call
+    (its action ignored); SAME_STEP returns the reset one at once and the final one in ``info``.
+    The physics behind both is the same, to the last bit (true on every machine: one process)."""
+    n, horizon, steps = 3, 5, 17
+    acts = _actions(n)[:steps]
+    same = LocoTractionVectorEnv(num_envs=n, max_episode_steps=horizon, autoreset_mode="SameStep")
+    nxt = LocoTractionVectorEnv(num_envs=n, max_episode_steps=horizon, autoreset_mode="NextStep")
+    o_same, _ = same.reset(seed=SEED)
+    o_next, _ = nxt.reset(seed=SEED)
+    assert np.array_equal(o_same, o_next)
+    for a in acts:
+        o_same, r_same, _, trunc, info = same.step(a)
+        o_next, r_next, _, trunc_next, _ = nxt.step(a)
+        assert np.array_equal(r_same, r_next) and np.array_equal(trunc, trunc_next)
+        if trunc.any():
+            assert trunc.all()  # every copy has the same horizon
+            assert np.array_equal(np.stack(info["final_obs"]), o_next)
+            o_next, *_ = nxt.step(np.ones((n, 6)))  # NEXT_STEP's reset call: the action is ignored
+        assert np.array_equal(o_same, o_next)
+
+
 # -- bad inputs: a clear exception naming the value, nothing moved ------------------------------
 BAD_ENV_KWARGS = [
     ({"control_period": -0.01}, "control_period"), ({"control_period": float("nan")}, "control_period"),

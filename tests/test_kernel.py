@@ -93,6 +93,7 @@ def test_energy_balance_over_20_s():
     assert gained == pytest.approx(balance, rel=0.01)
 
 
+@pytest.mark.slow
 def test_kernel_matches_scipy_reference(low_speed, low_speed_kernel_run):
     ref = simulate_reference(le.ModelParams(), low_speed.friction, low_speed.initial_speed, low_speed.notch,
                              low_speed.duration)

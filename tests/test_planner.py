@@ -52,6 +52,7 @@ def test_bad_planner_settings_raise():
         baselines.make("planner", venv, horizon=0)
 
 
+@pytest.mark.slow
 def test_planner_is_above_every_baseline_and_the_agent_on_a_quick_case():
     """2 s of the low-speed case (FM rail from 11 km/h): the planner earns more than every
     baseline, the oracle included, and the shipped agent (same seed, friction and sensors)."""

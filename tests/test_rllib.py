@@ -26,6 +26,7 @@ def test_creator_builds_single_and_native_vector_env():
         ppo_config(train_batch=64, minibatch=128)
 
 
+@pytest.mark.slow
 def test_one_ppo_iteration_on_the_native_vector_env():
     import ray
 

@@ -89,6 +89,7 @@ def test_env_state_stays_finite_for_any_action_sequence(actions, scenario, seed)
 
 
 # -- one simulated hour -----------------------------------------------------------------
+@pytest.mark.slow
 def test_one_simulated_hour_without_drift():
     p = le.ModelParams(train=le.TrainParams(resistance="davis"))
     sim = le.Simulator(p, FrictionMap.uniform("dry"), dt=0.1, track_energy=True)
@@ -163,6 +164,7 @@ def _fresh(script, mode: str, seed: int) -> str:
     return r.stdout.strip().splitlines()[-1]
 
 
+@pytest.mark.slow
 def test_same_seed_same_trajectory_across_processes(trajectory_script):
     pytest.importorskip("stable_baselines3")
     single = _fresh(trajectory_script, "single", 42)

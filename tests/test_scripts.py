@@ -23,6 +23,7 @@ def test_accessors_units():
     np.testing.assert_allclose(sim.power_density, sim.wear_index * np.abs(sim.slip_velocity / sim.creep), rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_validation_quick_writes_every_case(tmp_path):
     from loco_env.tools import validation
     cases = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])

@@ -33,6 +33,7 @@ def test_grid_points_resolve_to_train_configs():
     assert cfg["n_timesteps"] == spec["timesteps"] and cfg["n_envs"] == spec["n_envs"]
 
 
+@pytest.mark.slow
 def test_two_trial_sweep_runs_locally(tmp_path):
     """Two trials of 512 env steps, two reports each, through Ray Tune on this machine (≈ 10 s idle;
     in a subprocess with a time limit, so that a stuck Ray fails the test instead of hanging CI)."""

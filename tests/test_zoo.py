@@ -56,6 +56,7 @@ def test_single_env_action_wrapper_matches_the_vector_map():
         assert np.allclose(obs[cols], expected, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_rl_zoo3_trains_and_enjoys_with_the_shipped_config(tmp_path):
     """A 2 000-step rl_zoo3 run with agents.zoo_config (batch sizes shrunk), then rl_zoo3.enjoy."""
     common = ["--algo", "ppo", "--env", ENV_ID, "--gym-packages", "loco_env", "-f", str(tmp_path / "logs")]

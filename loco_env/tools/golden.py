@@ -5,6 +5,7 @@
     python -m loco_env.tools.golden --check    # replay and compare, print the worst deviation
     python -m loco_env.tools.golden --check --perturb initial   # after a 1-ULP nudge of the state
     python -m loco_env.tools.golden --check --perturb every_step  # a 1-ULP nudge after every step
+    python -m loco_env.tools.golden --check --perturb every_step --sensitivity  # nudged vs not, here
 
 Each case is an episode through the public API only (``gymnasium.make`` with its default
 wrappers, or ``gymnasium.make_vec`` for the native vector env) under a fixed, seeded action
@@ -25,9 +26,19 @@ import numpy as np
 
 import loco_env  # noqa: F401  (registers the env)
 from loco_env.params import DriveParams, ModelParams
+from loco_env.physics.loco import PAD_POSITION
 from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "tests" / "golden"
+# Replay tolerance (issue 26; measured margins in docs/testing.md): a replay passes when every float
+# array lies within REPLAY_TOLERANCE of the stored one, relative to the signal's peak |value|
+# (``compare``); strings, flags and shapes must match exactly.  Another CPU or libm changes the
+# last bits of the float64 state, and they grow over an episode (measured: ≤ 1.6e-11 between the
+# recording machine and a second one, ≤ 2.1e-11 with a 1-ULP nudge after every step); the float32
+# observation can then round the other way, one float32 ULP, ≤ 2**-23 ≈ 1.2e-7 of its peak (seen:
+# 1.35e-9).  The bound sits 8× above that flip and ≥ 2e4× below the smallest deviation a mutation
+# of ``loco_env.tools.mutations`` causes (drive_lag, 0.021).
+REPLAY_TOLERANCE = 1e-6
 DRIVE_LAG = 0.02  # s: the "lagged drive" setting (DriveParams.torque_time_constant; default 0 = ideal)
 
 
@@ -184,7 +195,9 @@ def split_columns(data: dict[str, np.ndarray], key: str, columns: dict[str, int]
 
 def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict[str, float]:
     """Largest deviation per key relative to the key's peak |value| (0 = bit-identical; inf =
-    shape, key or string mismatch)."""
+    shape, key or string mismatch).  Pad markers (|value| ≥ ``PAD_POSITION``: the friction map's
+    "from −∞" start, packed as −1e30) must match exactly and stay out of the peak, which they
+    would otherwise swamp (a patch moved by 14 m read as 1e-29)."""
     dev = {}
     for k in sorted(set(stored) | set(fresh)):
         if k == "__meta__":
@@ -200,8 +213,13 @@ def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict
         if np.array_equal(a, b):
             dev[k] = 0.0
             continue
-        peak = max(float(np.max(np.abs(a))), float(np.max(np.abs(b))))
-        dev[k] = float(np.max(np.abs(a - b))) / (peak if peak > 0 else 1.0)
+        pad_a, pad_b = np.abs(a) >= PAD_POSITION, np.abs(b) >= PAD_POSITION
+        if not (np.array_equal(pad_a, pad_b) and np.array_equal(a[pad_a], b[pad_b])):
+            dev[k] = float("inf")
+            continue
+        a, b = a[~pad_a], b[~pad_b]
+        peak = max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(b), initial=0.0)))
+        dev[k] = float(np.max(np.abs(a - b), initial=0.0)) / (peak if peak > 0 else 1.0)
     return dev
 
 
@@ -210,12 +228,27 @@ def load(path: Path) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
+def _compare_split(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> dict[str, float]:
+    """``compare`` with the scalar speed observation as its own key ``obs.speed``, so that the
+    per-axle columns are measured against their own peak."""
+    cols = {"speed": int(a["obs"].shape[-1]) - 3}
+    return compare(split_columns(a, "obs", cols), split_columns(b, "obs", cols))
+
+
 def deviations(case: Case, directory: Path = GOLDEN_DIR, perturb: str | None = None) -> dict[str, float]:
-    """``compare`` of the stored case with a fresh replay (the scalar speed observation as its own
-    key ``obs.speed``, so that the per-axle columns are measured against their own peak)."""
-    stored, fresh = load(directory / f"{case.name}.npz"), record(case, perturb)
-    cols = {"speed": int(stored["obs"].shape[-1]) - 3}
-    return compare(split_columns(stored, "obs", cols), split_columns(fresh, "obs", cols))
+    """Deviation of a fresh replay (optionally perturbed) from the stored case."""
+    return _compare_split(load(directory / f"{case.name}.npz"), record(case, perturb))
+
+
+def sensitivity(case: Case, perturb: str = "every_step") -> dict[str, float]:
+    """Deviation of a perturbed replay from an unperturbed one on this machine: how far 1-ULP
+    differences grow over the case, whatever machine the goldens were recorded on."""
+    return _compare_split(record(case), record(case, perturb))
+
+
+def beyond_tolerance(dev: dict[str, float], tolerance: float = REPLAY_TOLERANCE) -> dict[str, float]:
+    """The keys of a ``compare`` result whose deviation exceeds ``tolerance`` (inf: exact mismatch)."""
+    return {k: d for k, d in dev.items() if d > tolerance}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -223,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="replay the stored cases and report deviations")
     ap.add_argument("--perturb", choices=PERTURBATIONS, default=None,
                     help="with --check: nudge the state by one ULP after the reset (initial) or after every step")
+    ap.add_argument("--sensitivity", action="store_true",
+                    help="with --check --perturb: compare with an unperturbed replay instead of the stored case")
     ap.add_argument("--json", type=Path, default=None, help="with --check: write {case: {key: deviation}} here")
     ap.add_argument("--dir", type=Path, default=GOLDEN_DIR)
     args = ap.parse_args(argv)
@@ -231,15 +266,18 @@ def main(argv: list[str] | None = None) -> int:
         total = sum(p.stat().st_size for p in paths)
         print(f"wrote {len(paths)} cases to {args.dir} ({total / 1024:.0f} kB)")
         return 0
-    worst, table = 0.0, {}
+    failed, table = [], {}
     for case in CASES:
-        dev = table[case.name] = deviations(case, args.dir, args.perturb)
+        dev = table[case.name] = (sensitivity(case, args.perturb) if args.sensitivity and args.perturb
+                                  else deviations(case, args.dir, args.perturb))
         k = max(dev, key=dev.get)
-        worst = max(worst, dev[k])
-        print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k})", flush=True)
+        bad = beyond_tolerance(dev)
+        failed += [case.name] if bad else []
+        print(f"{case.name:45s} max relative deviation {dev[k]:.3g} ({k}){'  FAIL' if bad else ''}", flush=True)
     if args.json is not None:
         args.json.write_text(json.dumps(table, indent=1) + "\n")
-    return 0 if worst == 0.0 else 1
+    print(f"{len(CASES) - len(failed)} of {len(CASES)} cases within the replay tolerance {REPLAY_TOLERANCE:g}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -137,18 +137,29 @@ def largest_finite(table: dict[str, dict[str, float]]) -> tuple[float, str]:
 
 
 def golden_report(chosen: tuple[Mutation, ...] | list[Mutation]) -> int:
-    """Print each mutation's golden deviation (markdown); 1 if one leaves every golden unchanged."""
-    print("| mutation | change | largest finite deviation | where | cases changed | exact mismatches |\n"
+    """Print each mutation's golden deviation (markdown) and the margin of the replay tolerance
+    below the smallest one the goldens catch; 1 if a mutation stays within the tolerance."""
+    from loco_env.tools.golden import REPLAY_TOLERANCE, beyond_tolerance
+    print(f"Replay tolerance {REPLAY_TOLERANCE:g} (relative to each signal's peak).\n\n"
+          "| mutation | change | largest finite deviation | where | cases beyond tolerance | exact mismatches |\n"
           "|---|---|---|---|---|---|")
-    unchanged = 0
+    caught: list[float] = []
+    missed: list[str] = []
     for m in chosen:
         table = golden_deviation(m)
         dev, where = largest_finite(table)
-        changed = sum(any(d > 0 for d in v.values()) for v in table.values())
+        beyond = sum(bool(beyond_tolerance(v)) for v in table.values())
         exact = sum(1 for v in table.values() for d in v.values() if math.isinf(d))
-        unchanged += changed == 0
-        print(f"| {m.name} | {m.what} | {dev:.3g} | {where} | {changed} of {len(table)} | {exact} |", flush=True)
-    return 1 if unchanged else 0
+        if beyond:
+            caught.append(dev)
+        else:
+            missed.append(m.name)
+        print(f"| {m.name} | {m.what} | {dev:.3g} | {where} | {beyond} of {len(table)} | {exact} |", flush=True)
+    if caught:
+        print(f"\nsmallest largest-deviation of a caught mutation: {min(caught):.3g} "
+              f"({min(caught) / REPLAY_TOLERANCE:.3g} x the tolerance)")
+    print(f"not caught by the goldens (other tests must catch them): {', '.join(missed) or 'none'}")
+    return 1 if missed else 0
 
 
 def by_module(failed: list[str]) -> dict[str, set[str]]:
