@@ -92,6 +92,7 @@ def test_bad_train_arguments_raise(tmp_path):
         agents.load("no_such_agent")
 
 
+@pytest.mark.slow
 def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
     res = benchmark.main(["--quick", "--agents", str(trained), "--baselines", "notch", "oracle",
                           "--scenarios", "thesis_low_speed", "random", "--output", str(tmp_path), "--no-progress"])
@@ -291,6 +292,7 @@ def test_load_names_the_bad_file(tmp_path):
         agents.load(d)
 
 
+@pytest.mark.slow
 def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
     """SIGKILL a run after its first checkpoints, then ``train.py --resume RUN_DIR``: it continues
     from the newest complete checkpoint (no temporary file left behind counts) into the same

@@ -232,6 +232,7 @@ def _max_rel_err(sim_params, fmap, speed, notch, ref, seconds=1.0):
     return max(e)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cond, speed_kmh, notch", [("wet", 5.0, 8), ("wet_tian", 60.0, 8), ("fm", 120.0, 8),
                                                      ("dry", 80.0, -8)])
 def test_kernel_matches_reference_on_other_presets(cond, speed_kmh, notch):
@@ -240,6 +241,7 @@ def test_kernel_matches_reference_on_other_presets(cond, speed_kmh, notch):
     assert _max_rel_err(le.ModelParams(), fmap, speed_kmh * KMH, notch, ref) < 0.01
 
 
+@pytest.mark.slow
 def test_gross_slip_on_oil_at_1_kmh_converges_first_order():
     # the hardest case (creep ~75 at 1 km/h): error 2.0 % at 0.5 ms, halving with the substep (docs/model.md §6)
     fmap = FrictionMap.uniform("oil")

@@ -9,6 +9,7 @@ imageio = pytest.importorskip("imageio.v2")
 from agents import record  # noqa: E402
 
 
+@pytest.mark.slow
 def test_records_a_side_by_side_gif_and_an_mp4(tmp_path):
     gif = record.main(["--policy", "notch", "--compare", "pi_creep", "--seconds", "0.25", "--fps", "10",
                        "--scale", "0.5", "-o", str(tmp_path / "a.gif")])
