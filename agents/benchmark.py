@@ -43,7 +43,6 @@ from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from loco_env.scenarios import THESIS_CASES
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, RANDOM, suite
 from loco_env.task import DEFAULTS
-from loco_env.vector import LocoTractionVectorEnv
 
 SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
 PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
@@ -127,47 +126,30 @@ def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarr
     }
 
 
+BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "axle_torque", "tractive_force",
+                    "time", "total_mass_loss")
+
+
 def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
                  env_kwargs: dict | None = None, bar: tqdm | None = None):
-    """All policies × episodes of one scenario in one batched env; returns (metrics per
-    policy: dict of arrays over episodes, first-episode history per policy)."""
+    """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
+    (metrics per policy: dict of arrays over episodes, first-episode history per policy)."""
+    from loco_env.rollout import rollout, steps_for
     kw = {**(env_kwargs or {}), "privileged": True}
     dt = kw.get("control_period", DEFAULTS.control_period)
-    n_steps = int(round(seconds / dt))
     n_ep = len(seeds)
-    venv = LocoTractionVectorEnv(num_envs=len(policies) * n_ep, max_episode_steps=n_steps + 1, **kw)
-    built = [build_policy(p, venv) for p in policies]
-    for k, pol in enumerate(built):
-        if hasattr(pol, "use_copies"):  # a policy that reads the simulator (the planner): its slice
-            pol.use_copies(np.arange(k * n_ep, (k + 1) * n_ep))
-    options = None if scenario == RANDOM else {"scenario": scenario}
-    obs, _ = venv.reset(seed=[s for _ in policies for s in seeds], options=options)
-    b = venv.num_envs
-    rec = {k: np.empty((n_steps, b)) for k in ("total_force", "speed", "reward")}
-    rec.update({k: np.empty((n_steps, b, 6)) for k in ("creep", "power_density", "axle_torque", "force")})
-    rec["time"] = np.empty((n_steps, b))
-    start = np.ones(n_ep, bool)
-    actions = np.empty((b, 6), np.float32)
-    for t in range(n_steps):
-        for k, pol in enumerate(built):
-            sl = slice(k * n_ep, (k + 1) * n_ep)
-            actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None, deterministic=True)[0]
-        obs, reward, _, _, info = venv.step(actions)
-        rec["total_force"][t], rec["speed"][t], rec["reward"][t] = (
-            info["total_tractive_force"], info["speed"], reward)
-        rec["creep"][t], rec["power_density"][t] = info["creep"], info["power_density"]
-        rec["axle_torque"][t], rec["force"][t], rec["time"][t] = (
-            info["axle_torque"], info["tractive_force"], info["time"])
-        if bar is not None:
-            bar.update(1)
-    rec["mass_loss_end"] = info["total_mass_loss"]
+    out = rollout([lambda venv, p=p: build_policy(p, venv) for p in policies], seeds, steps_for(seconds, kw),
+                  options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
+                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)))
+    rec = {k: v.reshape(v.shape[0], -1, *v.shape[3:]) for k, v in out.items()}  # (steps, policies × episodes, ...)
+    rec["force"], rec["total_force"] = rec.pop("tractive_force"), rec.pop("total_tractive_force")
+    rec["mass_loss_end"] = rec.pop("total_mass_loss")[-1]
     m = episode_metrics(rec, dt)
     metrics = {p: {k: v[i * n_ep:(i + 1) * n_ep] for k, v in m.items()} for i, p in enumerate(policies)}
     hist = {p: {"time": rec["time"][:, i * n_ep], "speed": rec["speed"][:, i * n_ep],
                 "creep1": rec["creep"][:, i * n_ep, 0], "force1": rec["force"][:, i * n_ep, 0],
                 "pd1": rec["power_density"][:, i * n_ep, 0], "total_force": rec["total_force"][:, i * n_ep]}
             for i, p in enumerate(policies)}
-    venv.close()
     return metrics, hist
 
 

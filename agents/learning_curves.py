@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from loco_env.rollout import rollout
 from loco_env.suite import EVAL_SEED
 from loco_env.task import DEFAULTS
-from loco_env.vector import LocoTractionVectorEnv
 
 
 def run_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -38,14 +38,10 @@ def run_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
 def baseline_level(name: str, episodes: int, steps: int = DEFAULTS.episode_steps) -> float:
     """Mean reward per step of baseline ``name`` on the evaluation episodes train.py uses."""
     import baselines
-    venv = LocoTractionVectorEnv(num_envs=episodes, max_episode_steps=steps + 1, privileged=True)
-    pol = baselines.make(name, venv)
-    obs, _ = venv.reset(seed=[EVAL_SEED + i for i in range(episodes)])
-    total = np.zeros(episodes)
-    for t in tqdm(range(steps), desc=name, leave=False):
-        obs, r, *_ = venv.step(pol.predict(obs, episode_start=np.ones(episodes, bool) if t == 0 else None)[0])
-        total += r
-    return float(total.mean() / steps)
+    with tqdm(total=steps, desc=name, leave=False) as bar:
+        rec = rollout([lambda env: baselines.make(name, env)], [EVAL_SEED + i for i in range(episodes)], steps,
+                      env_kwargs={"privileged": True}, progress=lambda t: bar.update(1))
+    return float(rec["reward"].sum(axis=0).mean() / steps)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -13,48 +13,32 @@ from typing import Any, Callable
 
 import numpy as np
 
-from loco_env.task import DEFAULTS
-from loco_env.vector import LocoTractionVectorEnv
+from loco_env.rollout import rollout, steps_for
 
 RECORD = ("time", "speed", "creep", "tractive_force", "normal_force", "power_density", "wear_index",
           "mass_loss", "axle_torque", "total_tractive_force", "total_mass_loss", "reward_traction",
           "reward_wear", "cost", "condition")
 
 
+def builder(spec: Any) -> Callable[[Any], Any]:
+    """``env -> policy`` for a baseline spec: a name (``baselines.make``), a callable ``env ->
+    policy``, or a built policy (an object with ``predict``)."""
+    from . import make
+    if isinstance(spec, str):
+        return lambda env: make(spec, env)
+    if callable(spec) and not hasattr(spec, "predict"):
+        return spec
+    return lambda env: spec
+
+
 def side_by_side(policies: dict[str, Any], scenario: str | dict, seconds: float, seed: int = 0,
                  env_kwargs: dict | None = None, record: tuple[str, ...] = RECORD,
                  progress: Callable[[int], None] | None = None) -> dict[str, dict[str, np.ndarray]]:
-    """Run each policy (a baseline name, or an object with ``predict`` built from the env by
-    a callable ``env -> policy``) for ``seconds`` on ``scenario`` (a name or reset options);
-    returns per-policy time histories of the ``record`` info keys plus ``reward``."""
-    from . import make
+    """Run each policy (see ``builder``) for ``seconds`` on ``scenario`` (a name or reset options),
+    one copy each (``loco_env.rollout``); returns per-policy time histories of the ``record``
+    info keys plus ``reward``."""
     kw = {"privileged": True, **(env_kwargs or {})}
-    names = list(policies)
-    n_steps = int(round(seconds / kw.get("control_period", DEFAULTS.control_period)))
-    venv = LocoTractionVectorEnv(num_envs=len(names), max_episode_steps=n_steps + 1, **kw)
-    built = []
-    for spec in policies.values():
-        if isinstance(spec, str):
-            built.append(make(spec, venv))
-        elif callable(spec) and not hasattr(spec, "predict"):
-            built.append(spec(venv))
-        else:
-            built.append(spec)
-    for k, p in enumerate(built):
-        if hasattr(p, "use_copies"):  # a policy that reads the simulator (the planner): its copy
-            p.use_copies([k])
     options = {"scenario": scenario} if isinstance(scenario, str) else dict(scenario)
-    obs, info = venv.reset(seed=[seed] * len(names), options=options)
-    hist: dict[str, dict[str, list]] = {n: {k: [] for k in (*record, "reward")} for n in names}
-    start = np.ones(1, bool)
-    for step in range(n_steps):
-        acts = np.concatenate([p.predict(obs[k:k + 1], episode_start=start if step == 0 else None)[0]
-                               for k, p in enumerate(built)])
-        obs, rew, _, _, info = venv.step(acts)
-        for k, n in enumerate(names):
-            for key in record:
-                hist[n][key].append(info[key][k])
-            hist[n]["reward"].append(rew[k])
-        if progress is not None:
-            progress(step)
-    return {n: {k: np.array(v) for k, v in h.items()} for n, h in hist.items()}
+    rec = rollout([builder(p) for p in policies.values()], [seed], steps_for(seconds, kw), options=options,
+                  env_kwargs=kw, record=record, progress=progress)
+    return {n: {k: v[:, i, 0] for k, v in rec.items()} for i, n in enumerate(policies)}

@@ -26,8 +26,8 @@ from tqdm import tqdm
 
 from loco_env.suite import EVAL_SEED  # the evaluation range; the benchmark's seeds stay unseen
 from loco_env.scenarios import THESIS_SUITE
+from loco_env.rollout import rollout, steps_for
 from loco_env.task import DEFAULTS
-from loco_env.vector import LocoTractionVectorEnv
 
 # Parameters searched per baseline: name -> (low, high, log scale).  Time constants in s.
 SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
@@ -53,28 +53,17 @@ def suite(thesis_episodes: int, random_episodes: int) -> list[tuple[str | None, 
 
 def evaluate(name: str, param_sets: list[dict], episodes: list[tuple[str | None, int]], seconds: float,
              env_kwargs: dict | None = None) -> np.ndarray:
-    """Mean reward per step over ``episodes`` of baseline ``name`` with each parameter set."""
+    """Mean reward per step over ``episodes`` of baseline ``name`` with each parameter set (side by
+    side per scenario, ``loco_env.rollout``)."""
     from . import make
     kw = {"privileged": True, **(env_kwargs or {})}
-    n_steps = int(round(seconds / kw.get("control_period", DEFAULTS.control_period)))
+    n_steps = steps_for(seconds, kw)
     scores = np.zeros(len(param_sets))
     for scenario in dict.fromkeys(sc for sc, _ in episodes):
         seeds = [s for sc, s in episodes if sc == scenario]
-        n = len(seeds)
-        venv = LocoTractionVectorEnv(num_envs=n * len(param_sets), max_episode_steps=n_steps + 1, **kw)
-        policies = [make(name, venv, **p) for p in param_sets]
-        options = None if scenario is None else {"scenario": scenario}
-        obs, _ = venv.reset(seed=seeds * len(param_sets), options=options)
-        total = np.zeros(venv.num_envs)
-        start = np.ones(n, bool)
-        actions = np.empty((venv.num_envs, 6), np.float32)
-        for t in range(n_steps):
-            for k, pol in enumerate(policies):
-                sl = slice(k * n, (k + 1) * n)
-                actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None)[0]
-            obs, reward, _, _, _ = venv.step(actions)
-            total += reward
-        scores += total.reshape(len(param_sets), n).sum(axis=1) / n_steps
+        rec = rollout([lambda env, p=p: make(name, env, **p) for p in param_sets], seeds, n_steps,
+                      options=None if scenario is None else {"scenario": scenario}, env_kwargs=kw)
+        scores += rec["reward"].sum(axis=0).sum(axis=1) / n_steps  # (policies, episodes) -> per parameter set
     return scores / len(episodes)
 
 

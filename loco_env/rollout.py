@@ -1,0 +1,67 @@
+"""One rollout engine: several policies side by side on slices of one batched env.
+
+    from loco_env.rollout import rollout
+    rec = rollout([lambda env: baselines.make("pi_creep", env), lambda env: agents.load("ppo").bind(env)],
+                  seeds=[200_000, 200_001], steps=2000, options={"scenario": "thesis_low_speed"},
+                  env_kwargs={"privileged": True}, record=("creep", "tractive_force"))
+    rec["reward"]          # (steps, policies, episodes)
+    rec["creep"]           # (steps, policies, episodes, 6)
+
+Policy k drives copies k·E … (k+1)·E − 1 of one ``LocoTractionVectorEnv`` (E = len(seeds)); every
+slice is reset with the same seeds and options, so all policies meet identical friction, sensor
+errors and initial states.  A policy is built from the env by its builder (``env -> policy``
+with the SB3 predictor protocol ``predict(obs, episode_start=..., deterministic=...)``); one that
+reads the simulator (the planner) is told its copies through ``use_copies``.  The benchmark,
+the baselines' tuner and report, the learning curves and the validation cases all run here.
+"""
+from __future__ import annotations
+
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from .task import DEFAULTS
+from .vector import LocoTractionVectorEnv
+
+PolicyBuilder = Callable[[Any], Any]  # env -> object with predict(obs, episode_start=, deterministic=)
+
+
+def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
+    """Control periods in ``seconds`` for an env built with ``env_kwargs``."""
+    return int(round(seconds / (env_kwargs or {}).get("control_period", DEFAULTS.control_period)))
+
+
+def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *, options: dict | None = None,
+            env_kwargs: dict | None = None, record: Sequence[str] = (), deterministic: bool = True,
+            progress: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
+    """Run every policy on every seed for ``steps`` control periods (no truncation inside).
+
+    Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...); string keys
+    (``condition``) as object arrays.  ``progress(step)`` is called after every step."""
+    n_pol, n_ep = len(builders), len(seeds)
+    venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **(env_kwargs or {}))
+    policies = [build(venv) for build in builders]
+    for k, pol in enumerate(policies):
+        if hasattr(pol, "use_copies"):  # a policy that reads the simulator: its slice
+            pol.use_copies(np.arange(k * n_ep, (k + 1) * n_ep))
+    obs, _ = venv.reset(seed=[s for _ in policies for s in seeds], options=options)
+    out: dict[str, np.ndarray] = {"reward": np.empty((steps, venv.num_envs))}
+    start = np.ones(n_ep, bool)
+    actions = np.empty((venv.num_envs, 6), np.float32)
+    info: dict[str, Any] = {}
+    for t in range(steps):
+        for k, pol in enumerate(policies):
+            sl = slice(k * n_ep, (k + 1) * n_ep)
+            actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None,
+                                      deterministic=deterministic)[0]
+        obs, reward, _, _, info = venv.step(actions)
+        out["reward"][t] = reward
+        for key in record:
+            value = np.asarray(info[key])
+            if key not in out:  # strings as objects: a fixed width would cut a longer later name
+                out[key] = np.empty((steps, *value.shape), dtype=object if value.dtype.kind in "USO" else value.dtype)
+            out[key][t] = value
+        if progress is not None:
+            progress(t)
+    venv.close()
+    return {k: v.reshape(steps, n_pol, n_ep, *v.shape[2:]) for k, v in out.items()}

@@ -1,0 +1,46 @@
+"""The rollout engine (loco_env/rollout.py): slices, seeds, records, and the single env it stands for."""
+import gymnasium as gym
+import numpy as np
+
+import loco_env  # noqa: F401  (registers the env)
+from loco_env.rollout import rollout, steps_for
+
+
+class Constant:
+    """A policy that always cuts torque by ``a`` (records how it was called)."""
+
+    def __init__(self, env, a: float):
+        self.a, self.starts = a, []
+
+    def predict(self, obs, episode_start=None, deterministic=True):
+        self.starts.append(episode_start)
+        return np.full((len(obs), 6), self.a, np.float32), None
+
+
+def test_slices_meet_the_same_episodes_and_record_every_key():
+    built = []
+
+    def make(a):
+        return lambda env: built.append(Constant(env, a)) or built[-1]
+
+    rec = rollout([make(-0.2), make(0.0), make(-0.2)], seeds=[4, 9], steps=12,
+                  options={"scenario": "thesis_low_speed"}, record=("creep", "condition", "speed"))
+    assert rec["reward"].shape == (12, 3, 2) and rec["creep"].shape == (12, 3, 2, 6)
+    assert rec["condition"].dtype == object and rec["condition"][0, 0, 0, 0] == "dry"
+    np.testing.assert_array_equal(rec["creep"][:, 0], rec["creep"][:, 2])  # same policy, same seeds: same run
+    assert not np.array_equal(rec["creep"][:, 0], rec["creep"][:, 1])
+    assert all(p.starts[0].all() and p.starts[0].shape == (2,) and p.starts[1] is None for p in built)
+
+
+def test_a_slice_is_the_single_env_with_that_seed():
+    rec = rollout([lambda env: Constant(env, -0.3)], seeds=[21], steps=15, record=("tractive_force",))
+    env = gym.make("LocoTraction-v0")
+    env.reset(seed=21)
+    for t in range(15):
+        _, r, *_, info = env.step(np.full(6, -0.3, np.float32))
+        assert r == rec["reward"][t, 0, 0]
+        np.testing.assert_array_equal(info["tractive_force"], rec["tractive_force"][t, 0, 0])
+
+
+def test_steps_follow_the_control_period():
+    assert steps_for(20.0) == 2000 and steps_for(1.0, {"control_period": 0.05}) == 20
