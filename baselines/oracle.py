@@ -5,7 +5,7 @@ within the drive envelope:
 
     s*_j = argmax_{s: F(s) ≤ F_env/6}  F(s)/F_env − (wear_weight/6) · g(P/A(s))
 
-(g as in ``loco_env/reward.py``; speed = measured speed; axle load N_j = the quasi-static
+(g as in ``loco_env/reward.py``, ``quasi_static_optimum``; speed = measured speed; axle load N_j = the quasi-static
 weight transfer ``quasi_static_axle_loads`` at the observer's force estimates μ̂ Q_static,
 which unloads each bogie's leading axle by up to ≈ 78 kN at 600 kN), tracked by
 ``CreepTracker`` with the model force r F(s*) as feed-forward.
@@ -17,10 +17,8 @@ from functools import lru_cache
 import numpy as np
 
 from loco_env.params import CONDITIONS, ContactCondition
-from loco_env.physics.contact import polach_force_numpy
-from loco_env.physics.drive import tractive_envelope_numpy
 from loco_env.physics.multibody import quasi_static_axle_loads
-from loco_env.reward import wear_term
+from loco_env.reward import quasi_static_optimum
 
 from .base import Controller, CreepTracker
 
@@ -86,30 +84,11 @@ class Oracle(Controller):
     @lru_cache(maxsize=256)
     def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reward-optimal creep, its force (N, per axle) and whether the envelope binds (1/0),
-        over LOAD_GRID × SPEED_GRID."""
+        over LOAD_GRID × SPEED_GRID (``loco_env.reward.quasi_static_optimum``)."""
         p = self.ctx.params
-        cond = identify(mu0)
-        q = p.loco.weight / 6 * LOAD_GRID[:, None, None]
-        area = np.pi * p.contact.semi_axis_a * p.contact.semi_axis_b * 1e6
-        v = SPEED_GRID[None, :, None]
-        f_env = tractive_envelope_numpy(SPEED_GRID, notch, p.drive)[None, :, None] * np.ones_like(q)
-        f = 2 * polach_force_numpy(CREEP_GRID[None, None, :], v, q / 2, cond, p.contact)
-        pd = np.abs(0.5 * f * CREEP_GRID * np.maximum(v, p.contact.min_speed)) / area
-        over = f > f_env / 6
-        stop = np.where(over.any(axis=-1), np.argmax(over, axis=-1), f.shape[-1])  # first creep above the share
-        stop = np.maximum(stop, 1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = f / np.where(f_env > 0, f_env, np.inf) - self.wear_weight / 6 * wear_term(
-                pd[..., None], p.wear.type3_power_density)
-        r = np.where(np.arange(f.shape[-1]) < stop[..., None], r, -np.inf)
-        best = np.argmax(r, axis=-1)
-        binds = (best == stop - 1) & (stop < f.shape[-1])
-        li, vi = np.indices(best.shape)
-        # the envelope binds: ask for the creep just above the crossing, i.e. full envelope
-        s_opt = np.where(binds, CREEP_GRID[np.minimum(stop, f.shape[-1] - 1)], CREEP_GRID[best])
-        f_opt = np.where(binds, f_env[..., 0] / 6, f[li, vi, best])
-        live = f_env[..., 0] > 0
-        return np.where(live, s_opt, 0.0), np.where(live, f_opt, 0.0), np.where(live & binds, 1.0, 0.0)
+        opt = quasi_static_optimum(CREEP_GRID, SPEED_GRID[None, :, None], p.loco.weight / 6 * LOAD_GRID[:, None, None],
+                                   identify(mu0), notch, self.wear_weight, p)
+        return opt.creep, opt.force, opt.binds
 
 
 def _bilinear(table: np.ndarray, load: float, speed: float) -> float:

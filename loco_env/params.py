@@ -211,6 +211,11 @@ class ContactParams:
         """G = E / (2 (1 + ν)), Pa."""
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
+    @property
+    def nominal_area_mm2(self) -> float:
+        """Contact-patch area π a b at the reference load, mm² (the A of P/A, §3.2.2)."""
+        return math.pi * self.semi_axis_a * self.semi_axis_b * 1e6
+
 
 NOTCH_POWER_FRACTIONS: tuple[float, ...] = (0.0, 0.033, 0.096, 0.200, 0.324, 0.488, 0.641, 0.830, 1.000)
 """Fraction of rated power per notch 0–8 (GE B36-7 table, RD §5)."""
@@ -288,11 +293,6 @@ class InductionMotorParams:
     def rotor_inductance(self) -> float:
         """L_r = L_lr + L_m, H."""
         return self.rotor_leakage + self.magnetising_inductance
-
-    @property
-    def leakage_factor(self) -> float:
-        """σ = 1 − L_m² / (L_s L_r) (eq. 3.13), -."""
-        return 1.0 - self.magnetising_inductance ** 2 / (self.stator_inductance * self.rotor_inductance)
 
 
 @dataclass(frozen=True)

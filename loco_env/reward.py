@@ -19,7 +19,10 @@ table behind this choice.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+from numba import njit
 
 from .params import ModelParams
 from .physics.drive import tractive_envelope_numpy
@@ -28,18 +31,62 @@ DEFAULT_WEAR_WEIGHT = 0.2
 EXCESS_FACTOR = 3.0
 MIN_ENVELOPE_FORCE = 1e3  # N
 
+# Reward-parameter slots of the packed array the compiled step reads (``pack``).
+RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE = range(4)
+N_RP = 4
 
-def traction_term(force: np.ndarray, envelope: np.ndarray) -> np.ndarray:
-    """Σ_j F_j / F_env per copy; force (B, 6) N, envelope (B,) N."""
-    total = force.sum(axis=-1)
+
+def pack(wear_weight: float, threshold: float) -> np.ndarray:
+    """The reward parameters as the compiled step reads them (slots ``RP_*``); threshold W/mm²."""
+    rp = np.zeros(N_RP)
+    rp[[RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE]] = (wear_weight, threshold, EXCESS_FACTOR,
+                                                                      MIN_ENVELOPE_FORCE)
+    return rp
+
+
+# -- the formula, twice: compiled for the env step, NumPy for scripts and tests (tested equal) ----------
+@njit(cache=True)
+def reward_terms(force, power_density, f_env, rp):
+    """(traction, wear, reward_wear, cost) of one copy: force (6,) N, power_density (6,) W/mm²,
+    f_env the notch envelope N, rp from ``pack``.  The env's reward is traction + reward_wear."""
+    total_f = 0.0
+    for j in range(6):
+        total_f += force[j]
+    traction = total_f / f_env if abs(f_env) >= rp[RP_MIN_ENVELOPE] else 0.0
+    wear = 0.0
+    above = 0.0
+    thr = rp[RP_THRESHOLD]
+    for j in range(6):
+        p = power_density[j] / thr
+        wear += p + rp[RP_EXCESS] * max(p - 1.0, 0.0)
+        if power_density[j] > thr:
+            above += 1.0
+    wear = wear / 6.0
+    return traction, wear, -rp[RP_WEAR_WEIGHT] * wear, above / 6.0
+
+
+def reward_terms_numpy(force: np.ndarray, power_density: np.ndarray, envelope: np.ndarray, wear_weight: float,
+                       threshold: float) -> dict[str, np.ndarray]:
+    """``reward_terms`` for B copies: force (B, 6) N, power_density (B, 6) W/mm², envelope (B,) N →
+    {traction, wear, reward_wear, cost, reward} (B,)."""
+    envelope = np.asarray(envelope, dtype=np.float64)
     ok = np.abs(envelope) >= MIN_ENVELOPE_FORCE
-    return np.where(ok, total / np.where(ok, envelope, 1.0), 0.0)
+    traction = np.where(ok, np.asarray(force).sum(axis=-1) / np.where(ok, envelope, 1.0), 0.0)
+    wear = wear_term(np.asarray(power_density), threshold)
+    cost = (np.asarray(power_density) > threshold).mean(axis=-1)
+    return {"traction": traction, "wear": wear, "reward_wear": -wear_weight * wear, "cost": cost,
+            "reward": traction - wear_weight * wear}
 
 
 def wear_term(power_density: np.ndarray, threshold: float) -> np.ndarray:
-    """mean_j [p + κ max(0, p − 1)], p = (P/A)/threshold; power_density (B, 6) W/mm²."""
-    p = power_density / threshold
-    return (p + EXCESS_FACTOR * np.maximum(p - 1.0, 0.0)).mean(axis=-1)
+    """mean_j [p + κ max(0, p − 1)], p = (P/A)/threshold; power_density (..., 6) W/mm²."""
+    return (axle_wear(power_density, threshold)).mean(axis=-1)
+
+
+def axle_wear(power_density: np.ndarray, threshold: float) -> np.ndarray:
+    """Each axle's p + κ max(0, p − 1), p = (P/A)/threshold (the wear term before the mean)."""
+    p = np.asarray(power_density) / threshold
+    return p + EXCESS_FACTOR * np.maximum(p - 1.0, 0.0)
 
 
 def axle_rewards(force: np.ndarray, power_density: np.ndarray, envelope: np.ndarray, wear_weight: float,
@@ -49,13 +96,7 @@ def axle_rewards(force: np.ndarray, power_density: np.ndarray, envelope: np.ndar
     envelope = np.asarray(envelope, dtype=np.float64)
     ok = np.abs(envelope) >= MIN_ENVELOPE_FORCE
     traction = np.where(ok[:, None], np.asarray(force) / np.where(ok, envelope, 1.0)[:, None], 0.0)
-    p = np.asarray(power_density) / threshold
-    return traction - wear_weight / 6.0 * (p + EXCESS_FACTOR * np.maximum(p - 1.0, 0.0))
-
-
-def threshold_cost(power_density: np.ndarray, threshold: float) -> np.ndarray:
-    """Fraction of axles above the P/A threshold, per copy."""
-    return (power_density > threshold).mean(axis=-1)
+    return traction - wear_weight / 6.0 * axle_wear(power_density, threshold)
 
 
 def envelope_force(speed: np.ndarray, notch: np.ndarray, params: ModelParams) -> np.ndarray:
@@ -67,27 +108,63 @@ def envelope_force(speed: np.ndarray, notch: np.ndarray, params: ModelParams) ->
     return out
 
 
+class QuasiStaticOptimum(NamedTuple):
+    """The reward-optimal operating point of one axle on the quasi-static Polach curve."""
+
+    creep: np.ndarray     # -, the optimal creep (just above the crossing where the envelope binds)
+    force: np.ndarray     # N per axle, its creep force (the axle's envelope share where that binds)
+    binds: np.ndarray     # 1.0 where the envelope, not the reward, sets the optimum, else 0.0
+    feasible: np.ndarray  # N per axle, the largest force the curve gives within the share
+
+
+def quasi_static_optimum(creep: np.ndarray, speed: np.ndarray, axle_load: np.ndarray, condition, notch: int,
+                         wear_weight: float, params: ModelParams) -> QuasiStaticOptimum:
+    """argmax over the creep grid (last axis) of F(s)/F_env − (wear_weight/6) g(P/A(s)) subject to
+    F(s) ≤ F_env/6: the env's reward per axle, on the quasi-static two-wheel Polach force F(s) at
+    ``axle_load`` (N) and ``speed`` (m/s), P/A = |F/2 · s · max(V, v_min)| / A.  ``speed`` and
+    ``axle_load`` broadcast against each other with a trailing axis of length 1 (the creep's);
+    copies with no tractive envelope get zeros.  Used by the oracle (its lookup tables) and by
+    ``quasi_static_table``."""
+    from .physics.contact import polach_force_numpy
+    c = params.contact
+    speed, axle_load = np.asarray(speed, dtype=np.float64), np.asarray(axle_load, dtype=np.float64)
+    f_env = tractive_envelope_numpy(np.ravel(speed), notch, params.drive).reshape(speed.shape) * np.ones_like(axle_load)
+    f = 2 * polach_force_numpy(creep, speed, axle_load / 2, condition, c)
+    pd = np.abs(0.5 * f * creep * np.maximum(speed, c.min_speed)) / c.nominal_area_mm2
+    over = f > f_env / 6
+    stop = np.where(over.any(axis=-1), np.argmax(over, axis=-1), f.shape[-1])  # first creep above the share
+    stop = np.maximum(stop, 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = f / np.where(f_env > 0, f_env, np.inf) - wear_weight / 6 * axle_wear(pd, params.wear.type3_power_density)
+    inside = np.arange(f.shape[-1]) < stop[..., None]
+    r = np.where(inside, r, -np.inf)
+    best = np.argmax(r, axis=-1)
+    binds = (best == stop - 1) & (stop < f.shape[-1])
+    # the envelope binds: ask for the creep just above the crossing, i.e. full envelope
+    s_opt = np.where(binds, creep[np.minimum(stop, f.shape[-1] - 1)], creep[best])
+    f_opt = np.where(binds, f_env[..., 0] / 6, np.take_along_axis(f, best[..., None], axis=-1)[..., 0])
+    feasible = np.where(over.any(axis=-1), f_env[..., 0] / 6, f.max(axis=-1))
+    live = f_env[..., 0] > 0
+    return QuasiStaticOptimum(np.where(live, s_opt, 0.0), np.where(live, f_opt, 0.0),
+                              np.where(live & binds, 1.0, 0.0), np.where(live, feasible, 0.0))
+
+
 def quasi_static_table(wear_weight: float = DEFAULT_WEAR_WEIGHT, params: ModelParams | None = None):
-    """Rows (condition, km/h, optimal creep, force / best feasible force, p at optimum)."""
+    """Rows (condition, km/h, optimal creep, force / best feasible force, p at optimum), notch 8,
+    static axle load (``quasi_static_optimum`` on a 5e-5 creep grid)."""
     from .params import CONDITIONS
     from .physics.contact import polach_force_numpy
     params = params or ModelParams()
-    c = params.contact
-    area = np.pi * c.semi_axis_a * c.semi_axis_b * 1e6
-    q = params.loco.weight / 6
+    q = np.array([params.loco.weight / 6])
     s = np.linspace(0.0, 0.3, 6001)
     rows = []
     for cond in ("dry", "wet", "fm", "oil"):
         for kmh in (10.0, 50.0, 120.0):
-            v = kmh / 3.6
-            f_env = float(tractive_envelope_numpy(v, 8, params.drive))
-            f = 2 * polach_force_numpy(s, v, q / 2, CONDITIONS[cond], c)
-            p = np.abs(0.5 * f * s * v) / area
-            over = f > f_env / 6
-            stop = int(np.argmax(over)) if over.any() else s.size
-            r = f[:stop] / f_env - wear_weight / 6 * wear_term(p[:stop, None], params.wear.type3_power_density)
-            j = int(np.argmax(r))
-            rows.append((cond, kmh, float(s[j]), float(f[j] / f[:stop].max()), float(p[j])))
+            v = np.array([kmh / 3.6])
+            opt = quasi_static_optimum(s, v[:, None], q[:, None], CONDITIONS[cond], 8, wear_weight, params)
+            f = 2 * polach_force_numpy(opt.creep, v, q / 2, CONDITIONS[cond], params.contact)
+            p = np.abs(0.5 * f * opt.creep * v) / params.contact.nominal_area_mm2
+            rows.append((cond, kmh, float(opt.creep[0]), float(opt.force[0] / opt.feasible[0]), float(p[0])))
     return rows
 
 

@@ -19,7 +19,8 @@ from .physics.layout import (N_OUT, OUT_CREEP, OUT_FORCE, OUT_MASS_LOSS_RATE, OU
                              OUT_MOTOR_CURRENT, OUT_MOTOR_EFFICIENCY, OUT_MOTOR_FLUX, OUT_MOTOR_POWER,
                              OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA)
 from .physics.loco import SERIAL_BELOW, LocoPhysics
-from .reward import DEFAULT_WEAR_WEIGHT, EXCESS_FACTOR, MIN_ENVELOPE_FORCE
+from .reward import DEFAULT_WEAR_WEIGHT
+from .reward import pack as pack_reward_params
 from .scenarios import check_scenario_name, scenario_from_options
 from .sensors import SensorParams
 from . import task_kernel as tk
@@ -155,9 +156,7 @@ class TractionTask:
             s.min_speed)
         self.sp[[tk.SP_DT, tk.SP_R, tk.SP_J, tk.SP_AREA]] = (self.dt, p.loco.wheel_radius, p.loco.axle_inertia,
                                                              self.physics.model.P[P_AREA])
-        self.rp = np.zeros(tk.N_RP)
-        self.rp[[tk.RP_WEAR_WEIGHT, tk.RP_THRESHOLD, tk.RP_EXCESS, tk.RP_MIN_ENVELOPE]] = (
-            config.wear_weight, p.wear.type3_power_density, EXCESS_FACTOR, MIN_ENVELOPE_FORCE)
+        self.rp = pack_reward_params(config.wear_weight, p.wear.type3_power_density)
         z = lambda *shape: np.zeros((n, *shape))  # noqa: E731
         self.sensors = tk.SensorState(z(2), z(6), z(6), z(6), z(2), z(6), z(6), z(6), z(6),
                                       np.zeros((n, NOISE_BLOCK if s.enabled else 2)), np.zeros(n, np.int64))

@@ -3,7 +3,7 @@
 One numba call per env step (``task_step`` serial, ``task_step_parallel`` over copies) runs,
 for every copy: the physics kernel (``physics/kernel.advance_row``), the sensor model
 (equations in ``loco_env/sensors.py``), the observation features, the latency buffer, the
-scaled observation, the reward terms (``loco_env/reward.py``) and one row of the info block.
+scaled observation, the reward terms (``loco_env.reward.reward_terms``) and one row of the info block.
 ``task_reset_copy`` starts copy i's sensors, buffer, observation and info after a physics
 reset.  The NumPy implementation that the golden trajectories (tests/golden) were recorded
 from is the reference these functions are tested against, bit for bit.
@@ -26,6 +26,7 @@ from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, O
                              OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
                              P_VMAX, P_VRAMP)
 from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN0, AXLE_STRIDE
+from .reward import reward_terms
 
 # Per-axle observation feature codes (task.py names them).
 (F_CREEP, F_CREEP_RATE, F_ADHESION, F_ADHESION_RATE, F_TORQUE_RATIO, F_PREVIOUS_ACTION, F_POWER_DENSITY,
@@ -33,9 +34,6 @@ from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOF
 # Sensor-parameter slots.
 (SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_DT, SP_R, SP_J, SP_AREA) = range(10)
 N_SP = 10
-# Reward-parameter slots.
-RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE = range(4)
-N_RP = 4
 # Info block of one copy: the N_OUT kernel output rows (6 each), mass loss (6), bogie pitch (2), scalars.
 I_OUT = 0
 I_MASS_LOSS = 6 * N_OUT
@@ -161,24 +159,13 @@ def _reward_info(x, n, out, notch, P, rp, info):
     info[I_TIME] = x[2 * n + AFTER_TIME]
     info[I_NOTCH] = notch
     info[I_BODY_PITCH] = x[BODY_THETA]
-    # reward (loco_env/reward.py): traction = ΣF / F_env, wear = mean_j [p + κ max(0, p − 1)]
     f_env = tractive_envelope(speed, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
                               P[P_VRAMP], P[P_VFLOOR], P[P_PHI:P_PHI + 9])
-    traction = total_f / f_env if abs(f_env) >= rp[RP_MIN_ENVELOPE] else 0.0
-    wear = 0.0
-    above = 0.0
-    thr = rp[RP_THRESHOLD]
-    for j in range(6):
-        p = out[OUT_POWER_DENSITY, j] / thr
-        wear += p + rp[RP_EXCESS] * max(p - 1.0, 0.0)
-        if out[OUT_POWER_DENSITY, j] > thr:
-            above += 1.0
-    wear = wear / 6.0
-    reward_wear = -rp[RP_WEAR_WEIGHT] * wear
+    traction, wear, reward_wear, cost = reward_terms(out[OUT_FORCE], out[OUT_POWER_DENSITY], f_env, rp)
     info[I_REWARD_TRACTION] = traction
     info[I_REWARD_WEAR] = reward_wear
     info[I_WEAR] = wear
-    info[I_COST] = above / 6.0
+    info[I_COST] = cost
     info[I_ENVELOPE_FORCE] = f_env
     return traction + reward_wear
 

@@ -161,7 +161,7 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_KR], P[P_CR], P[P_MW] = lo.contact_stiffness, lo.contact_damping, lo.wheelset_mass
     P[P_STIFF] = float(contact_stiffness(co, co.reference_wheel_load))
     P[P_HERTZ], P[P_QREF] = float(co.hertz_scaling), co.reference_wheel_load
-    P[P_AREA] = np.pi * co.semi_axis_a * co.semi_axis_b * 1e6  # mm² at Q_ref
+    P[P_AREA] = co.nominal_area_mm2  # mm² at Q_ref
     P[P_VMIN] = co.min_speed
     P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE] = dr.starting_tractive_effort, dr.rated_power, dr.max_speed, dr.fade_width
     P[P_FB], P[P_PB], P[P_VRAMP], P[P_VFLOOR] = dr.brake_effort, dr.brake_power, dr.brake_ramp_speed, dr.envelope_min_speed

@@ -162,4 +162,4 @@ def _area(params: ModelParams, wheel_load: float) -> tuple[float, float]:
     """(scale, contact area π a b in mm²) at ``wheel_load``."""
     c = params.contact
     scale = (max(wheel_load, 0.0) / c.reference_wheel_load) ** (2 / 3) if c.hertz_scaling else 1.0
-    return scale, np.pi * c.semi_axis_a * c.semi_axis_b * 1e6 * scale
+    return scale, c.nominal_area_mm2 * scale

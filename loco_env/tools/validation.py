@@ -28,7 +28,7 @@ from ..track import FrictionMap
 
 KMH = 1 / 3.6
 EXACT_1MS = {"control_period": 1e-3, "sensors": False}
-AREA_MM2 = np.pi * ContactParams().semi_axis_a * ContactParams().semi_axis_b * 1e6  # at the static wheel load, mm² (§3.2.2)
+AREA_MM2 = ContactParams().nominal_area_mm2  # at the static wheel load, mm² (§3.2.2)
 WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N
 GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval × and regrinding cost vs creep ctrl
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
