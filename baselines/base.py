@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from loco_env.task_kernel import SP_AREA
+from loco_env.sensors import SP_AREA
 
 from .design import FILTER_FRACTION, creep_pi_gains, loop_tau, lowpass_alpha
 

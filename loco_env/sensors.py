@@ -11,15 +11,25 @@ Per control period k (dt s), for axle j on bogie k:
     F̂_j      = (T_j − J ω̇_f) / r ,   μ̂_j = F̂_j / Q_j,static                 eq. 3.24
     (P/A)_j  = |F̂_j / 2 · (v_wj − V_m)| / A_nominal                         per wheel, W/mm²
 b (radar biases) and ε (wheel-diameter errors) are drawn once per episode.  The
-observed ``speed`` is the mean of the two radars.  The equations run compiled in
-``loco_env/task_kernel.py`` (``_measure``); this module holds their parameters.
+observed ``speed`` is the mean of the two radars.  ``measure`` below is that code, compiled (the
+task step in ``loco_env/task_kernel.py`` calls it); ``SensorParams`` holds its parameters,
+``pack`` puts them in the slots ``SP_*`` it reads, ``SensorState`` is its state for B copies.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numba import njit
+
+from .physics.layout import AFTER_TORQUE
+from .physics.multibody import AXLE_STRIDE, BOGIE_X_DOFS, SPIN0
+
+# Sensor-parameter slots of the packed array ``measure`` reads (``pack``).
+(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_DT, SP_R, SP_J, SP_AREA) = range(10)
+N_SP = 10
 
 
 @dataclass(frozen=True)
@@ -76,3 +86,64 @@ class SensorParams:
             return cls(**value)
         raise ValueError(f"sensors must be SensorParams, dict, bool or None, got {value!r}")
 
+
+def pack(s: SensorParams, control_period: float, wheel_radius: float, axle_inertia: float,
+         contact_area: float) -> np.ndarray:
+    """The parameters ``measure`` reads, in the slots ``SP_*``: ``s``, the control period (s), the
+    wheel radius (m), the axle's rotational inertia (kg·m²) and the nominal contact area (mm²)."""
+    sp = np.zeros(N_SP)
+    sp[[SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN]] = (
+        float(s.enabled), s.radar_noise_rel, s.radar_noise_abs, s.tacho_resolution, s.observer_time_constant,
+        s.min_speed)
+    sp[[SP_DT, SP_R, SP_J, SP_AREA]] = (control_period, wheel_radius, axle_inertia, contact_area)
+    return sp
+
+
+class SensorState(NamedTuple):
+    """Sensor and observer state of B copies."""
+
+    bias: np.ndarray        # (B, 2) radar scale biases, -
+    diam: np.ndarray        # (B, 6) wheel-diameter errors, -
+    v_wheel: np.ndarray     # (B, 6) measured wheel surface speeds, m/s
+    accel: np.ndarray       # (B, 6) filtered wheel angular accelerations, rad/s²
+    radar: np.ndarray       # (B, 2) measured bogie speeds, m/s
+    creep: np.ndarray       # (B, 6) measured creep, -
+    mu: np.ndarray          # (B, 6) observer adhesion estimate, -
+    prev_creep: np.ndarray  # (B, 6) measured creep one period earlier
+    prev_mu: np.ndarray     # (B, 6)
+    z: np.ndarray           # (B, NZ) standard normals drawn ahead for the radar noise
+    z_used: np.ndarray      # (B,) int64 normals consumed
+
+
+@njit(cache=True)
+def measure(i, first, x, n, ss, sp, q_static):
+    """New measurements of copy i from its state x (the equations above; thesis eq. 3.24); ``first``:
+    the reset, where the wheel acceleration filter does not update."""
+    r = sp[SP_R]
+    dt = sp[SP_DT]
+    for k in range(2):
+        v = x[n + BOGIE_X_DOFS[k]]
+        if sp[SP_ENABLED] > 0.0:
+            sd = sp[SP_NOISE_REL] * abs(v) + sp[SP_NOISE_ABS]
+            noise = 0.0 + sd * ss.z[i, ss.z_used[i]]
+            ss.z_used[i] += 1
+            ss.radar[i, k] = v * (1.0 + ss.bias[i, k]) + noise
+        else:
+            ss.radar[i, k] = v
+    gain = dt / (sp[SP_TAU] + dt)
+    q = sp[SP_TACHO]
+    for j in range(6):
+        om = x[n + SPIN0 + AXLE_STRIDE * j]
+        if sp[SP_ENABLED] > 0.0:
+            vw = om * r * (1.0 + ss.diam[i, j])
+            if q > 0.0:
+                vw = q * np.rint(vw / q)
+        else:
+            vw = om * r
+        if not first:
+            raw = (vw - ss.v_wheel[i, j]) / (r * dt)
+            ss.accel[i, j] += gain * (raw - ss.accel[i, j])
+        ss.v_wheel[i, j] = vw
+        va = ss.radar[i, j // 3]
+        ss.creep[i, j] = (vw - va) / max(abs(va), sp[SP_VMIN])
+        ss.mu[i, j] = (x[2 * n + AFTER_TORQUE + j] - sp[SP_J] * ss.accel[i, j]) / r / q_static[j]

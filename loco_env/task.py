@@ -22,7 +22,8 @@ from .physics.loco import SERIAL_BELOW, LocoPhysics
 from .reward import DEFAULT_WEAR_WEIGHT
 from .reward import pack as pack_reward_params
 from .scenarios import check_scenario_name, scenario_from_options
-from .sensors import SensorParams
+from .sensors import SensorParams, SensorState
+from .sensors import pack as pack_sensor_params
 from . import task_kernel as tk
 
 OBS_BOUND = 5.0
@@ -150,16 +151,11 @@ class TractionTask:
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (len(self.names),), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         s = config.sensors
-        self.sp = np.zeros(tk.N_SP)
-        self.sp[[tk.SP_ENABLED, tk.SP_NOISE_REL, tk.SP_NOISE_ABS, tk.SP_TACHO, tk.SP_TAU, tk.SP_VMIN]] = (
-            float(s.enabled), s.radar_noise_rel, s.radar_noise_abs, s.tacho_resolution, s.observer_time_constant,
-            s.min_speed)
-        self.sp[[tk.SP_DT, tk.SP_R, tk.SP_J, tk.SP_AREA]] = (self.dt, p.loco.wheel_radius, p.loco.axle_inertia,
-                                                             self.physics.model.P[P_AREA])
+        self.sp = pack_sensor_params(s, self.dt, p.loco.wheel_radius, p.loco.axle_inertia, self.physics.model.P[P_AREA])
         self.rp = pack_reward_params(config.wear_weight, p.wear.type3_power_density)
         z = lambda *shape: np.zeros((n, *shape))  # noqa: E731
-        self.sensors = tk.SensorState(z(2), z(6), z(6), z(6), z(2), z(6), z(6), z(6), z(6),
-                                      np.zeros((n, NOISE_BLOCK if s.enabled else 2)), np.zeros(n, np.int64))
+        self.sensors = SensorState(z(2), z(6), z(6), z(6), z(2), z(6), z(6), z(6), z(6),
+                                   np.zeros((n, NOISE_BLOCK if s.enabled else 2)), np.zeros(n, np.int64))
         self._rng_saved: list[tuple[np.random.Generator, dict] | None] = [None] * n
         self.hist = np.zeros((s.latency_steps + 1, n, len(self.names)))
         self.head = 0

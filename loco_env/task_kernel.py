@@ -1,12 +1,11 @@
 """The task's compiled step: kernel, sensors, observation, reward terms and info for B copies.
 
-One numba call per env step (``task_step`` serial, ``task_step_parallel`` over copies) runs,
-for every copy: the physics kernel (``physics/kernel.advance_row``), the sensor model
-(equations in ``loco_env/sensors.py``), the observation features, the latency buffer, the
-scaled observation, the reward terms (``loco_env.reward.reward_terms``) and one row of the info block.
-``task_reset_copy`` starts copy i's sensors, buffer, observation and info after a physics
-reset.  The NumPy implementation that the golden trajectories (tests/golden) were recorded
-from is the reference these functions are tested against, bit for bit.
+One numba call per env step (``task_step`` serial, ``task_step_parallel`` over copies) composes,
+for every copy: advance (``physics/kernel.advance_row``) → measure (``loco_env.sensors.measure``)
+→ observe (features, latency buffer, scaling) → reward (``loco_env.reward.reward_terms``) → one
+row of the info block.  ``task_reset_copy`` starts copy i's sensors, buffer, observation and
+info after a physics reset.  The golden trajectories (tests/golden, recorded from the NumPy
+implementation this replaced) pin the result.
 
 Radar noise is read from a per-copy block of standard normals drawn ahead from the copy's
 ``numpy.random.Generator`` (``task.py`` keeps the Generator's stream exactly where drawing one
@@ -15,8 +14,6 @@ at a time would leave it), so the trajectory is that of ``rng.normal(0, σ)`` pe
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit, prange
 
@@ -25,15 +22,13 @@ from .physics.kernel import advance_row
 from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
                              OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
                              P_VMAX, P_VRAMP)
-from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN0, AXLE_STRIDE
+from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS
 from .reward import reward_terms
+from .sensors import SP_AREA, SP_DT, measure
 
 # Per-axle observation feature codes (task.py names them).
 (F_CREEP, F_CREEP_RATE, F_ADHESION, F_ADHESION_RATE, F_TORQUE_RATIO, F_PREVIOUS_ACTION, F_POWER_DENSITY,
  F_TRUE_MU0) = range(8)
-# Sensor-parameter slots.
-(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_DT, SP_R, SP_J, SP_AREA) = range(10)
-N_SP = 10
 # Info block of one copy: the N_OUT kernel output rows (6 each), mass loss (6), bogie pitch (2), scalars.
 I_OUT = 0
 I_MASS_LOSS = 6 * N_OUT
@@ -41,55 +36,6 @@ I_BOGIE_PITCH = I_MASS_LOSS + 6
 (I_TOTAL_MASS_LOSS, I_TOTAL_FORCE, I_SPEED, I_POSITION, I_TIME, I_NOTCH, I_BODY_PITCH, I_REWARD_TRACTION,
  I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE) = range(I_BOGIE_PITCH + 2, I_BOGIE_PITCH + 14)
 N_INFO = I_BOGIE_PITCH + 14
-
-
-class SensorState(NamedTuple):
-    """Sensor and observer state of B copies."""
-
-    bias: np.ndarray        # (B, 2) radar scale biases, -
-    diam: np.ndarray        # (B, 6) wheel-diameter errors, -
-    v_wheel: np.ndarray     # (B, 6) measured wheel surface speeds, m/s
-    accel: np.ndarray       # (B, 6) filtered wheel angular accelerations, rad/s²
-    radar: np.ndarray       # (B, 2) measured bogie speeds, m/s
-    creep: np.ndarray       # (B, 6) measured creep, -
-    mu: np.ndarray          # (B, 6) observer adhesion estimate, -
-    prev_creep: np.ndarray  # (B, 6) measured creep one period earlier
-    prev_mu: np.ndarray     # (B, 6)
-    z: np.ndarray           # (B, NZ) standard normals drawn ahead for the radar noise
-    z_used: np.ndarray      # (B,) int64 normals consumed
-
-
-@njit(cache=True)
-def _measure(i, first, x, n, ss, sp, q_static):
-    """New measurements of copy i from its state x (thesis eq. 3.24; loco_env/sensors.py)."""
-    r = sp[SP_R]
-    dt = sp[SP_DT]
-    for k in range(2):
-        v = x[n + BOGIE_X_DOFS[k]]
-        if sp[SP_ENABLED] > 0.0:
-            sd = sp[SP_NOISE_REL] * abs(v) + sp[SP_NOISE_ABS]
-            noise = 0.0 + sd * ss.z[i, ss.z_used[i]]
-            ss.z_used[i] += 1
-            ss.radar[i, k] = v * (1.0 + ss.bias[i, k]) + noise
-        else:
-            ss.radar[i, k] = v
-    gain = dt / (sp[SP_TAU] + dt)
-    q = sp[SP_TACHO]
-    for j in range(6):
-        om = x[n + SPIN0 + AXLE_STRIDE * j]
-        if sp[SP_ENABLED] > 0.0:
-            vw = om * r * (1.0 + ss.diam[i, j])
-            if q > 0.0:
-                vw = q * np.rint(vw / q)
-        else:
-            vw = om * r
-        if not first:
-            raw = (vw - ss.v_wheel[i, j]) / (r * dt)
-            ss.accel[i, j] += gain * (raw - ss.accel[i, j])
-        ss.v_wheel[i, j] = vw
-        va = ss.radar[i, j // 3]
-        ss.creep[i, j] = (vw - va) / max(abs(va), sp[SP_VMIN])
-        ss.mu[i, j] = (x[2 * n + AFTER_TORQUE + j] - sp[SP_J] * ss.accel[i, j]) / r / q_static[j]
 
 
 @njit(cache=True)
@@ -185,7 +131,7 @@ def _copy_step(i, act, active, n_sub, model, track, X, out, notch, comp, ss, sp,
         ss.prev_mu[i, j] = ss.mu[i, j]
         prev_action[i, j] = act[i, j]
     if active[i]:
-        _measure(i, False, x, n, ss, sp, q_static)
+        measure(i, False, x, n, ss, sp, q_static)
     _features(i, x, n, out[i], notch[i], ss, sp, q_static, prev_action, codes, max_torque, hist[head, i])
     oldest = (head + 1) % hist.shape[0]
     _observation(hist[oldest, i], prev_action[i], pa_col, scales, obs[i])
@@ -240,7 +186,7 @@ def task_reset_copy(i, model, X, out, notch, ss, sp, rp, codes, scales, pa_col, 
     for j in range(6):
         ss.accel[i, j] = 0.0
         prev_action[i, j] = 0.0
-    _measure(i, True, x, n, ss, sp, q_static)
+    measure(i, True, x, n, ss, sp, q_static)
     for j in range(6):
         ss.prev_creep[i, j] = ss.creep[i, j]
         ss.prev_mu[i, j] = ss.mu[i, j]
