@@ -9,10 +9,6 @@ from gymnasium import spaces
 
 from .task import DEFAULTS, TaskConfig, TractionTask
 
-SCALAR_INFO = ("total_mass_loss", "total_tractive_force", "speed", "position", "time", "notch", "scenario",
-               "reward_traction", "reward_wear", "wear", "cost", "envelope_force", "body_pitch")
-
-
 def reward_space(mode: str) -> spaces.Box | None:
     if mode != "vector":
         return None

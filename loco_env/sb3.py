@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
-from .env import SCALAR_INFO
+from .task import SCALAR_INFO
 from .vector import LocoTractionVectorEnv
 
 SB3_INFO_KEYS = tuple(k for k in SCALAR_INFO if k != "scenario") + ("creep", "power_density")

@@ -48,13 +48,12 @@ AXLE_INFO: tuple[tuple[str, int], ...] = (
 MOTOR_INFO: tuple[tuple[str, int], ...] = (
     ("motor_current", OUT_MOTOR_CURRENT), ("motor_flux", OUT_MOTOR_FLUX), ("electrical_power", OUT_MOTOR_POWER),
     ("motor_efficiency", OUT_MOTOR_EFFICIENCY))
-# Per-copy scalar info entries and their column of the info block.
-SCALAR_INFO_COLUMNS: tuple[tuple[str, int], ...] = (
-    ("total_mass_loss", tk.I_TOTAL_MASS_LOSS), ("total_tractive_force", tk.I_TOTAL_FORCE), ("speed", tk.I_SPEED),
-    ("position", tk.I_POSITION), ("time", tk.I_TIME), ("body_pitch", tk.I_BODY_PITCH))
-TERM_COLUMNS: tuple[tuple[str, int], ...] = (
-    ("reward_traction", tk.I_REWARD_TRACTION), ("reward_wear", tk.I_REWARD_WEAR), ("wear", tk.I_WEAR),
-    ("cost", tk.I_COST), ("envelope_force", tk.I_ENVELOPE_FORCE))
+# Per-copy scalar info entries and their column of the info block (tk.INFO, the one table).
+SCALAR_INFO_COLUMNS: tuple[tuple[str, int], ...] = tk.INFO.named("state")
+TERM_COLUMNS: tuple[tuple[str, int], ...] = tk.INFO.named("term")
+# Every per-copy scalar info key, in the order of the info block ("notch" from the physics, "scenario" by name).
+SCALAR_INFO: tuple[str, ...] = (*(k for k, _ in SCALAR_INFO_COLUMNS), "notch", "scenario",
+                                *(k for k, _ in TERM_COLUMNS))
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from numba import njit, prange
 
 from .physics.drive import tractive_envelope
 from .physics.kernel import advance_row
-from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
+from .physics.layout import (AFTER_MASS_LOSS, Blocks, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
                              OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
                              P_VMAX, P_VRAMP)
 from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS
@@ -29,13 +29,18 @@ from .sensors import SP_AREA, SP_DT, measure
 # Per-axle observation feature codes (task.py names them).
 (F_CREEP, F_CREEP_RATE, F_ADHESION, F_ADHESION_RATE, F_TORQUE_RATIO, F_PREVIOUS_ACTION, F_POWER_DENSITY,
  F_TRUE_MU0) = range(8)
-# Info block of one copy: the N_OUT kernel output rows (6 each), mass loss (6), bogie pitch (2), scalars.
-I_OUT = 0
-I_MASS_LOSS = 6 * N_OUT
-I_BOGIE_PITCH = I_MASS_LOSS + 6
-(I_TOTAL_MASS_LOSS, I_TOTAL_FORCE, I_SPEED, I_POSITION, I_TIME, I_NOTCH, I_BODY_PITCH, I_REWARD_TRACTION,
- I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE) = range(I_BOGIE_PITCH + 2, I_BOGIE_PITCH + 14)
-N_INFO = I_BOGIE_PITCH + 14
+# Info block of one copy: the kernel's output rows, per-axle bookkeeping, then the per-copy scalars
+# (kind "state": the env's info key of that name; "term": a reward term, kept from the final step
+# at an autoreset).  task.py, env.py and sb3.py take their info keys from this table.
+INFO = Blocks(
+    ("axle_outputs", 6 * N_OUT, "layout.OUTPUTS rows × 6 axles"), ("mass_loss", 6, "kg"), ("bogie_pitch", 2, "rad"),
+    ("total_mass_loss", 1, "kg", "state"), ("total_tractive_force", 1, "N", "state"), ("speed", 1, "m/s", "state"),
+    ("position", 1, "m", "state"), ("time", 1, "s", "state"), ("notch", 1, "-"), ("body_pitch", 1, "rad", "state"),
+    ("reward_traction", 1, "-", "term"), ("reward_wear", 1, "-", "term"), ("wear", 1, "-", "term"),
+    ("cost", 1, "-", "term"), ("envelope_force", 1, "N", "term"))
+(I_OUT, I_MASS_LOSS, I_BOGIE_PITCH, I_TOTAL_MASS_LOSS, I_TOTAL_FORCE, I_SPEED, I_POSITION, I_TIME, I_NOTCH,
+ I_BODY_PITCH, I_REWARD_TRACTION, I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE) = INFO.offsets()
+N_INFO = INFO.size
 
 
 @njit(cache=True)

@@ -26,30 +26,74 @@ from .drive import POWER_FRACTIONS
 from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
 from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
 
-# Offsets of the drive and bookkeeping blocks after the 2n coordinates and velocities.
-AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, AFTER_MOTOR = 0, 6, 12, 18, 19, 20
-AFTER_MOTOR_ENERGY = AFTER_MOTOR + 6 * N_MOTOR_STATE
-N_AFTER = AFTER_MOTOR_ENERGY + 6 * N_MOTOR_ENERGY
+class Blocks:
+    """An ordered table of named blocks ``(name, width, unit[, kind])`` laid end to end in a flat
+    array: the one place a flat layout is written down.  ``offsets()`` gives each block's first
+    slot in table order (unpack it into the slot constants: a block added to the table and not to
+    the unpacking fails at import), ``size`` the array length, ``kind`` groups blocks for their
+    users (the info keys)."""
+
+    def __init__(self, *blocks: tuple) -> None:
+        self.blocks = tuple((b[0], int(b[1]), b[2], b[3] if len(b) > 3 else "") for b in blocks)
+        names = [b[0] for b in self.blocks]
+        if len(set(names)) != len(names) or any(b[1] < 1 for b in self.blocks):
+            raise ValueError(f"blocks need distinct names and widths >= 1: {self.blocks}")
+        starts, at = [], 0
+        for b in self.blocks:
+            starts.append(at)
+            at += b[1]
+        self._offsets, self.size = tuple(starts), at
+
+    def offsets(self) -> tuple[int, ...]:
+        return self._offsets
+
+    def offset(self, name: str) -> int:
+        return self._offsets[[b[0] for b in self.blocks].index(name)]
+
+    def named(self, kind: str) -> tuple[tuple[str, int], ...]:
+        """(name, offset) of the blocks of one kind, in table order."""
+        return tuple((b[0], o) for b, o in zip(self.blocks, self._offsets) if b[3] == kind)
+
+
+# The drive and bookkeeping blocks after the 2n coordinates and velocities of the state vector.
+STATE_TAIL = Blocks(
+    ("torque", 6, "N·m"), ("mass_loss", 6, "kg"), ("energy", 6, "J (E_* slots)"), ("time", 1, "s"),
+    ("peak_speed", 1, "m/s"), ("motor", 6 * N_MOTOR_STATE, "motors.py state"),
+    ("motor_energy", 6 * N_MOTOR_ENERGY, "J (motors.ME_* slots)"))
+(AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, AFTER_MOTOR,
+ AFTER_MOTOR_ENERGY) = STATE_TAIL.offsets()
+N_AFTER = STATE_TAIL.size
 # Energy accumulator slots.
 E_MOTOR, E_CREEP, E_DAMPER, E_RESIST, E_GRADE, E_LIFT = range(6)
-# Per-axle outputs written by the kernel (rows of the (N_OUT, 6) output array).
+# Per-axle outputs written by the kernel: the rows of the (N_OUT, 6) output array.
+OUTPUTS = Blocks(
+    ("creep", 1, "-"), ("force", 1, "N"), ("normal", 1, "N"), ("power_density", 1, "W/mm²"), ("wear_index", 1, "N"),
+    ("mass_loss_rate", 1, "kg/s"), ("slip", 1, "m/s"), ("torque", 1, "N·m"), ("mu0", 1, "-"), ("position", 1, "m"),
+    ("segment", 1, "friction segment index"), ("envelope", 1, "N·m"), ("motor_current", 1, "A"),
+    ("motor_flux", 1, "Wb"), ("motor_power", 1, "W"), ("motor_efficiency", 1, "-"))
 (OUT_CREEP, OUT_FORCE, OUT_NORMAL, OUT_POWER_DENSITY, OUT_WEAR_INDEX, OUT_MASS_LOSS_RATE,
  OUT_SLIP, OUT_TORQUE, OUT_MU0, OUT_POSITION, OUT_SEGMENT, OUT_ENVELOPE,
- OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX, OUT_MOTOR_POWER, OUT_MOTOR_EFFICIENCY) = range(16)
-N_OUT = 16
+ OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX, OUT_MOTOR_POWER, OUT_MOTOR_EFFICIENCY) = OUTPUTS.offsets()
+N_OUT = OUTPUTS.size
 
-# Scalar parameter slots of the packed parameter vector.
+# The packed parameter vector (``pack``): scalars, then the per-axle and per-notch blocks.
+PARAMS = Blocks(
+    ("rw", 1, "m"), ("iw", 1, "kg·m²"), ("mbx", 1, "kg"), ("ib", 1, "kg·m²"), ("lbh", 1, "m"), ("rho", 1, "-"),
+    ("kr", 1, "N/m"), ("cr", 1, "N·s/m"), ("mw", 1, "kg"), ("stiff", 1, "contact"), ("hertz", 1, "0/1"),
+    ("qref", 1, "N"), ("area", 1, "mm²"), ("vmin", 1, "m/s"), ("f0", 1, "N"), ("pmax", 1, "W"), ("vmax", 1, "m/s"),
+    ("fade", 1, "m/s"), ("fb", 1, "N"), ("pb", 1, "W"), ("vramp", 1, "m/s"), ("vfloor", 1, "m/s"), ("tau", 1, "s"),
+    ("ixres_loco", 1, "DOF index"), ("ixres_train", 1, "DOF index"), ("rl0", 1, "N"), ("rl1", 1, "N·s/m"),
+    ("rl2", 1, "N·s²/m²"), ("rt0", 1, "N"), ("rt1", 1, "N·s/m"), ("rt2", 1, "N·s²/m²"), ("grade_loco", 1, "N"),
+    ("grade_train", 1, "N"), ("qc", 1, "W/mm²"), ("kmild", 1, "wear"), ("ksev", 1, "wear"), ("h", 1, "s"),
+    ("energy", 1, "0/1"), ("n_dof", 1, "-"),
+    ("n0", 6, "N: static axle loads"), ("offset", 6, "m: axle distances behind the leading axle"),
+    ("phi", 9, "-: notch power fractions"), ("drive", 1, "motors.DRIVE_*"), ("gear", 1, "axle-to-rotor ratio"),
+    ("motor", N_MOTOR_PARAMS, "motors.pack_motor"))
 (P_RW, P_IW, P_MBX, P_IB, P_LBH, P_RHO, P_KR, P_CR, P_MW, P_STIFF, P_HERTZ, P_QREF, P_AREA,
  P_VMIN, P_F0, P_PMAX, P_VMAX, P_FADE, P_FB, P_PB, P_VRAMP, P_VFLOOR, P_TAU,
  P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, P_RL1, P_RL2, P_RT0, P_RT1, P_RT2, P_GRADE_LOCO, P_GRADE_TRAIN,
- P_QC, P_KMILD, P_KSEV, P_H, P_ENERGY, P_N_DOF) = range(39)
-P_N0 = 39  # 6 static axle loads, N
-P_OFFSET = 45  # 6 axle distances behind the leading axle, m
-P_PHI = 51  # 9 notch power fractions
-P_DRIVE = 60  # drive kind (motors.DRIVE_*)
-P_GEAR = 61  # axle-to-rotor gear ratio R_g
-P_MOTOR = 62  # N_MOTOR_PARAMS packed motor parameters (motors.pack_motor)
-N_PARAMS = P_MOTOR + N_MOTOR_PARAMS
+ P_QC, P_KMILD, P_KSEV, P_H, P_ENERGY, P_N_DOF, P_N0, P_OFFSET, P_PHI, P_DRIVE, P_GEAR, P_MOTOR) = PARAMS.offsets()
+N_PARAMS = PARAMS.size
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,37 @@
+"""Flat layouts are declared once (physics/layout.Blocks): offsets, sizes and the info keys follow."""
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import loco_env  # noqa: F401  (registers the env)
+from loco_env import task_kernel as tk
+from loco_env.physics import layout
+from loco_env.sb3 import SB3_INFO_KEYS
+from loco_env.task import SCALAR_INFO, TERM_COLUMNS
+
+
+def test_blocks_lay_named_blocks_end_to_end():
+    b = layout.Blocks(("a", 2, "m"), ("b", 1, "s", "state"), ("c", 3, "-", "state"))
+    assert b.offsets() == (0, 2, 3) and b.size == 6 and b.offset("c") == 3
+    assert b.named("state") == (("b", 2), ("c", 3))
+    with pytest.raises(ValueError, match="distinct"):
+        layout.Blocks(("a", 1, "m"), ("a", 2, "m"))
+    with pytest.raises(ValueError, match="widths"):
+        layout.Blocks(("a", 0, "m"))
+
+
+def test_every_packed_array_has_its_declared_size():
+    from loco_env.physics.loco import LocoPhysics
+    phys = LocoPhysics(2, loco_env.ModelParams(), 0.01)
+    assert phys.model.P.shape == (layout.N_PARAMS,) and phys.out.shape == (2, layout.N_OUT, 6)
+    assert phys.X.shape[1] == layout.StateLayout(int(phys.model.P[layout.P_N_DOF])).size
+    assert layout.STATE_TAIL.size == layout.N_AFTER and tk.INFO.size == tk.N_INFO
+
+
+def test_info_keys_come_from_the_info_table():
+    env = gym.make("LocoTraction-v0")
+    _, info = env.reset(seed=0)
+    assert set(SCALAR_INFO) <= set(info)
+    assert all(np.isscalar(info[k]) or isinstance(info[k], str) for k in SCALAR_INFO)
+    assert [k for k, _ in TERM_COLUMNS] == ["reward_traction", "reward_wear", "wear", "cost", "envelope_force"]
+    assert set(SB3_INFO_KEYS) == (set(SCALAR_INFO) - {"scenario"}) | {"creep", "power_density"}
