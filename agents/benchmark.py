@@ -40,6 +40,7 @@ from tqdm import tqdm
 
 from loco_env.params import DRIVE_KINDS, WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
+from loco_env.rollout import control_period_of, rollout, steps_for
 from loco_env.scenarios import THESIS_CASES
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, RANDOM, suite
 from loco_env.task import DEFAULTS
@@ -134,9 +135,8 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
                  env_kwargs: dict | None = None, bar: tqdm | None = None):
     """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
     (metrics per policy: dict of arrays over episodes, first-episode history per policy)."""
-    from loco_env.rollout import rollout, steps_for
     kw = {**(env_kwargs or {}), "privileged": True}
-    dt = kw.get("control_period", DEFAULTS.control_period)
+    dt = control_period_of(kw)
     n_ep = len(seeds)
     out = rollout([lambda venv, p=p: build_policy(p, venv) for p in policies], seeds, steps_for(seconds, kw),
                   options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
@@ -162,7 +162,7 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
     """Run every policy on every (scenario, seeds) pair; utilisation against ``oracle``."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    n_steps = int(round(seconds / (env_kwargs or {}).get("control_period", DEFAULTS.control_period)))
+    n_steps = steps_for(seconds, env_kwargs)
     with tqdm(total=n_steps * len(pairs), desc="benchmark", unit="step", disable=not progress) as bar:
         for scenario, seeds in pairs:
             bar.set_postfix_str(scenario)

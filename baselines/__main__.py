@@ -13,6 +13,7 @@ import argparse
 import platform
 import time
 
+from loco_env.params import THESIS_CONTROL_PERIOD
 from loco_env.scenarios import THESIS_SUITE
 from loco_env.task import DEFAULTS
 
@@ -26,7 +27,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--thesis-timing", action="store_true")
     args = ap.parse_args(argv)
-    kw = {"control_period": 1e-3, "sensors": False} if args.thesis_timing else {}
+    kw = {"control_period": THESIS_CONTROL_PERIOD, "sensors": False} if args.thesis_timing else {}
     t0 = time.perf_counter()
     print(f"{platform.machine()}, Python {platform.python_version()}; {args.seconds:g} s per scenario, seed "
           f"{args.seed}, env {kw or 'defaults (10 ms, default sensors)'}")

@@ -23,7 +23,7 @@ class EnvContext:
 
     decode: Any                # obs (B, n) -> dict of physical arrays
     max_torque: float          # N·m at the axle per unit action
-    dt: float                  # control period, s
+    control_period: float      # s
     wheel_radius: float        # m
     inertia: float             # wheelset + reflected drive inertia J, kg·m²
     static_load: np.ndarray    # (6,) N, static axle loads
@@ -43,7 +43,7 @@ class EnvContext:
         if task is None:
             raise ValueError(f"{env!r} is not a LocoTraction env (no task)")
         p = task.cfg.params
-        return cls(task.decode, task.max_torque, task.dt, p.loco.wheel_radius, p.loco.axle_inertia,
+        return cls(task.decode, task.max_torque, task.control_period, p.loco.wheel_radius, p.loco.axle_inertia,
                    task.physics.static_loads, p.loco.total_mass + p.train.mass, task.cfg.privileged, p,
                    float(task.sp[SP_AREA]))
 
@@ -212,8 +212,8 @@ class CreepTracker:
     J V/(r τ) with τ ≥ 2 dt, integral time ``tau_i``, raw creep."""
 
     def __init__(self, ctx: EnvContext, tau: float = 0.05, tau_i: float = 0.5, designed: bool = True) -> None:
-        self.ctx, self.tau, self.tau_i, self.designed = ctx, loop_tau(tau, ctx.dt), tau_i, designed
-        self.filter = LowPass(FILTER_FRACTION * self.tau if designed else 0.0, ctx.dt)
+        self.ctx, self.tau, self.tau_i, self.designed = ctx, loop_tau(tau, ctx.control_period), tau_i, designed
+        self.filter = LowPass(FILTER_FRACTION * self.tau if designed else 0.0, ctx.control_period)
         self.integral = np.zeros((0, 6))
 
     def allocate(self, shape) -> None:
@@ -229,7 +229,7 @@ class CreepTracker:
         e = s_ref - self.filter(x["creep"])
         v = axle_speed(x)
         if self.designed:
-            kp, ki = creep_pi_gains(v, c.dt, c.wheel_radius, c.inertia, c.static_load, self.tau)
+            kp, ki = creep_pi_gains(v, c.control_period, c.wheel_radius, c.inertia, c.static_load, self.tau)
         else:
             kp = c.inertia * np.maximum(v, 0.5) / (c.wheel_radius * self.tau)
             ki = kp / self.tau_i
@@ -237,5 +237,5 @@ class CreepTracker:
         env_torque = envelope_torque(c, x)
         torque = ff + kp * e + ki * self.integral
         free = (torque > 0) & (torque < env_torque)
-        self.integral = np.clip(self.integral + np.where(free, e * c.dt, 0.0), -0.05, 0.05)
+        self.integral = np.clip(self.integral + np.where(free, e * c.control_period, 0.0), -0.05, 0.05)
         return np.clip(torque, 0.0, env_torque) - env_torque

@@ -141,13 +141,13 @@ class Fuzzy(Controller):
                              f"{adhesion_rate_range}, torque_rate={torque_rate}, threshold={threshold}, slip_gain="
                              f"{slip_gain}, restore_rate={restore_rate}, tau={tau}")
         # designed: the rate inputs (finite differences, noise ∝ 1/dt) pass the design's measurement low-pass
-        f_tau = 0.0 if gains == "thesis" else FILTER_FRACTION * loop_tau(tau, self.ctx.dt)
-        self.rate_filters = (LowPass(f_tau, self.ctx.dt), LowPass(f_tau, self.ctx.dt))
+        f_tau = 0.0 if gains == "thesis" else FILTER_FRACTION * loop_tau(tau, self.ctx.control_period)
+        self.rate_filters = (LowPass(f_tau, self.ctx.control_period), LowPass(f_tau, self.ctx.control_period))
         self.engine = Mamdani([triangles(5, creep_rate_range), triangles(5, adhesion_rate_range)],
                               triangles(5, 1.0), table3_rules(), 1.0)
-        self.step_torque = torque_rate * self.ctx.max_torque * self.ctx.dt  # N·m per period at full output
-        self.slip_step = slip_gain * self.ctx.max_torque * self.ctx.dt       # N·m per unit creep per period
-        self.restore_step = restore_rate * self.ctx.max_torque * self.ctx.dt  # N·m per period
+        self.step_torque = torque_rate * self.ctx.max_torque * self.ctx.control_period  # N·m per period at full output
+        self.slip_step = slip_gain * self.ctx.max_torque * self.ctx.control_period       # N·m per unit creep per period
+        self.restore_step = restore_rate * self.ctx.max_torque * self.ctx.control_period  # N·m per period
         self.rate_floor = (0.1 * creep_rate_range, 0.1 * adhesion_rate_range)
         self.threshold0 = threshold
         self.command = np.zeros((0, 6))
@@ -170,7 +170,7 @@ class Fuzzy(Controller):
         ds, dmu, s = self.rate_filters[0](x["creep_rate"]), self.rate_filters[1](x["adhesion_rate"]), x["creep"]
         climbing = (ds > self.rate_floor[0]) & (dmu > self.rate_floor[1])
         past_peak = (ds > self.rate_floor[0]) & (dmu < -self.rate_floor[1])
-        drift = FUZZY_THRESHOLD_RATE * self.ctx.dt
+        drift = FUZZY_THRESHOLD_RATE * self.ctx.control_period
         th = np.where(climbing & (s > self.threshold), self.threshold + drift, self.threshold)
         th = np.where(past_peak & (s < th), th - drift, th)
         self.threshold = np.clip(th, *FUZZY_THRESHOLD_BOUNDS)
@@ -206,7 +206,7 @@ class FuzzySMC(Controller):
         if gains == "designed" and dc is not None:
             raise ValueError("fuzzy_smc: dc is a fixed-rate parameter (gains='thesis'); the designed D_c follows "
                              "from tau (s)")
-        dt = self.ctx.dt
+        dt = self.ctx.control_period
         # designed: the sampled surface decays by exp(−dt/τ) per period, S[k+1] = (1 − D_c dt) S[k]
         # (stable only for D_c dt < 2), and the boundary layer is at least the K_s step of one period
         if gains == "designed":
@@ -218,7 +218,7 @@ class FuzzySMC(Controller):
                              f"slope_range={slope_range}, ref_step={ref_step}, gamma={gamma}, dc={dc}, ks={ks}, "
                              f"boundary={boundary}, tau={tau}")
         self.engine = Mamdani([triangles(4, slope_range)], triangles(4, 1.0), np.arange(4), 1.0)
-        self.ref_step = ref_step * self.ctx.dt
+        self.ref_step = ref_step * self.ctx.control_period
         self.gamma, self.dc, self.ks, self.phi = gamma, dc, ks, boundary
         self.mass = self.ctx.train_mass / 6  # one axle and 1/6 of the total dynamic mass (§3.3.3)
 
@@ -243,10 +243,10 @@ class FuzzySMC(Controller):
         self.prev_s, self.prev_mu = s.copy(), mu.copy()
         delta = self.engine(self.slope) * self.ref_step                                   # eq. 3.19, 3.21
         new_ref = np.clip(self.s_ref + delta, *SMC_REF_BOUNDS)
-        self.d_ref = (new_ref - self.s_ref) / c.dt
+        self.d_ref = (new_ref - self.s_ref) / c.control_period
         self.s_ref = new_ref
         e = self.s_ref - s
-        self.integral += e * c.dt
+        self.integral += e * c.control_period
         surface = e + self.gamma * self.integral                                          # eq. 3.22
         v = np.maximum(axle_speed(x), 0.1)
         jv = c.inertia * v
@@ -257,5 +257,5 @@ class FuzzySMC(Controller):
         env_torque = envelope_torque(c, x)
         # anti-windup: freeze the integral while the drive saturates
         sat = (torque > env_torque) | (torque < 0)
-        self.integral -= np.where(sat, e * c.dt, 0.0)
+        self.integral -= np.where(sat, e * c.control_period, 0.0)
         return np.clip(torque, 0.0, env_torque) - env_torque

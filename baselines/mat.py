@@ -28,7 +28,7 @@ class _MAT(Controller):
         check_gains(self.name, gains)
         if not (period > 0 and tau > 0):
             raise ValueError(f"{self.name}: period and tau must be > 0, got period={period!r}, tau={tau!r}")
-        self.every = max(1, int(round(period / self.ctx.dt)))
+        self.every = max(1, int(round(period / self.ctx.control_period)))
         self.tracker = CreepTracker(self.ctx, tau, designed=gains == "designed")
 
     def _allocate(self, b):

@@ -59,9 +59,9 @@ class _CreepLoop(Controller):
                              f"got threshold={threshold}, kp={kp}, ki={ki}, tau={tau}, "
                              f"filter_fraction={filter_fraction}")
         self.filter_fraction = filter_fraction
-        self.threshold, self.tau = threshold, loop_tau(tau, self.ctx.dt)
-        self.pi = ThresholdPI(kp, ki, self.ctx.dt) if thesis else EngagedPI(self.ctx.dt)
-        self.filter = LowPass(0.0 if thesis else filter_fraction * self.tau, self.ctx.dt)
+        self.threshold, self.tau = threshold, loop_tau(tau, self.ctx.control_period)
+        self.pi = ThresholdPI(kp, ki, self.ctx.control_period) if thesis else EngagedPI(self.ctx.control_period)
+        self.filter = LowPass(0.0 if thesis else filter_fraction * self.tau, self.ctx.control_period)
 
     def _allocate(self, b):
         self.pi.allocate((b, 6))
@@ -79,7 +79,7 @@ class _CreepLoop(Controller):
     def creep_gains(self, x):
         """Designed (kp, ki) per copy and axle at the measured speed."""
         c = self.ctx
-        return creep_pi_gains(axle_speed(x), c.dt, c.wheel_radius, c.inertia, c.static_load, self.tau)
+        return creep_pi_gains(axle_speed(x), c.control_period, c.wheel_radius, c.inertia, c.static_load, self.tau)
 
 
 class PICreep(_CreepLoop):
@@ -121,7 +121,7 @@ class PICreepBogie(_CreepLoop):
             raise ValueError(f"pi_creep_bogie: need 0 <= target_offset < threshold and filter_tau >= 0, got "
                              f"target_offset={target_offset}, filter_tau={filter_tau}")
         self.target = threshold - target_offset
-        self.output_filter = LowPass(filter_tau, self.ctx.dt, initial=0.0)
+        self.output_filter = LowPass(filter_tau, self.ctx.control_period, initial=0.0)
         self.engaged = np.zeros((0, 6), bool)
 
     def _allocate(self, b):
@@ -178,11 +178,11 @@ class WearPI(_CreepLoop):
         if not (wear_threshold > 0 and kp_wear >= 0 and ki_wear >= 0 and wear_tau > 0):
             raise ValueError(f"wear_pi: need wear_threshold > 0, gains >= 0 and wear_tau > 0, got wear_threshold="
                              f"{wear_threshold}, kp_wear={kp_wear}, ki_wear={ki_wear}, wear_tau={wear_tau}")
-        self.wear_threshold, self.wear_tau = wear_threshold, loop_tau(wear_tau, self.ctx.dt)
+        self.wear_threshold, self.wear_tau = wear_threshold, loop_tau(wear_tau, self.ctx.control_period)
         thesis = gains == "thesis"
         # the wear loop's error is in W/mm²; the gains act on it relative to the threshold
-        self.wear_pi = ThresholdPI(kp_wear, ki_wear, self.ctx.dt) if thesis else EngagedPI(self.ctx.dt)
-        self.wear_filter = LowPass(0.0 if thesis else filter_fraction * self.wear_tau, self.ctx.dt)
+        self.wear_pi = ThresholdPI(kp_wear, ki_wear, self.ctx.control_period) if thesis else EngagedPI(self.ctx.control_period)
+        self.wear_filter = LowPass(0.0 if thesis else filter_fraction * self.wear_tau, self.ctx.control_period)
 
     def _allocate(self, b):
         super()._allocate(b)
@@ -202,8 +202,8 @@ class WearPI(_CreepLoop):
         c = self.ctx
         floor = -envelope_torque(c, x)
         kp, ki = self.creep_gains(x)
-        gamma = wear_plant_gain(x["adhesion"], c.dt, c.wheel_radius, c.inertia, c.static_load, c.contact_area,
+        gamma = wear_plant_gain(x["adhesion"], c.control_period, c.wheel_radius, c.inertia, c.static_load, c.contact_area,
                                 self.wear_threshold)
-        kp_w, ki_w = pi_gains(1.0, gamma, c.dt, self.wear_tau)
+        kp_w, ki_w = pi_gains(1.0, gamma, c.control_period, self.wear_tau)
         return np.minimum(self.pi(e, kp, ki, x["creep"] > self.threshold, floor, self.excess(x)),
                           self.wear_pi(e_w, kp_w, ki_w, e_w < 0, floor))

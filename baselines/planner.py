@@ -87,7 +87,7 @@ class Planner:
         src = self.task.physics
         dst = self._sims.get((len(rows), k))
         if dst is None:
-            dst = self._sims[(len(rows), k)] = LocoPhysics(len(rows) * k, self.task.cfg.params, self.task.dt)
+            dst = self._sims[(len(rows), k)] = LocoPhysics(len(rows) * k, self.task.cfg.params, self.task.control_period)
         width = src.track.pos.shape[1]
         if dst.track.pos.shape[1] < width:
             dst._grow(width)

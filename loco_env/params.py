@@ -451,6 +451,9 @@ class WearParams:
 
 DEFAULT_CONTROL_PERIOD = 0.01
 """Default control period of the env and the physics layer, s (docs/model.md, interpretation list)."""
+THESIS_CONTROL_PERIOD = 1e-3
+"""The period at which the thesis ran its controllers and its 1/6 single-axle model (its Simulink
+models sample at 1 ms; §4.1.3), s: the ``--thesis-timing`` runs and the thesis-claim tests."""
 
 
 @dataclass(frozen=True)

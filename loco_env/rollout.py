@@ -26,9 +26,14 @@ from .vector import LocoTractionVectorEnv
 PolicyBuilder = Callable[[Any], Any]  # env -> object with predict(obs, episode_start=, deterministic=)
 
 
+def control_period_of(env_kwargs: dict | None = None) -> float:
+    """The control period (s) of an env built with ``env_kwargs``."""
+    return float((env_kwargs or {}).get("control_period", DEFAULTS.control_period))
+
+
 def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
     """Control periods in ``seconds`` for an env built with ``env_kwargs``."""
-    return int(round(seconds / (env_kwargs or {}).get("control_period", DEFAULTS.control_period)))
+    return int(round(seconds / control_period_of(env_kwargs)))
 
 
 def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *, options: dict | None = None,

@@ -28,7 +28,7 @@ from .physics.layout import AFTER_TORQUE
 from .physics.multibody import AXLE_STRIDE, BOGIE_X_DOFS, SPIN0
 
 # Sensor-parameter slots of the packed array ``measure`` reads (``pack``).
-(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_DT, SP_R, SP_J, SP_AREA) = range(10)
+(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_CONTROL_PERIOD, SP_R, SP_J, SP_AREA) = range(10)
 N_SP = 10
 
 
@@ -95,7 +95,7 @@ def pack(s: SensorParams, control_period: float, wheel_radius: float, axle_inert
     sp[[SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN]] = (
         float(s.enabled), s.radar_noise_rel, s.radar_noise_abs, s.tacho_resolution, s.observer_time_constant,
         s.min_speed)
-    sp[[SP_DT, SP_R, SP_J, SP_AREA]] = (control_period, wheel_radius, axle_inertia, contact_area)
+    sp[[SP_CONTROL_PERIOD, SP_R, SP_J, SP_AREA]] = (control_period, wheel_radius, axle_inertia, contact_area)
     return sp
 
 
@@ -120,7 +120,7 @@ def measure(i, first, x, n, ss, sp, q_static):
     """New measurements of copy i from its state x (the equations above; thesis eq. 3.24); ``first``:
     the reset, where the wheel acceleration filter does not update."""
     r = sp[SP_R]
-    dt = sp[SP_DT]
+    dt = sp[SP_CONTROL_PERIOD]
     for k in range(2):
         v = x[n + BOGIE_X_DOFS[k]]
         if sp[SP_ENABLED] > 0.0:

@@ -34,13 +34,14 @@ def _copy0(name: str) -> property:
 
 
 class Simulator:
-    """The coupled locomotive model (one copy) advanced in control periods of ``dt`` seconds."""
+    """The coupled locomotive model (one copy) advanced in control periods of ``control_period`` s
+    (None: the env's default)."""
 
     def __init__(self, params: ModelParams | None = None, friction: FrictionMap | None = None,
-                 dt: float | None = None, track_energy: bool = False) -> None:
-        self.physics = LocoPhysics(1, params, dt, track_energy, period_name="dt")  # dt None: the env's period
+                 control_period: float | None = None, track_energy: bool = False) -> None:
+        self.physics = LocoPhysics(1, params, control_period, track_energy)
         self.params = self.physics.params
-        self.dt, self.n_sub = self.physics.dt, self.physics.n_sub
+        self.control_period, self.n_sub = self.physics.control_period, self.physics.n_sub
         self.model, self.layout = self.physics.packed, self.physics.layout
         self.friction = friction or FrictionMap.uniform("dry")
         self.physics.reset_copy(0, 0.0, 0, self.friction)

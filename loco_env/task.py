@@ -136,7 +136,7 @@ class TractionTask:
         self.cfg = config
         p = config.params
         self.physics = LocoPhysics(n, p, config.control_period)
-        self.dt = config.control_period
+        self.control_period = config.control_period
         self.max_torque = self.physics.starting_axle_torque
         self.axle_info = AXLE_INFO + (MOTOR_INFO if p.drive.kind != "envelope" else ())
         self.features = _axle_features(config.privileged, config.power_density_estimate)
@@ -150,7 +150,7 @@ class TractionTask:
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (len(self.names),), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         s = config.sensors
-        self.sp = pack_sensor_params(s, self.dt, p.loco.wheel_radius, p.loco.axle_inertia, self.physics.model.P[P_AREA])
+        self.sp = pack_sensor_params(s, self.control_period, p.loco.wheel_radius, p.loco.axle_inertia, self.physics.model.P[P_AREA])
         self.rp = pack_reward_params(config.wear_weight, p.wear.type3_power_density)
         z = lambda *shape: np.zeros((n, *shape))  # noqa: E731
         self.sensors = SensorState(z(2), z(6), z(6), z(6), z(2), z(6), z(6), z(6), z(6),

@@ -24,7 +24,7 @@ from .physics.layout import (AFTER_MASS_LOSS, Blocks, AFTER_TIME, AFTER_TORQUE, 
                              P_VMAX, P_VRAMP)
 from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS
 from .reward import reward_terms
-from .sensors import SP_AREA, SP_DT, measure
+from .sensors import SP_AREA, SP_CONTROL_PERIOD, measure
 
 # Per-axle observation feature codes (task.py names them).
 (F_CREEP, F_CREEP_RATE, F_ADHESION, F_ADHESION_RATE, F_TORQUE_RATIO, F_PREVIOUS_ACTION, F_POWER_DENSITY,
@@ -46,7 +46,7 @@ N_INFO = INFO.size
 @njit(cache=True)
 def _features(i, x, n, out, notch, ss, sp, q_static, prev_action, codes, max_torque, raw):
     """Physical value of every observation entry of copy i, before scaling (into ``raw``)."""
-    dt = sp[SP_DT]
+    dt = sp[SP_CONTROL_PERIOD]
     c = 0
     for f in codes:
         for j in range(6):

@@ -17,7 +17,7 @@ def low_speed_kernel_run(low_speed):
     sim = le.Simulator(le.ModelParams(), low_speed.friction, track_energy=True)
     sim.reset(low_speed.initial_speed, low_speed.notch)
     rows = {"creep": [], "force": [], "speed": [], "normal": []}
-    for _ in range(int(round(low_speed.duration / sim.dt))):
+    for _ in range(int(round(low_speed.duration / sim.control_period))):
         sim.step()
         rows["creep"].append(sim.creep)
         rows["force"].append(sim.tractive_force)

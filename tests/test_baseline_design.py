@@ -104,7 +104,7 @@ def test_tuned_data_is_complete_and_used():
             assert lo <= v <= hi, (f.stem, k, v)
         pol = baselines.make(f.stem, env)
         if "tau" in data["params"] and hasattr(pol, "tau"):
-            assert pol.tau == pytest.approx(design.loop_tau(data["params"]["tau"], pol.ctx.dt))
+            assert pol.tau == pytest.approx(design.loop_tau(data["params"]["tau"], pol.ctx.control_period))
 
 
 # Creep tracking on the thesis' wet case at every period (issue 16 item 4), from SETTLE s after the

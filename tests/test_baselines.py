@@ -12,9 +12,10 @@ import baselines
 import loco_env  # registers the env
 from baselines.fuzzy import LABELS4, LABELS5, Mamdani, table3_rules, triangles
 from baselines.rollout import side_by_side
+from loco_env.params import THESIS_CONTROL_PERIOD
 from loco_env.scenarios import KMH
 
-THESIS = {"control_period": 1e-3, "sensors": False}
+THESIS = {"control_period": THESIS_CONTROL_PERIOD, "sensors": False}
 
 
 def thesis_gains(name: str):

@@ -169,7 +169,7 @@ BAD_PARAMS = [
     (lambda: le.adhesion_coefficient(0.01, 1.0, 1e5, "dry", k_Z=1.0), "k_Z"),
     (lambda: le.adhesion_coefficient(float("nan"), 1.0, 1e5), "creep"),
     (lambda: le.physics.loco.LocoPhysics(0), "n >= 1"),
-    (lambda: le.Simulator(dt=0.0103), "dt"),
+    (lambda: le.Simulator(control_period=0.0103), "control_period"),
     (lambda: gym.make_vec("LocoTraction-v0", num_envs=0), "num_envs"),
     (lambda: LocoTractionVectorEnv(num_envs=2, max_episode_steps=0), "max_episode_steps"),
 ]

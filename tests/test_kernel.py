@@ -11,7 +11,7 @@ KMH = 1 / 3.6
 
 
 def run(sim, seconds, comp=None):
-    for _ in range(int(round(seconds / sim.dt))):
+    for _ in range(int(round(seconds / sim.control_period))):
         sim.step(comp)
 
 
@@ -181,7 +181,7 @@ def test_first_order_torque_response():
     sim.reset(10 * KMH, 8)
     sim.step()
     env = 600e3 * 0.508 / 6
-    np.testing.assert_allclose(sim.axle_torque, env * (1 - np.exp(-sim.dt / tau)), rtol=1e-6)
+    np.testing.assert_allclose(sim.axle_torque, env * (1 - np.exp(-sim.control_period / tau)), rtol=1e-6)
 
 
 @pytest.mark.parametrize("cond", ["wet", "oil", "wet_tian", "fm"])
@@ -215,15 +215,15 @@ def test_bad_inputs_raise():
         sim.reset(1.0, 12)
     with pytest.raises(ValueError, match="speed"):
         sim.reset(np.nan, 1)
-    with pytest.raises(ValueError, match="dt"):
-        le.Simulator(dt=0.0103)
+    with pytest.raises(ValueError, match="control_period"):
+        le.Simulator(control_period=0.0103)
 
 
 def _max_rel_err(sim_params, fmap, speed, notch, ref, seconds=1.0):
     sim = le.Simulator(sim_params, fmap)
     sim.reset(speed, notch)
     creep, force = [], []
-    for _ in range(int(round(seconds / sim.dt))):
+    for _ in range(int(round(seconds / sim.control_period))):
         sim.step()
         creep.append(sim.creep)
         force.append(sim.tractive_force)

@@ -92,7 +92,7 @@ def test_env_state_stays_finite_for_any_action_sequence(actions, scenario, seed)
 @pytest.mark.slow
 def test_one_simulated_hour_without_drift():
     p = le.ModelParams(train=le.TrainParams(resistance="davis"))
-    sim = le.Simulator(p, FrictionMap.uniform("dry"), dt=0.1, track_energy=True)
+    sim = le.Simulator(p, FrictionMap.uniform("dry"), control_period=0.1, track_energy=True)
     sim.reset(20 / 3.6, 4)
     weight = le.LocomotiveParams().weight
     e0 = sim.mechanical_energy()

@@ -34,11 +34,11 @@ SERIAL_BELOW = 8  # batches smaller than this step copy by copy; larger ones in 
 PAD_POSITION = 1e30  # start of an unused friction segment, m
 
 
-def substeps_per_period(params: ModelParams, control_period: float, name: str = "control_period") -> int:
+def substeps_per_period(params: ModelParams, control_period: float) -> int:
     """Number of kernel substeps in one control period (which must be a multiple of the substep)."""
     n_sub = control_period / params.substep
     if not (math.isfinite(n_sub) and abs(n_sub - round(n_sub)) <= 1e-9 and round(n_sub) >= 1):
-        raise ValueError(f"{name}={control_period!r} must be a positive multiple of the substep "
+        raise ValueError(f"control_period={control_period!r} must be a positive multiple of the substep "
                          f"{params.substep} s")
     return int(round(n_sub))
 
@@ -47,14 +47,14 @@ class LocoPhysics:
     """n copies of the 21-DOF locomotive advanced in control periods of ``control_period`` s."""
 
     def __init__(self, n: int = 1, params: ModelParams | None = None, control_period: float | None = None,
-                 track_energy: bool = False, period_name: str = "control_period") -> None:
+                 track_energy: bool = False) -> None:
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"LocoPhysics needs n >= 1 copies, got {n!r}")
         self.n = int(n)
         self.params = params or ModelParams()
         control_period = DEFAULT_CONTROL_PERIOD if control_period is None else control_period
-        self.n_sub = substeps_per_period(self.params, control_period, period_name)
-        self.dt = float(control_period)
+        self.n_sub = substeps_per_period(self.params, control_period)
+        self.control_period = float(control_period)
         self.packed: PackedModel = pack_model(self.params)
         self.model = self.packed.record(track_energy)
         self.layout = self.packed.layout

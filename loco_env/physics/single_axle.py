@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import GRAVITY, ModelParams
+from ..params import GRAVITY, THESIS_CONTROL_PERIOD, ModelParams
 from ..track import FrictionMap
 from .contact import polach_force_numpy
 from .drive import tractive_envelope_numpy
@@ -50,8 +50,8 @@ def _force(params: ModelParams, friction: FrictionMap, coord: float, w: np.ndarr
 
 def simulate_single_axle(params: ModelParams, friction: FrictionMap, speed: float,
                          notch: int | Callable[[float], int], duration: float, *, mass: float | None = None,
-                         controller: Controller | None = None, control_period: float = 1e-3,
-                         step: float = 1e-3) -> SingleAxleResult:
+                         controller: Controller | None = None, control_period: float = THESIS_CONTROL_PERIOD,
+                         step: float = THESIS_CONTROL_PERIOD) -> SingleAxleResult:
     """Run the 1/6 model from ``speed`` (m/s, wheel rolling freely) for ``duration`` s.
 
     ``notch``: a notch or a function of time; ``mass``: the 1/6 mass, kg (default the

@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> None:
     sim.reset(sc.initial_speed, sc.notch)
     sim.step()  # compile / load the cached kernel
     sim.reset(sc.initial_speed, sc.notch)
-    n = int(round(sc.duration / sim.dt))
+    n = int(round(sc.duration / sim.control_period))
     hist = {k: np.empty((n, 6)) for k in ("creep", "force", "normal", "pd")}
     speed = np.empty(n)
     t0 = time.perf_counter()
@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> None:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        t = np.arange(1, n + 1) * sim.dt
+        t = np.arange(1, n + 1) * sim.control_period
         fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
         for j in range(6):
             ax[0].plot(t, hist["creep"][:, j], label=f"axle {j + 1}")

@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import loco_env  # noqa: F401  (registers the env)
-from loco_env.params import DriveParams, ModelParams
+from loco_env.params import DEFAULT_CONTROL_PERIOD, DriveParams, ModelParams
 from loco_env.physics.loco import PAD_POSITION
 from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 
@@ -103,7 +103,7 @@ def actions_for(case: Case) -> np.ndarray:
     restores that move the creep across the adhesion peak) plus seeded noise."""
     rng = np.random.default_rng(case.seed + 7)
     n = max(case.copies, 1)
-    t = np.arange(case.steps)[:, None, None] * case.env_kwargs.get("control_period", 0.01)
+    t = np.arange(case.steps)[:, None, None] * case.env_kwargs.get("control_period", DEFAULT_CONTROL_PERIOD)
     phase = rng.uniform(0, 2 * np.pi, (1, n, 6))
     a = -0.25 + 0.6 * np.sin(2 * np.pi * t / 1.7 + phase) + 0.25 * rng.standard_normal((case.steps, n, 6))
     return np.clip(a, -1.0, 1.0).astype(np.float32)

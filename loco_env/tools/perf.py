@@ -41,7 +41,7 @@ def kernel_run(params: ModelParams, sc, record: bool):
     """Wall time of ``LocoPhysics(1).step`` over the scenario (one call per 10 ms), optional samples."""
     phys = LocoPhysics(1, params)
     phys.reset_copy(0, sc.initial_speed, sc.notch, sc.friction)
-    n = int(round(sc.duration / phys.dt))
+    n = int(round(sc.duration / phys.control_period))
     comp = np.zeros((1, 6))
     rows = []
     t0 = time.perf_counter()

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import ContactParams, LocomotiveParams, ModelParams
+from ..params import THESIS_CONTROL_PERIOD, ContactParams, LocomotiveParams, ModelParams
 from ..physics.contact import adhesion_coefficient, kalker_c11
 from ..physics.drive import tractive_envelope_numpy
 from ..physics.multibody import modal_analysis
@@ -27,7 +27,7 @@ from ..physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from ..track import FrictionMap
 
 KMH = 1 / 3.6
-EXACT_1MS = {"control_period": 1e-3, "sensors": False}
+EXACT_1MS = {"control_period": THESIS_CONTROL_PERIOD, "sensors": False}
 AREA_MM2 = ContactParams().nominal_area_mm2  # at the static wheel load, mm² (§3.2.2)
 WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N
 GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval × and regrinding cost vs creep ctrl
