@@ -125,7 +125,7 @@ def test_single_axle_model_matches_f_equals_ma_without_slip():
     """The 1/6 model at a constant notch on dry rail (creep well below the peak): v(t) follows
     m dv/dt = F, F the axle's envelope share, within 0.1 %."""
     from loco_env.physics.drive import tractive_envelope_numpy
-    from loco_env.physics.single_axle import simulate_single_axle
+    from loco_env.physics.reference.single_axle import simulate_single_axle
     p = le.ModelParams()
     r = simulate_single_axle(p, FrictionMap.uniform("dry"), 10 / 3.6, 2, 2.0)
     m = p.loco.total_mass / 6

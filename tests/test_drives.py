@@ -13,7 +13,7 @@ from loco_env.params import DRIVE_KINDS, DCMotorParams, DriveParams, InductionMo
 from loco_env.physics import motors as M
 from loco_env.physics.layout import E_MOTOR, pack_model
 from loco_env.physics.loco import LocoPhysics
-from loco_env.physics.motor_reference import induction_torque, integrate_open_loop
+from loco_env.physics.reference.motors import induction_torque, integrate_open_loop
 from loco_env.scenarios import thesis_low_speed
 from loco_env.tools import drive_report
 from loco_env.tools.drive_report import envelope_motor_torque, reference_deviation, steady_error, step_metrics

@@ -4,7 +4,7 @@ import pytest
 import loco_env as le
 from loco_env.physics import kernel
 from loco_env.physics.layout import N_OUT, Track
-from loco_env.physics.reference import simulate_reference
+from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.track import FrictionMap
 
 KMH = 1 / 3.6

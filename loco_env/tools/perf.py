@@ -31,7 +31,7 @@ import numpy as np
 from ..params import ModelParams
 from ..physics.loco import LocoPhysics
 from ..task import DEFAULTS
-from ..physics.reference import simulate_reference
+from ..physics.reference.multibody import simulate_reference
 from ..scenarios import thesis_low_speed
 
 TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}

@@ -217,7 +217,7 @@ def gt46mac_params() -> ModelParams:
 
 def single_axle_acceleration(interval: float, seconds: float) -> tuple[dict[float, float], object]:
     """Times to 10/20/30 km/h of the 1/6 model, notch 1 → 2 → 3 every ``interval`` s."""
-    from ..physics.single_axle import simulate_single_axle
+    from ..physics.reference.single_axle import simulate_single_axle
     def notch(t: float) -> int:
         return min(3, 1 + int(t // interval))
     r = simulate_single_axle(gt46mac_params(), FrictionMap.uniform("dry_tian"), START_KMH * KMH, notch, seconds)
@@ -257,7 +257,7 @@ def case_acceleration(out: Path, quick: bool) -> Case:
     fit_txt = ("; 0 → 10 km/h with a notch-up every " + ", ".join(f"{k:g} s: {t:.2f} s" for k, t in fits.items())
                if fits else "")
     text = ("The thesis' own load case (§4.1.3, seed line 780): the simplified 1/6 model — one axle carrying "
-            f"134 t / 6, no structural dynamics (`physics/single_axle.py`) — with the GT46MAC traction data of Fig. 37a "
+            f"134 t / 6, no structural dynamics (`physics/reference/single_axle.py`) — with the GT46MAC traction data of Fig. 37a "
             f"({GT46MAC_EFFORT / 1e3:.0f} kN starting effort, {GT46MAC_POWER / 1e6:.1f} MW, our notch power fractions), from "
             f"{START_KMH} km/h on dry rail (Table 2 set). Notch schedule (thesis silent): "
             f"{', '.join(f'notch {n} from {t:g} s' for t, n in NOTCH_SCHEDULE)}{fit_txt}.\n\n"
@@ -667,7 +667,7 @@ def _single_axle_pi(threshold: float, dt: float):
 
 def case_oil_transients(out: Path, quick: bool) -> Case:
     from baselines import make
-    from ..physics.single_axle import simulate_single_axle
+    from ..physics.reference.single_axle import simulate_single_axle
     notches = (2, 5, 8) if quick else tuple(range(1, 9))
     fmap = FrictionMap.from_list([(OIL_SWITCH_KMH * KMH, "oil")], before="dry_tian", trigger="speed")
     peaks, runs = {}, {}

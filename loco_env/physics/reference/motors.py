@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..params import DCMotorParams, InductionMotorParams
+from ...params import DCMotorParams, InductionMotorParams
 
 
 def induction_rhs(y: np.ndarray, v: complex, wm: float, m: InductionMotorParams) -> np.ndarray:

@@ -12,14 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..params import ContactCondition, ModelParams
-from ..track import LUBRICATED, FrictionMap
-from .contact import polach_force_numpy
-from .drive import tractive_envelope_numpy
-from .layout import (P_GRADE_LOCO, P_GRADE_TRAIN, P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, PackedModel,
+from ...params import ContactCondition, ModelParams
+from ...track import LUBRICATED, FrictionMap
+from ..contact import polach_force_numpy
+from ..drive import tractive_envelope_numpy
+from ..layout import (P_GRADE_LOCO, P_GRADE_TRAIN, P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, PackedModel,
                      initial_state, pack_model)
-from .wear import mass_loss_rate_numpy
-from .multibody import BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
+from ..wear import mass_loss_rate_numpy
+from ..multibody import BODY_X, BOGIE_THETA_DOFS, BOGIE_X_DOFS, SPIN_DOFS, WHEEL_Z_DOFS
 
 
 @dataclass

@@ -20,11 +20,11 @@ from typing import Callable
 
 import numpy as np
 
-from ..params import GRAVITY, THESIS_CONTROL_PERIOD, ModelParams
-from ..track import FrictionMap
-from .contact import polach_force_numpy
-from .drive import tractive_envelope_numpy
-from .reference import _blend
+from ...params import GRAVITY, THESIS_CONTROL_PERIOD, ModelParams
+from ...track import FrictionMap
+from ..contact import polach_force_numpy
+from ..drive import tractive_envelope_numpy
+from .multibody import _blend
 
 # (time s, speed m/s, creep, axle force N, torque N·m) -> torque compensation N·m
 Controller = Callable[[float, float, float, float, float], float]
