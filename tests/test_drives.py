@@ -1,4 +1,4 @@
-"""The detailed traction drives (loco_env/physics/motors.py): machine equations against SciPy,
+"""The detailed traction drives (loco_env/physics/motors/): machine equations against SciPy,
 step responses, steady torque on the notch curves, energy balance, switching vs averaged DTC,
 the switching ripple spectrum, bad input, and every baseline on every drive."""
 from __future__ import annotations
@@ -11,6 +11,7 @@ import pytest
 import baselines
 from loco_env.params import DRIVE_KINDS, DCMotorParams, DriveParams, InductionMotorParams, ModelParams
 from loco_env.physics import motors as M
+from loco_env.physics.motors import dc, induction
 from loco_env.physics.layout import E_MOTOR, pack_model
 from loco_env.physics.loco import LocoPhysics
 from loco_env.physics.reference.motors import induction_torque, integrate_open_loop
@@ -48,7 +49,7 @@ def _induction_open_loop_error(n: int, he: float) -> tuple[float, float]:
     em = np.zeros(3)
     states = []
     for v in volts:
-        M._im_advance(xm, complex(v), wm, he, D, em)
+        induction._im_advance(xm, complex(v), wm, he, D, em)
         states.append(xm[:4].copy())
     states = np.array(states)
     return (np.abs(states - ref).max() / np.abs(ref).max(),
@@ -75,7 +76,7 @@ def test_dc_machine_matches_scipy_open_loop():
     em = np.zeros(3)
     got = []
     for va, vf in volts:
-        M._dc_advance(xm, va, vf, wm, H / 2, D, em)
+        dc._dc_advance(xm, va, vf, wm, H / 2, D, em)
         got.append([xm[M.M_IA], xm[M.M_IF]])
     assert np.allclose(got, ref, rtol=1e-5, atol=1e-3)
 

@@ -9,7 +9,7 @@ spring coupler):
     ENERGY          6 work accumulators, J: motor, creep, damper, resistance, grade, lift correction
     TIME            1 simulated time, s
     PEAK_SPEED      1 highest car-body speed since reset, m/s
-    MOTOR           6 × N_MOTOR_STATE electrical states of the detailed drives (motors.py; zero for 'envelope')
+    MOTOR           6 × N_MOTOR_STATE electrical states of the detailed drives (physics/motors/; zero for 'envelope')
     MOTOR_ENERGY    6 × N_MOTOR_ENERGY per-motor accumulators, J: electrical input, copper losses, shaft work
 Offsets after 2n are relative: use ``StateLayout``.
 """
@@ -58,7 +58,7 @@ class Blocks:
 # The drive and bookkeeping blocks after the 2n coordinates and velocities of the state vector.
 STATE_TAIL = Blocks(
     ("torque", 6, "N·m"), ("mass_loss", 6, "kg"), ("energy", 6, "J (E_* slots)"), ("time", 1, "s"),
-    ("peak_speed", 1, "m/s"), ("motor", 6 * N_MOTOR_STATE, "motors.py state"),
+    ("peak_speed", 1, "m/s"), ("motor", 6 * N_MOTOR_STATE, "physics/motors state"),
     ("motor_energy", 6 * N_MOTOR_ENERGY, "J (motors.ME_* slots)"))
 (AFTER_TORQUE, AFTER_MASS_LOSS, AFTER_ENERGY, AFTER_TIME, AFTER_PEAK_SPEED, AFTER_MOTOR,
  AFTER_MOTOR_ENERGY) = STATE_TAIL.offsets()

@@ -1,4 +1,4 @@
-"""NumPy/SciPy references of the detailed drives (``motors.py``), for the tests.
+"""NumPy/SciPy references of the detailed drives (``physics/motors/``), for the tests.
 
 * ``integrate_open_loop``: the machine ODEs (induction: eq. 3.13–3.15 in flux-linkage form; DC:
   armature and field circuits) with a piecewise-constant voltage sequence and a fixed shaft speed,
