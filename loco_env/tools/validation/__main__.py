@@ -1,0 +1,4 @@
+"""``python -m loco_env.tools.validation``."""
+from . import main
+
+main()

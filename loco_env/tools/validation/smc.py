@@ -1,0 +1,62 @@
+"""Validation case 6. `fuzzy_smc` vs `pi_creep` at 10 and 120 km/h (Fig. 46–53)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...params import ModelParams
+from ...physics.contact import kalker_c11
+from .common import (BY_CONSTRUCTION, NOT_PRINTED, QUICK_SECONDS, THESIS_INCONSISTENCY, Case, Claim,
+                     _history_plot, _mean, _rel, controlled, window)
+
+PAPER_C_PATCH = 6e-3  # Paper C: contact patch a = b = 6 mm (c11 ≈ 4.30)
+
+
+def case_smc(out: Path, quick: bool) -> Case:
+    from dataclasses import replace
+    claims = []
+    base = ModelParams()
+    params = replace(base, contact=replace(base.contact, semi_axis_a=PAPER_C_PATCH, semi_axis_b=PAPER_C_PATCH))
+    text = (f"Paper C's contact patch a = b = {PAPER_C_PATCH * 1e3:.0f} mm (c11 = {kalker_c11(PAPER_C_PATCH, PAPER_C_PATCH, params.contact.poisson_ratio):.2f}); "
+            "all axles switched by speed.\n\n")
+    for sc, label in (("thesis_low_speed", "10 km/h"), ("thesis_high_speed", "120 km/h")):
+        sec = (QUICK_SECONDS if sc == "thesis_low_speed" else 8.0) if quick else 12.0  # high: wet after ≈ 6 s
+        hist = controlled({"pi_creep": "pi_creep", "fuzzy_smc": "fuzzy_smc"}, sc, sec, params)
+        pi, smc = hist["pi_creep"], hist["fuzzy_smc"]
+        wet_pi, wet_smc = window(pi, "wet"), window(smc, "wet")
+        f_pi, f_smc = _mean(pi, "total_tractive_force", wet_pi), _mean(smc, "total_tractive_force", wet_smc)
+        s_pi, s_smc = _mean(pi, "creep", wet_pi, 0)[0], _mean(smc, "creep", wet_smc, 0)[0]
+        pitch = float(np.max(np.abs(smc["bogie_pitch"] - pi["bogie_pitch"])))
+        load = float(np.max(np.abs(smc["normal_force"] - pi["normal_force"]).mean(axis=0)))
+        idle = bool(np.array_equal(smc["axle_torque"], pi["axle_torque"]))  # neither controller ever acts
+        same = ("neither controller acts (identical torques): the claim cannot fail", BY_CONSTRUCTION) if idle else ("", "")
+        if sc == "thesis_low_speed":
+            claims.append(Claim("fuzzy SMC runs a higher creep than PI at low speed, ~same force",
+                                "creep ≈ 4.5 % vs 4 %, force within ≈ 1 % (Fig. 46/47, Paper C)",
+                                f"wet: creep {s_smc * 100:.2f} % vs {s_pi * 100:.2f} %, force {_rel(f_smc, f_pi) * 100:+.1f} %",
+                                bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03),
+                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else
+                                "Table 4's membership ranges and the SMC gains γ, D_c, K_s are not printed (ours: "
+                                "interpretation 27); our reference generator settles elsewhere",
+                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else NOT_PRINTED))
+        else:
+            claims.append(Claim("fuzzy SMC and PI give the same force and creep at high speed",
+                                "almost the same (Fig. 50/51)", f"force {_rel(f_smc, f_pi) * 100:+.2f} %, creep "
+                                f"{s_smc * 100:.2f} % vs {s_pi * 100:.2f} %", abs(_rel(f_smc, f_pi)) < 0.01,
+                                *(same if idle or abs(_rel(f_smc, f_pi)) < 0.01 else (
+                                    "fuzzy_smc acts where the envelope binds (its reference generator and gains are "
+                                    "ours: Table 4's ranges, γ, D_c, K_s are not printed, interpretation 27)", NOT_PRINTED))))
+        claims.append(Claim(f"bogie pitch and axle loads similar with both controllers, {label}",
+                            "similar (Fig. 48/49, 52/53)", f"max pitch difference {pitch * 1e3:.2f} mrad, mean "
+                            f"axle-load difference {load / 1e3:.2f} kN", bool(load < 0.02 * 219e3),
+                            *(same if idle or load < 0.02 * 219e3 else (
+                                f"with the motors on the bogie (the thesis' stated physics, interpretation 6) each axle's "
+                                f"load follows its own torque (−78 kN on a leading axle at 600 kN): the two controllers' "
+                                f"different axle forces ({_rel(f_smc, f_pi) * 100:+.1f} % in total) move the loads apart; "
+                                "the thesis' similar loads and creeps (§4.2.3) imply a far smaller weight transfer than its "
+                                "own App. B lever r_w + L_bh", THESIS_INCONSISTENCY))))
+        name = f"smc_vs_pi_{sc}.png"
+        _history_plot(out / name, hist, f"{sc}, 1 ms, exact sensors", pitch=True)
+        text += f"![{sc}](validation/{name})\n\n"
+    return Case("6. `fuzzy_smc` vs `pi_creep` at 10 and 120 km/h (Fig. 46–53)", claims, text)
