@@ -106,36 +106,9 @@ class LocoTractionEnv(gym.Env):
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
-    * v0: initial version (before its first release, ``info`` gained ``body_pitch`` and
-      ``bogie_pitch`` and ``episode_duration`` became validated; dynamics, reward and
-      observations unchanged).  Golden trajectories (``tests/golden``, regenerated only
-      with ``python -m loco_env.tools.golden``) recorded 2026-12-14 from this version;
-      ``observation_scales``, ``friction`` (single) and ``friction_maps`` (vector) added.
-      Issue 11 (physics layer ``LocoPhysics``, the whole task step compiled): dynamics, reward,
-      info and the sensor streams unchanged, bit for bit against the golden trajectories; the
-      speed observation scale is now derived from ``DriveParams.max_speed`` (35.5555… m/s instead
-      of the typed 35.5556, 1.6e-6 relative), which moves the closed-loop benchmark of the
-      feedback policies within their episode spread (with the old scale it is reproduced
-      exactly).  Constructor arguments are ``TaskConfig``'s fields (one list of defaults); an unknown one
-      raises ``TypeError`` naming it.
-      Issue 12 (thesis fidelity; dynamics and scenarios changed, golden trajectories regenerated):
-      (1) the motor reaction torque now pitches the bogie by default
-      (``LocomotiveParams.motor_reaction_on_bogie=True``: the thesis' motors are fixed on the bogie,
-      §3.2.1, and its App. B bogie-pitch lever is r_w + L_bh), which quadruples the weight transfer
-      (lead axle −78.5 kN at 600 kN instead of −19.9 kN); (2) ``thesis_low_speed``,
-      ``thesis_medium_speed`` and ``thesis_high_speed`` switch all axles at once when the car body
-      first reaches the thesis' speeds (``FrictionMap(trigger="speed")``, new; also ``"time"``), the
-      former spatial versions are ``thesis_*_speed_spatial``; the wear cases keep their spatial,
-      axle-by-axle patches; (3) the secondary longitudinal damping is 4.09e4 N·s/m (from thesis Table 5
-      mode 3; was an assumed 2e4); (4) the friction map's trigger is stored in the golden files.  Reward,
-      observations, sensors and the random scenarios are unchanged.
-      Issue 13: a second random family, ``scenario="random_low_speed_mix"`` (half the initial
-      speeds drawn from 1–30 km/h; a training distribution); the default ``random`` draws exactly as
-      before.  Dynamics, reward, observations and defaults unchanged.
-      Issue 14: ``drive=`` selects a detailed traction drive (``induction``, ``induction_dtc``,
-      ``dc``; the state vector gains the motors' electrical states and energy accumulators, the
-      kernel's per-axle outputs four motor rows).  The default ``"envelope"`` drive is unchanged, bit
-      for bit against the golden trajectories; reward, observations and defaults unchanged.
+    * v0: the initial version (the one published so far).  How it came to be, work item by work
+      item (what changed the dynamics before the first release, what stayed bit-identical), is in
+      docs/changelog.md.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / DEFAULTS.control_period)}

@@ -13,7 +13,8 @@ import pytest
 import loco_env  # noqa: F401  (registers the env)
 from loco_env.params import NOTCH_POWER_FRACTIONS, ModelParams
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+# the env page of the documentation (docs/environment.md) states the formulas and constants
+README = (Path(__file__).resolve().parents[1] / "docs" / "environment.md").read_text()
 P = ModelParams()
 
 

@@ -1,0 +1,54 @@
+site_name: LocoTraction
+site_description: Heavy-haul locomotive traction and rail-wear control — a Gymnasium environment built from Y. Tian's thesis
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features: [navigation.sections, content.code.copy]
+nav:
+  - Home: index.md
+  - Environment: environment.md
+  - Baselines:
+      - Controllers: baselines.md
+      - Gains, thesis vs designed: baselines/report.md
+  - Training and benchmark:
+      - How to: agents.md
+      - Attempts: training.md
+      - Benchmark tables: benchmark/benchmark.md
+      - Upper bound: benchmark/upper_bound/benchmark.md
+      - Attempt-15 agents: benchmark/attempts15/benchmark.md
+      - Sweep, wear weight: sweeps/wear_weight.md
+  - Results: results.md
+  - Validation: validation.md
+  - Model: model.md
+  - Drives: drives.md
+  - Performance: performance.md
+  - Testing: testing.md
+  - Code layout: layout.md
+  - API reference: api.md
+  - Changelog: changelog.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: sphinx
+            show_source: false
+            show_root_heading: true
+            members_order: source
+markdown_extensions:
+  - tables
+  - admonition
+  - pymdownx.superfences
+validation:
+  nav:
+    omitted_files: info
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
