@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from .params import ModelParams
+from .physics.blocks import Blocks
 from .physics.drive import tractive_envelope_numpy
 
 DEFAULT_WEAR_WEIGHT = 0.2
@@ -32,8 +33,10 @@ EXCESS_FACTOR = 3.0
 MIN_ENVELOPE_FORCE = 1e3  # N
 
 # Reward-parameter slots of the packed array the compiled step reads (``pack``).
-RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE = range(4)
-N_RP = 4
+REWARD_PARAMS = Blocks(("wear_weight", 1, "-"), ("threshold", 1, "W/mm²"), ("excess", 1, "-"),
+                       ("min_envelope", 1, "N"))
+RP_WEAR_WEIGHT, RP_THRESHOLD, RP_EXCESS, RP_MIN_ENVELOPE = REWARD_PARAMS.offsets()
+N_RP = REWARD_PARAMS.size
 
 
 def pack(wear_weight: float, threshold: float) -> np.ndarray:

@@ -24,12 +24,17 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .physics.blocks import Blocks
 from .physics.layout import AFTER_TORQUE
 from .physics.multibody import AXLE_STRIDE, BOGIE_X_DOFS, SPIN0
 
 # Sensor-parameter slots of the packed array ``measure`` reads (``pack``).
-(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_CONTROL_PERIOD, SP_R, SP_J, SP_AREA) = range(10)
-N_SP = 10
+SENSOR_PARAMS = Blocks(
+    ("enabled", 1, "0/1"), ("noise_rel", 1, "-"), ("noise_abs", 1, "m/s"), ("tacho", 1, "m/s"), ("tau", 1, "s"),
+    ("vmin", 1, "m/s"), ("control_period", 1, "s"), ("r", 1, "m"), ("j", 1, "kg·m²"), ("area", 1, "mm²"))
+(SP_ENABLED, SP_NOISE_REL, SP_NOISE_ABS, SP_TACHO, SP_TAU, SP_VMIN, SP_CONTROL_PERIOD, SP_R, SP_J,
+ SP_AREA) = SENSOR_PARAMS.offsets()
+N_SP = SENSOR_PARAMS.size
 
 
 @dataclass(frozen=True)

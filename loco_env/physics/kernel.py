@@ -37,13 +37,16 @@ from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_MOTOR, AFTER_MOTOR_ENE
                      P_HERTZ, P_IB, P_IW, P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW,
                      P_N0, P_N_DOF, P_OFFSET, P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU,
                      P_VFLOOR, P_VMAX, P_VMIN, P_VRAMP)
+from .blocks import Blocks
 from .multibody import AXLE_STRIDE, BODY_X, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
 NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)
 # Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
-(S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM) = range(0, 30, 3)
-S_TENV = 30  # 6 envelope torques
-N_SCRATCH = 36
+SCRATCH = Blocks(("w0", 3, "m/s"), ("wn", 3, "m/s"), ("fz", 3, "N"), ("dz", 3, "N·s/m"), ("yy", 3, "m/s"),
+                 ("qw", 3, "N"), ("nl", 3, "N"), ("st", 3, "contact stiffness"), ("ar", 3, "mm²"), ("lam", 3, "-"),
+                 ("tenv", 6, "N·m: envelope torques"))
+(S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM, S_TENV) = SCRATCH.offsets()
+N_SCRATCH = SCRATCH.size
 
 
 @njit(cache=True, inline="always", error_model="numpy")

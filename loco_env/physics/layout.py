@@ -21,39 +21,11 @@ from typing import NamedTuple
 import numpy as np
 
 from ..params import DRIVE_KINDS, GRAVITY, ModelParams
+from .blocks import Blocks
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
 from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
 from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
-
-class Blocks:
-    """An ordered table of named blocks ``(name, width, unit[, kind])`` laid end to end in a flat
-    array: the one place a flat layout is written down.  ``offsets()`` gives each block's first
-    slot in table order (unpack it into the slot constants: a block added to the table and not to
-    the unpacking fails at import), ``size`` the array length, ``kind`` groups blocks for their
-    users (the info keys)."""
-
-    def __init__(self, *blocks: tuple) -> None:
-        self.blocks = tuple((b[0], int(b[1]), b[2], b[3] if len(b) > 3 else "") for b in blocks)
-        names = [b[0] for b in self.blocks]
-        if len(set(names)) != len(names) or any(b[1] < 1 for b in self.blocks):
-            raise ValueError(f"blocks need distinct names and widths >= 1: {self.blocks}")
-        starts, at = [], 0
-        for b in self.blocks:
-            starts.append(at)
-            at += b[1]
-        self._offsets, self.size = tuple(starts), at
-
-    def offsets(self) -> tuple[int, ...]:
-        return self._offsets
-
-    def offset(self, name: str) -> int:
-        return self._offsets[[b[0] for b in self.blocks].index(name)]
-
-    def named(self, kind: str) -> tuple[tuple[str, int], ...]:
-        """(name, offset) of the blocks of one kind, in table order."""
-        return tuple((b[0], o) for b, o in zip(self.blocks, self._offsets) if b[3] == kind)
-
 
 # The drive and bookkeeping blocks after the 2n coordinates and velocities of the state vector.
 STATE_TAIL = Blocks(
