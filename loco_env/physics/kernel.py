@@ -159,127 +159,6 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
         tq[j] = motor_substep(kind, x[m0:m0 + N_MOTOR_STATE], cmd * gear, omega / gear, h, D, em) / gear
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn):
-    """Loads, contact patches, friction segments and start-of-step slip velocities of bogie k's
-    three axles (into the scratch rows)."""
-    rw = P[P_RW]
-    ixb = BOGIE_X0 + BOGIE_STRIDE * k
-    for i in range(3):
-        j = 3 * k + i
-        nl[i] = _normal_load(x, n, j, P)
-        qw[i] = 0.5 * max(nl[i], 0.0)
-        st[i], ar[i] = _patch(qw[i], P)
-        pos = x[ixb] - P[P_OFFSET + j]
-        out[OUT_POSITION, j] = pos
-        ilo[i], ihi[i], lam[i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
-        w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
-        wn[i] = w0[i]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _bogie_forces(wn, ve, qw, st, fpar, ilo, ihi, lam, fz, dz):
-    """Creep forces and their slopes at the slips ``wn`` of one bogie's axles; returns their sum."""
-    sum_f = 0.0
-    for i in range(3):
-        fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-        sum_f += fz[i]
-    return sum_f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _newton_slips(k, tq, sum_t, h, rw, iw, ib, lbh, rho, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam, w0, wn, fz,
-                  dz, yy):
-    """Implicit (backward Euler) slip velocities of bogie k's axles by Newton's method.
-
-    J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that moves no
-    slip has reached the fixed point: every later one would repeat it exactly.  Returns the sum
-    of the forces at the converged slips (``fz`` holds them)."""
-    settled = False
-    for it in range(NEWTON_ITERATIONS):
-        sum_f = _bogie_forces(wn, ve, qw, st, fpar, ilo, ihi, lam, fz, dz)
-        d_y = 0.0
-        d_z = 0.0
-        for i in range(3):
-            j = 3 * k + i
-            wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
-            res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
-            dd = max(1.0 + a_spin * dz[i], 1e-6)
-            yy[i] = -res / dd
-            d_y += dz[i] * yy[i]
-            d_z += dz[i] * beta / dd
-        corr = d_y / (1.0 + d_z)
-        settled = True
-        for i in range(3):
-            dd = max(1.0 + a_spin * dz[i], 1e-6)
-            w_next = wn[i] + (yy[i] - beta / dd * corr)
-            if w_next != wn[i]:
-                settled = False
-            wn[i] = w_next
-        if settled:
-            break
-    # the forces at the converged slips (already known if Newton settled)
-    if not settled:
-        sum_f = _bogie_forces(wn, ve, qw, st, fpar, ilo, ihi, lam, fz, dz)
-    return sum_f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _report_axle(x, n, j, i, P, fz, nl, ar, lam, ilo, ihi, fpar, tq, tenv, w_new, ve, scale, out):
-    """Axle j's contact quantities at the end of the step into ``out`` (N_OUT, 6) (the wear
-    integral uses the mid-step slip)."""
-    out[OUT_CREEP, j] = w_new / ve
-    out[OUT_FORCE, j] = fz[i]
-    out[OUT_NORMAL, j] = max(nl[i], 0.0)
-    out[OUT_SLIP, j] = w_new
-    pw_end = abs(0.5 * fz[i] * w_new)
-    out[OUT_POWER_DENSITY, j] = pw_end / ar[i]
-    out[OUT_WEAR_INDEX, j] = pw_end / ve / ar[i]
-    out[OUT_MASS_LOSS_RATE, j] = 2.0 * mass_loss_rate(pw_end, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
-    out[OUT_TORQUE, j] = tq[j]
-    out[OUT_ENVELOPE, j] = tenv[j]
-    out[OUT_MU0, j] = (1.0 - lam[i]) * fpar[ilo[i], 2] + lam[i] * fpar[ihi[i], 2]
-    out[OUT_SEGMENT, j] = ilo[i] if lam[i] < 0.5 else ihi[i]
-    kind = int(P[P_DRIVE])
-    if kind:
-        m0 = 2 * n + AFTER_MOTOR + N_MOTOR_STATE * j
-        cur, flux, _ = motor_readings(kind, x[m0:m0 + N_MOTOR_STATE], P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS])
-        out[OUT_MOTOR_CURRENT, j] = cur
-        out[OUT_MOTOR_FLUX, j] = flux
-    else:
-        out[OUT_MOTOR_CURRENT, j] = 0.0
-        out[OUT_MOTOR_FLUX, j] = 0.0
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _resistance_and_grade(x, n, P, mdiag, h, energy):
-    """Davis train resistance and grade force, on the locomotive and on the train DOF."""
-    for grp in range(2):
-        ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
-        c0 = P[P_RL0 + 3 * grp]
-        c1 = P[P_RL0 + 3 * grp + 1]
-        c2 = P[P_RL0 + 3 * grp + 2]
-        g = P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
-        v = x[n + ix]
-        res = (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05)
-        x[n + ix] -= h * (res + g) / mdiag[ix]
-        vm = 0.5 * (v + x[n + ix])
-        energy[E_RESIST] += res * h * vm
-        energy[E_GRADE] -= g * h * vm
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _wheel_lift(x, n, P, h, energy):
-    """Wheel lift: remove the tensile part of the linear contact spring."""
-    for j in range(6):
-        nlj = _normal_load(x, n, j, P)
-        if nlj < 0.0:
-            iz = n + WHEEL_Z0 + AXLE_STRIDE * j
-            v = x[iz]
-            x[iz] += h * (-nlj) / P[P_MW]
-            energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
-
-
 @njit(cache=True, error_model="numpy")
 def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
@@ -321,10 +200,51 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
         vb = x[n + ixb] + lbh * x[n + itb]
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
-        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        sum_f = _newton_slips(k, tq, sum_t, h, rw, iw, ib, lbh, rho, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam,
-                              w0, wn, fz, dz, yy)
-        # the impulses on the bogie and the wheelsets, with the work and the wear of the step
+        for i in range(3):
+            j = 3 * k + i
+            nl[i] = _normal_load(x, n, j, P)
+            qw[i] = 0.5 * max(nl[i], 0.0)
+            st[i], ar[i] = _patch(qw[i], P)
+            pos = x[ixb] - P[P_OFFSET + j]
+            out[OUT_POSITION, j] = pos
+            ilo[i], ihi[i], lam[i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
+            w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
+            wn[i] = w0[i]
+        # Newton on the three new slip velocities of this bogie:
+        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
+        # moves no slip has reached the fixed point: every later one would repeat it exactly.
+        settled = False
+        for it in range(NEWTON_ITERATIONS):
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
+            d_y = 0.0
+            d_z = 0.0
+            for i in range(3):
+                j = 3 * k + i
+                wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
+                res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
+                dd = max(1.0 + a_spin * dz[i], 1e-6)
+                yy[i] = -res / dd
+                d_y += dz[i] * yy[i]
+                d_z += dz[i] * beta / dd
+            corr = d_y / (1.0 + d_z)
+            settled = True
+            for i in range(3):
+                dd = max(1.0 + a_spin * dz[i], 1e-6)
+                w_next = wn[i] + (yy[i] - beta / dd * corr)
+                if w_next != wn[i]:
+                    settled = False
+                wn[i] = w_next
+            if settled:
+                break
+        # Forces at the converged slips (already known if Newton settled), then the impulses.
+        if not settled:
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
         td_old = x[n + itb]
         x[n + ixb] += h * sum_f / mbx
         x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
@@ -343,10 +263,51 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
             scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
             rate = 2.0 * mass_loss_rate(pw, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
             mass_loss[j] += rate * h
-            if report:
-                _report_axle(x, n, j, i, P, fz, nl, ar, lam, ilo, ihi, fpar, tq, tenv, w_new, ve, scale, out)
-    _resistance_and_grade(x, n, P, mdiag, h, energy)
-    _wheel_lift(x, n, P, h, energy)
+            if not report:
+                continue
+            out[OUT_CREEP, j] = w_new / ve
+            out[OUT_FORCE, j] = fz[i]
+            out[OUT_NORMAL, j] = max(nl[i], 0.0)
+            out[OUT_SLIP, j] = w_new
+            # reported quantities at the end of the step (the integral above uses mid-step slip)
+            pw_end = abs(0.5 * fz[i] * w_new)
+            out[OUT_POWER_DENSITY, j] = pw_end / ar[i]
+            out[OUT_WEAR_INDEX, j] = pw_end / ve / ar[i]
+            out[OUT_MASS_LOSS_RATE, j] = 2.0 * mass_loss_rate(pw_end, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
+            out[OUT_TORQUE, j] = tq[j]
+            out[OUT_ENVELOPE, j] = tenv[j]
+            out[OUT_MU0, j] = (1.0 - lam[i]) * fpar[ilo[i], 2] + lam[i] * fpar[ihi[i], 2]
+            out[OUT_SEGMENT, j] = ilo[i] if lam[i] < 0.5 else ihi[i]
+            kind = int(P[P_DRIVE])
+            if kind:
+                m0 = 2 * n + AFTER_MOTOR + N_MOTOR_STATE * j
+                cur, flux, _ = motor_readings(kind, x[m0:m0 + N_MOTOR_STATE], P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS])
+                out[OUT_MOTOR_CURRENT, j] = cur
+                out[OUT_MOTOR_FLUX, j] = flux
+            else:
+                out[OUT_MOTOR_CURRENT, j] = 0.0
+                out[OUT_MOTOR_FLUX, j] = 0.0
+    # Train resistance and grade, on the locomotive and on the train DOF.
+    for grp in range(2):
+        ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
+        c0 = P[P_RL0 + 3 * grp]
+        c1 = P[P_RL0 + 3 * grp + 1]
+        c2 = P[P_RL0 + 3 * grp + 2]
+        g = P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
+        v = x[n + ix]
+        res = (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05)
+        x[n + ix] -= h * (res + g) / mdiag[ix]
+        vm = 0.5 * (v + x[n + ix])
+        energy[E_RESIST] += res * h * vm
+        energy[E_GRADE] -= g * h * vm
+    # Wheel lift: remove the tensile part of the linear contact spring.
+    for j in range(6):
+        nlj = _normal_load(x, n, j, P)
+        if nlj < 0.0:
+            iz = n + WHEEL_Z0 + AXLE_STRIDE * j
+            v = x[iz]
+            x[iz] += h * (-nlj) / P[P_MW]
+            energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
