@@ -159,6 +159,35 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
         tq[j] = motor_substep(kind, x[m0:m0 + N_MOTOR_STATE], cmd * gear, omega / gear, h, D, em) / gear
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _resistance_and_grade(x, n, P, mdiag, h, energy):
+    """Davis train resistance and grade force, on the locomotive and on the train DOF."""
+    for grp in range(2):
+        ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
+        c0 = P[P_RL0 + 3 * grp]
+        c1 = P[P_RL0 + 3 * grp + 1]
+        c2 = P[P_RL0 + 3 * grp + 2]
+        g = P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
+        v = x[n + ix]
+        res = (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05)
+        x[n + ix] -= h * (res + g) / mdiag[ix]
+        vm = 0.5 * (v + x[n + ix])
+        energy[E_RESIST] += res * h * vm
+        energy[E_GRADE] -= g * h * vm
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _wheel_lift(x, n, P, h, energy):
+    """Wheel lift: remove the tensile part of the linear contact spring."""
+    for j in range(6):
+        nlj = _normal_load(x, n, j, P)
+        if nlj < 0.0:
+            iz = n + WHEEL_Z0 + AXLE_STRIDE * j
+            v = x[iz]
+            x[iz] += h * (-nlj) / P[P_MW]
+            energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
+
+
 @njit(cache=True, error_model="numpy")
 def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
@@ -287,27 +316,8 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
             else:
                 out[OUT_MOTOR_CURRENT, j] = 0.0
                 out[OUT_MOTOR_FLUX, j] = 0.0
-    # Train resistance and grade, on the locomotive and on the train DOF.
-    for grp in range(2):
-        ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
-        c0 = P[P_RL0 + 3 * grp]
-        c1 = P[P_RL0 + 3 * grp + 1]
-        c2 = P[P_RL0 + 3 * grp + 2]
-        g = P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
-        v = x[n + ix]
-        res = (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05)
-        x[n + ix] -= h * (res + g) / mdiag[ix]
-        vm = 0.5 * (v + x[n + ix])
-        energy[E_RESIST] += res * h * vm
-        energy[E_GRADE] -= g * h * vm
-    # Wheel lift: remove the tensile part of the linear contact spring.
-    for j in range(6):
-        nlj = _normal_load(x, n, j, P)
-        if nlj < 0.0:
-            iz = n + WHEEL_Z0 + AXLE_STRIDE * j
-            v = x[iz]
-            x[iz] += h * (-nlj) / P[P_MW]
-            energy[E_LIFT] += -nlj * h * 0.5 * (v + x[iz])
+    _resistance_and_grade(x, n, P, mdiag, h, energy)
+    _wheel_lift(x, n, P, h, energy)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
