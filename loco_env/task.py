@@ -150,7 +150,8 @@ class TractionTask:
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (len(self.names),), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         s = config.sensors
-        self.sp = pack_sensor_params(s, self.control_period, p.loco.wheel_radius, p.loco.axle_inertia, self.physics.model.P[P_AREA])
+        self.sp = pack_sensor_params(s, self.control_period, p.loco.wheel_radius, p.loco.axle_inertia,
+                                     self.physics.model.P[P_AREA])
         self.rp = pack_reward_params(config.wear_weight, p.wear.type3_power_density)
         z = lambda *shape: np.zeros((n, *shape))  # noqa: E731
         self.sensors = SensorState(z(2), z(6), z(6), z(6), z(2), z(6), z(6), z(6), z(6),

@@ -14,12 +14,14 @@ at a time would leave it), so the trajectory is that of ``rng.normal(0, σ)`` pe
 from __future__ import annotations
 
 import math
+
 import numpy as np
 from numba import njit, prange
 
 from .physics.drive import tractive_envelope
 from .physics.kernel import advance_row
-from .physics.layout import (AFTER_MASS_LOSS, Blocks, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
+from .physics.blocks import Blocks
+from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
                              OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
                              P_VMAX, P_VRAMP)
 from .physics.multibody import BODY_THETA, BODY_X, BOGIE_THETA_DOFS

@@ -72,16 +72,34 @@ def test_one_ulp_nudge_stays_within_the_tolerance_and_is_seen():
     assert max(dev.values()) < golden.REPLAY_TOLERANCE, dev
 
 
-def test_a_mutation_sized_change_fails_the_replay():
-    """A change of the dynamics as small as the smallest mutation's effect is caught: the stored
-    tractive force scaled by 1 + 100 × tolerance (one wheelset, one step) fails."""
+# The measured figures the tolerance is chosen against (docs/testing.md; rerun the commands there
+# when the goldens or the mutations change): the smallest golden deviation of a mutation
+# (``mutations --golden``), the largest cross-machine deviation (``golden --check`` on a second
+# machine) and one float32 rounding flip at the peak.
+SMALLEST_MUTATION_DEVIATION = 0.0206
+LARGEST_PLATFORM_DEVIATION = 8.4e-11
+FLOAT32_FLIP = 2.0 ** -23
+
+
+def test_tolerance_keeps_its_stated_margins():
+    """≥ 100× below the smallest mutation's effect, ≥ 100× above the platform figures, above a
+    float32 flip: widening or tightening the bound past its reasons fails here."""
+    tol = golden.REPLAY_TOLERANCE
+    assert tol <= SMALLEST_MUTATION_DEVIATION / 100
+    assert tol >= 100 * LARGEST_PLATFORM_DEVIATION and tol > FLOAT32_FLIP
+
+
+def test_a_deviation_beyond_the_tolerance_fails_the_replay():
+    """One wheelset's force at one step moved by twice the tolerance (relative to the signal's
+    peak) is reported on that key alone; half the tolerance is not."""
     case = golden.CASES[0]
     stored = golden.load(golden.GOLDEN_DIR / f"{case.name}.npz")
-    changed = dict(stored)
-    f = stored["info.tractive_force"].copy()
-    f[150, 2] += 100 * golden.REPLAY_TOLERANCE * np.abs(f).max()
-    changed["info.tractive_force"] = f
-    assert set(golden.beyond_tolerance(golden.compare(stored, changed))) == {"info.tractive_force"}
+    f = stored["info.tractive_force"]
+    for factor, caught in ((2.0, True), (0.5, False)):
+        moved = f.copy()
+        moved[150, 2] += factor * golden.REPLAY_TOLERANCE * np.abs(f).max()
+        bad = golden.beyond_tolerance(golden.compare(stored, {**stored, "info.tractive_force": moved}))
+        assert set(bad) == ({"info.tractive_force"} if caught else set()), (factor, bad)
 
 
 def test_compare_detects_a_one_ulp_change():

@@ -13,7 +13,7 @@ from loco_env.task import SCALAR_INFO, TERM_COLUMNS
 
 def test_blocks_lay_named_blocks_end_to_end():
     b = Blocks(("a", 2, "m"), ("b", 1, "s", "state"), ("c", 3, "-", "state"))
-    assert b.offsets() == (0, 2, 3) and b.size == 6 and b.offset("c") == 3
+    assert b.offsets() == (0, 2, 3) and b.size == 6
     assert b.named("state") == (("b", 2), ("c", 3))
     with pytest.raises(ValueError, match="distinct"):
         Blocks(("a", 1, "m"), ("a", 2, "m"))

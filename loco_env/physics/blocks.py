@@ -24,9 +24,6 @@ class Blocks:
     def offsets(self) -> tuple[int, ...]:
         return self._offsets
 
-    def offset(self, name: str) -> int:
-        return self._offsets[[b[0] for b in self.blocks].index(name)]
-
     def named(self, kind: str) -> tuple[tuple[str, int], ...]:
         """(name, offset) of the blocks of one kind, in table order."""
         return tuple((b[0], o) for b, o in zip(self.blocks, self._offsets) if b[3] == kind)
