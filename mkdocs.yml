@@ -17,7 +17,9 @@ nav:
   - Training and benchmark:
       - How to: agents.md
       - Attempts: training.md
+      - Benchmark suite v1: suite.md
       - Benchmark tables: benchmark/benchmark.md
+      - Benchmark tables, suite v0: benchmark/suite_v0/benchmark.md
       - Benchmark tables, v0: benchmark/v0/benchmark.md
       - Upper bound: benchmark/upper_bound/benchmark.md
       - Attempt-15 agents: benchmark/attempts15/benchmark.md

@@ -1,27 +1,39 @@
 """Benchmark: agents against the baselines on a fixed scenario suite.
 
-    python -m agents.benchmark                       # shipped agents + every baseline -> runs/benchmark/
+    python -m agents.benchmark                       # suite v1: shipped agents + every baseline -> runs/benchmark/
     python -m agents.benchmark --output docs/benchmark   # regenerate the published tables (the README's)
-    python -m agents.benchmark --quick               # CI size: 5 s, 1 episode, 2 random scenarios
+    python -m agents.benchmark --family crawling latency # suite v1, two families
+    python -m agents.benchmark --quick               # CI size: 5 s, 1 episode per family
+    python -m agents.benchmark --suite v0            # the earlier suite: thesis scenarios + random ones
     python -m agents.benchmark --agents ppo runs/ppo --baselines pi_creep wear_pi oracle
 
-Suite (fixed, documented in the README): the five thesis scenarios, ``--episodes`` episodes
-each (seeds 200 000 + k: the friction is the thesis', the sensor noise differs), and
-``--random`` randomised scenarios (seeds 201 000 + k, never used by training or by the
-evaluation during training, see ``loco_env/suite.py``).  Every policy meets the same
-episodes: one batched env per scenario holds policies × episodes copies, reset with the
-same seeds for every policy.  The env is ``--env-id`` (default the latest, LocoTraction-v1; 10 ms, sensors on)
-with ``privileged=True`` so that the oracle can run; agents read their own observation
-columns by name and baselines decode theirs, so nobody else sees the privileged entries.
+**Suite v1** (the default on LocoTraction-v1; docs/suite.md): the families of
+``loco_env.suite.FAMILIES``, ``--episodes`` (8) episodes each from the family's benchmark seeds,
+each family with its own env arguments and length; baselines with their parameters tuned on the
+suite's tuning seeds; normalized scores against ``pi_creep_thesis`` and the best known return (the
+stored reference of ``agents/reference.py`` and every policy run), aggregated with rliable
+(``agents/scores.py``), and the headroom table (``agents/family_benchmark.py``).
+
+**Suite v0** (``--suite v0``, the default on LocoTraction-v0): the five thesis scenarios,
+``--episodes`` (4) episodes each (seeds 200 000 + k: the friction is the thesis', the sensor noise
+differs), and ``--random`` randomised scenarios (seeds 201 000 + k, never used by training or by the
+evaluation during training, see ``loco_env/suite.py``).
+
+Every policy meets the same episodes: one batched env per scenario holds policies × episodes
+copies, reset with the same seeds for every policy.  The env is ``--env-id`` (default the latest,
+LocoTraction-v1; 10 ms, sensors on) with ``privileged=True`` so that the oracle can run; agents
+read their own observation columns by name and baselines decode theirs, so nobody else sees the
+privileged entries.
 
 Outputs (``--output``, default the git-ignored ``runs/benchmark/``, so the main job leaves the
 tree clean; the published copy in ``docs/benchmark/`` changes only when asked): ``benchmark.md`` (tables), ``episodes.csv`` (one row per policy,
 scenario and episode), ``summary.csv`` (mean and standard deviation over episodes),
 ``pareto.png`` (mean tractive force against mass loss, one point per policy and scenario
-panel) and ``history_<scenario>.png`` (axle-1 creep, force and P/A against time, total
-force against speed, first episode, every policy — as thesis Fig. 58–63).  Agents trained
-with the same config except the seed also get a "NAME (k seeds)" row per scenario whose
-spread is the standard deviation over training seeds.
+panel) and ``history_<scenario or family>.png`` (axle-1 creep, force and P/A against time, total
+force against speed, first episode, every policy — as thesis Fig. 58–63); suite v1 adds
+``scores.csv``, ``headroom.csv`` and ``scores.png`` (IQM with CIs, performance profiles).  Agents
+trained with the same config except the seed also get a "NAME (k seeds)" row whose spread is the
+standard deviation over training seeds (suite v1: their runs are pooled in the scores).
 """
 from __future__ import annotations
 
@@ -42,11 +54,12 @@ from loco_env.params import DRIVE_KINDS, PARAMETER_SETS, WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from loco_env.rollout import control_period_of, rollout, steps_for
 from loco_env.scenarios import THESIS_CASES
-from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, RANDOM, suite
+from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, FAMILY_NAMES, RANDOM, suite
 from loco_env.task import DEFAULTS
-from loco_env.versions import add_env_id_argument, version_kwargs
+from loco_env.versions import FIRST, add_env_id_argument, version_kwargs
 
 SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
+STALL_SPEED = 0.01           # m/s: a train whose speed falls to this (stopped or rolling back) has stalled
 PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
 
 # metric name -> (column header, format)
@@ -60,6 +73,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "time_above_s": (f"time P/A>{PD_THRESHOLD:g} (s)", ".2f"),
     "peak_creep": ("peak creep", ".3f"),
     "slip_events": ("slips (creep>15 %)", ".1f"),
+    "stalled": ("stalls", ".2f"),
     "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
     "mean_reward": ("mean reward", ".4f"),
 }
@@ -96,13 +110,14 @@ def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
     return name, params
 
 
-def build_policy(spec: str, venv):
-    """A baseline (``NAME`` or ``NAME:KEY=VALUE,...``, see ``parse_baseline_spec``) or an agent
-    (shipped name or train.py directory), bound to ``venv`` (any env)."""
+def build_policy(spec: str, venv, tuning: str | None = None):
+    """A baseline (``NAME`` or ``NAME:KEY=VALUE,...``, see ``parse_baseline_spec``; its tuned set
+    ``tuning``, ``baselines.make``) or an agent (shipped name or train.py directory), bound to
+    ``venv`` (any env)."""
     import baselines
     parsed = parse_baseline_spec(spec)
     if parsed is not None:
-        return baselines.make(parsed[0], venv, **parsed[1])
+        return baselines.make(parsed[0], venv, tuning=tuning, **parsed[1])
     import agents
     return agents.load(spec).bind(venv)
 
@@ -123,6 +138,7 @@ def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarr
         "time_above_s": (pd > PD_THRESHOLD).mean(axis=2).sum(axis=0) * dt,
         "peak_creep": creep.max(axis=(0, 2)),
         "slip_events": onsets.astype(float),
+        "stalled": (speed.min(axis=0) <= STALL_SPEED).astype(float),
         "torque_rate_rms": np.sqrt((rate ** 2).mean(axis=(0, 2))) / 1e3,
         "mean_reward": rec["reward"].mean(axis=0),
     }
@@ -133,13 +149,14 @@ BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "
 
 
 def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
-                 env_kwargs: dict | None = None, bar: tqdm | None = None):
+                 env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None):
     """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
-    (metrics per policy: dict of arrays over episodes, first-episode history per policy)."""
+    (metrics per policy: dict of arrays over episodes, first-episode history per policy).
+    ``tuning``: the baselines' tuned sets (``baselines.make``)."""
     kw = {**(env_kwargs or {}), "privileged": True}
     dt = control_period_of(kw)
     n_ep = len(seeds)
-    out = rollout([lambda venv, p=p: build_policy(p, venv) for p in policies], seeds, steps_for(seconds, kw),
+    out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
                   options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
                   record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)))
     rec = {k: v.reshape(v.shape[0], -1, *v.shape[3:]) for k, v in out.items()}  # (steps, policies × episodes, ...)
@@ -346,10 +363,19 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--baselines", nargs="*", default=None, help="baseline names, or NAME:KEY=VALUE,... with numeric parameters (e.g. "
                          "wear_pi:threshold=0.03,wear_threshold=25.5); default: all")
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
-    ap.add_argument("--episodes", type=int, default=4, help="episodes per thesis scenario")
+    ap.add_argument("--suite", choices=("v0", "v1"), default=None,
+                    help="v1: the families of loco_env.suite.FAMILIES (default on LocoTraction-v1); v0: the five thesis "
+                         "scenarios and random ones (default on LocoTraction-v0)")
+    ap.add_argument("--family", nargs="+", default=None, choices=FAMILY_NAMES, help="suite v1: run only these families")
+    ap.add_argument("--reference", type=Path, default=None,
+                    help="suite v1: stored reference CSV (default agents/references/<env id>.csv; agents.reference)")
+    ap.add_argument("--bootstrap-reps", type=int, default=None, help="suite v1: bootstrap resamples of the CIs")
+    ap.add_argument("--episodes", type=int, default=None,
+                    help="episodes per family (suite v1, default 8) or per thesis scenario (v0, default 4)")
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
     ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration, help="episode length, s")
-    ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode, 2 random scenarios")
+    ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode (per family, or per thesis "
+                    "scenario with 2 random scenarios)")
     ap.add_argument("--eval-seeds", action="store_true",
                     help=f"draw the episodes from the evaluation seeds ({EVAL_SEED} + k) instead of the benchmark's "
                          f"({BENCHMARK_SEED} + k): for choosing between training variants without seeing the benchmark")
@@ -366,6 +392,9 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     args = ap.parse_args(argv)
     import agents
     import baselines
+    suite_name = args.suite or ("v0" if args.env_id == FIRST else "v1")
+    if args.episodes is None:
+        args.episodes = V1_EPISODES if suite_name == "v1" else 4
     if args.quick:
         args.seconds, args.episodes, args.random = 5.0, 1, 2
     base_names = args.baselines if args.baselines is not None else list(baselines.NAMES)
@@ -373,11 +402,13 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     names = (args.agents if args.agents is not None else agents.available()) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
-    pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
     out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = {**version_kwargs(args.env_id), **({"drive": args.drive} if args.drive else {}),
                   **({"parameter_set": args.parameter_set} if args.parameter_set else {})}
+    if suite_name == "v1":
+        return _main_v1(args, argv, names, n_baselines, env_kwargs, out)
+    pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
     res = run_suite(names, pairs, args.seconds, env_kwargs=env_kwargs, progress=not args.no_progress)
     rows = add_seed_rows(summarise(res.episodes), seed_groups(names[:len(names) - n_baselines]))
     header = (f"Benchmark: {args.seconds:g} s episodes, {args.episodes} per thesis scenario, {args.random} random "
@@ -399,6 +430,41 @@ def main(argv: list[str] | None = None) -> SuiteResult:
         for sc, hist in res.histories.items():
             history_figure(hist, sc, out / f"history_{sc}.png")
     print(markdown(rows, header))
+    print(f"wrote {out}/")
+    return res
+
+
+V1_EPISODES = 8  # episodes per family of suite v1 (agents.reference stores the same ones)
+
+
+def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwargs: dict, out: Path) -> SuiteResult:
+    """Suite v1: the families, normalized scores with CIs, the headroom table (agents/family_benchmark.py)."""
+    from loco_env.suite import FAMILIES, V1_BENCHMARK_SEED, V1_TUNE_SEED, family
+
+    from .family_benchmark import report, run_families
+    from .reference import load_reference, reference_path
+    from .scores import BOOTSTRAP_REPS, LOW_POLICY
+    if args.scenarios:
+        raise ValueError("--scenarios belongs to suite v0; suite v1 picks families with --family")
+    fams = [family(n) for n in args.family] if args.family else list(FAMILIES)
+    if LOW_POLICY not in names:
+        print(f"note: without {LOW_POLICY} (R_low) there are no normalized scores")
+    split = "tune" if args.eval_seeds else "benchmark"
+    seconds = args.seconds if (args.quick or args.seconds != DEFAULTS.episode_duration) else None
+    res = run_families(names, fams, args.episodes, env_kwargs, split, progress=not args.no_progress, seconds=seconds)
+    ref_file = args.reference or reference_path(args.env_id)
+    reference = load_reference(ref_file, args.env_id) if split == "benchmark" and not args.parameter_set \
+        and not args.drive else {}
+    header = (f"Benchmark suite v1 on {args.env_id} ({len(fams)} families, {args.episodes} episodes each, "
+              f"{'seeds ' + str(V1_TUNE_SEED) + '+ (tuning, not the benchmark' + chr(39) + 's)' if args.eval_seeds else 'benchmark seeds ' + str(V1_BENCHMARK_SEED) + '+'}"
+              f"{', drive ' + args.drive if args.drive else ''}"
+              f"{', parameter set ' + args.parameter_set if args.parameter_set else ''}); stored reference "
+              f"{ref_file if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
+              f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; wall time {res.wall_s:.0f} s.  "
+              "Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
+    text = report(res, fams, out, header, reference, seed_groups(names[:len(names) - n_baselines]),
+                  plots=not args.no_plots, reps=args.bootstrap_reps or BOOTSTRAP_REPS)
+    print(text)
     print(f"wrote {out}/")
     return res
 

@@ -99,3 +99,33 @@ def history_figure(hist: dict[str, dict[str, np.ndarray]], scenario: str, path: 
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
+
+
+def scores_figure(aggregates: list[dict[str, Any]], profiles: dict[str, tuple[np.ndarray, np.ndarray]],
+                  taus: np.ndarray, path: Path, title: str = "") -> None:
+    """Left: IQM normalized score with its 95 % bootstrap CI per policy (agents.scores); right: the
+    performance profiles (fraction of runs with score > τ, shaded CI), as rliable draws them."""
+    plt = _plt()
+    names = [a["policy"] for a in aggregates]
+    col = _colours(names)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 0.35 * len(names) + 2.5), gridspec_kw={"width_ratios": [1, 1.2]})
+    for i, a in enumerate(aggregates[::-1]):
+        ax.errorbar(a["iqm"], i, xerr=[[a["iqm"] - a["ci_low"]], [a["ci_high"] - a["iqm"]]], fmt="o",
+                    color=col[a["policy"]], capsize=3)
+    ax.set_yticks(range(len(names)), names[::-1], fontsize=8)
+    ax.axvline(0.0, color="0.6", lw=0.8, ls=":")
+    ax.axvline(1.0, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("IQM normalized score (0: pi_creep_thesis, 1: best known)")
+    ax.grid(alpha=0.3)
+    for n, (prof, ci) in profiles.items():
+        bx.plot(taus, prof, color=col.get(n, "k"), label=n, lw=1.2)
+        bx.fill_between(taus, ci[0], ci[1], color=col.get(n, "k"), alpha=0.15)
+    bx.set_xlabel("normalized score τ")
+    bx.set_ylabel("fraction of runs with score > τ")
+    bx.legend(fontsize=7, ncol=2)
+    bx.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

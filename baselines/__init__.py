@@ -50,25 +50,31 @@ def has_gain_sets(name: str) -> bool:
     return name in BASELINES and "gains" in inspect.signature(BASELINES[name]).parameters
 
 
-def make(name: str, env, **params) -> Controller:
+def make(name: str, env, tuning: str | None = None, **params) -> Controller:
     """Build baseline ``name`` for ``env`` (single, vector or SB3 adapter); unknown names
     raise ``ValueError`` listing the valid ones, unknown parameters ``TypeError``.
 
     With the default ``gains="designed"`` the parameters tuned by ``python -m baselines.tune``
-    (``baselines/tuned/NAME.json``) are the defaults and ``params`` override them; with
-    ``gains="thesis"`` the code defaults (the thesis' printed gains) apply."""
-    if name in VARIANTS:
-        name, fixed = VARIANTS[name]
-        params = {**fixed, **params}
+    are the defaults and ``params`` override them: ``tuning=None`` reads the set tuned on the v0
+    evaluation suite (``baselines/tuned/NAME.json``), ``tuning="v1"`` the set tuned on suite v1's
+    tuning seeds (``baselines/tuned/v1/``; a variant's own file there overrides its fixed
+    parameters).  With ``gains="thesis"`` the code defaults (the thesis' printed gains) apply."""
+    from .tune import load_tuned
+    variant = name if name in VARIANTS else None
+    fixed: dict = {}
+    if variant:
+        name, fixed = VARIANTS[variant]
     if name in PLANNERS:
-        return PLANNERS[name](env, **params)
+        return PLANNERS[name](env, **{**fixed, **params})
     try:
         cls = BASELINES[name]
     except KeyError:
         raise ValueError(f"unknown baseline {name!r}; valid: {[*NAMES, *PLANNERS]}") from None
-    if params.get("gains", "designed") == "designed":
-        from .tune import load_tuned
-        params = {**load_tuned(name), **params}
+    if {**fixed, **params}.get("gains", "designed") == "designed":
+        own = load_tuned(variant, tuning) if variant else {}
+        params = {**load_tuned(name, tuning), **fixed, **own, **params}
+    else:
+        params = {**fixed, **params}
     return cls(env, **params)
 
 

@@ -55,6 +55,7 @@ class Oracle(Controller):
         # baselines (issue 16); with the designed tracker at its untuned τ it scored 1.3 % lower
         # (a development benchmark run: 0.8151 against 0.8262)
         self.tracker = CreepTracker(self.ctx, tau, designed=False)
+        self._tables: dict[tuple[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def _allocate(self, b):
         self.tracker.allocate((b, 6))
@@ -81,14 +82,21 @@ class Oracle(Controller):
         self.tracker.reset(bound)
         return np.where(bound, 0.0, comp)
 
-    @lru_cache(maxsize=256)
     def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reward-optimal creep, its force (N, per axle) and whether the envelope binds (1/0),
         over LOAD_GRID × SPEED_GRID (``loco_env.reward.quasi_static_optimum``)."""
-        p = self.ctx.params
-        opt = quasi_static_optimum(CREEP_GRID, SPEED_GRID[None, :, None], p.loco.weight / 6 * LOAD_GRID[:, None, None],
-                                   identify(mu0), notch, self.wear_weight, p)
-        return opt.creep, opt.force, opt.binds
+        key = (mu0, notch)
+        if key not in self._tables:  # the instance's dict in front of the shared cache (hashing params is slow)
+            self._tables[key] = _optimum_table(self.ctx.params, self.wear_weight, mu0, notch)
+        return self._tables[key]
+
+
+@lru_cache(maxsize=1024)
+def _optimum_table(params, wear_weight: float, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``Oracle._table`` for ``params``, shared by every oracle (one table costs ≈ 0.3 s)."""
+    opt = quasi_static_optimum(CREEP_GRID, SPEED_GRID[None, :, None], params.loco.weight / 6 * LOAD_GRID[:, None, None],
+                               identify(mu0), notch, wear_weight, params)
+    return opt.creep, opt.force, opt.binds
 
 
 def _bilinear(table: np.ndarray, load: float, speed: float) -> float:

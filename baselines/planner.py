@@ -13,6 +13,12 @@ Chua et al. 2018, "PETS"):
     plan   = the best, rolled out jointly, of that plan, the notch demand alone (a = 0) and the
              previous plan shifted
 
+**Warm start** (``prior``, the reference of the benchmark's suite v1): given a recorded action
+sequence per episode (the oracle's, ``agents/reference.py``), the plan is an offset δ on it,
+a_t = clip(prior_t + δ_t, −1, 1); δ = 0 — the prior replayed — is always a candidate, so where no
+sampled change earns more over the horizon the planner reproduces the prior's trajectory exactly
+(the dynamics are deterministic given the actions).
+
 with r_j = F_j / F_env − (wear_weight / 6) · (p_j + κ max(0, p_j − 1)), p_j = (P/A)_j / 34 W/mm²
 (``loco_env/reward.py``; Σ_j r_j is the env's reward).  The plan is piecewise constant over
 ``knots`` segments; the next plan starts from this one shifted by ``replan`` periods.  The
@@ -46,7 +52,8 @@ class Planner:
     name = "planner"
 
     def __init__(self, env, horizon: int = 20, knots: int = 4, samples: int = 24, iterations: int = 3,
-                 replan: int = 5, elite: float = 0.25, sigma: float = 0.2, seed: int = 0) -> None:
+                 replan: int = 5, elite: float = 0.25, sigma: float = 0.2, seed: int = 0,
+                 prior: np.ndarray | None = None) -> None:
         base = getattr(env, "venv", None)
         env = base if base is not None and hasattr(base, "task") else env
         self.task = getattr(getattr(env, "unwrapped", env), "task", None)
@@ -63,6 +70,11 @@ class Planner:
         self.horizon, self.knots, self.samples, self.iterations = horizon, knots, samples, iterations
         self.replan, self.sigma, self.seed = replan, sigma, seed
         self.n_elite = max(2, int(round(elite * samples)))
+        self.prior = None if prior is None else np.asarray(prior, dtype=np.float64)
+        if self.prior is not None and (self.prior.ndim != 3 or self.prior.shape[2] != 6
+                                       or not np.all(np.isfinite(self.prior))):
+            raise ValueError(f"planner prior must be finite actions of shape (episodes, steps, 6), "
+                             f"got shape {self.prior.shape}")
         self.wear_weight = self.task.cfg.wear_weight
         self.copies: np.ndarray | None = None  # rows of the env this planner drives (default: all)
         self.n = 0
@@ -79,8 +91,19 @@ class Planner:
         self.n = b
         self.rng = np.random.default_rng(self.seed)
         self._sims: dict[tuple[int, int], LocoPhysics] = {}  # planning copies by (episodes, clones each)
-        self.plan = np.zeros((b, self.horizon, 6))
+        self.plan = np.zeros((b, self.horizon, 6))  # actions, or offsets on the prior
         self.age = np.full(b, self.replan)  # periods since the last plan: plan now
+        self.t = np.zeros(b, np.int64)      # periods since the episode started (index into the prior)
+        if self.prior is not None and len(self.prior) != b:
+            raise ValueError(f"planner prior holds {len(self.prior)} episodes but drives {b} env copies")
+
+    def _prior(self, due: np.ndarray, steps: int) -> np.ndarray:
+        """The prior's actions (d, steps, 6) from each copy's current period (its last one held); zeros
+        without a prior."""
+        if self.prior is None:
+            return np.zeros((len(due), steps, 6))
+        idx = np.minimum(self.t[due, None] + np.arange(steps)[None, :], self.prior.shape[1] - 1)
+        return self.prior[due[:, None], idx]
 
     def _clone(self, rows: np.ndarray, k: int) -> LocoPhysics:
         """Planning copies holding ``k`` clones of each env copy in ``rows``."""
@@ -103,28 +126,30 @@ class Planner:
         dst.track.trigger[:] = src.track.trigger[rep]
         return dst
 
-    def _rollout(self, rows: np.ndarray, seqs: np.ndarray) -> np.ndarray:
-        """Per-axle returns (b, K, 6) of knot sequences ``seqs`` (b, K, knots, 6) from the env's state."""
+    def _rollout(self, rows: np.ndarray, seqs: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """Per-axle returns (b, K, 6) of knot sequences ``seqs`` (b, K, knots, 6), offsets on the actions
+        ``base`` (b, horizon, 6), from the env's state."""
         b, k = seqs.shape[:2]
         sim = self._clone(rows, k)
         seg = self.horizon // self.knots
         total = np.zeros((b * k, 6))
-        flat = seqs.reshape(b * k, self.knots, 6) * self.task.max_torque
+        flat = seqs.reshape(b * k, self.knots, 6)
+        base = np.repeat(base, k, axis=0)
         for h in range(self.horizon):
-            sim.step(flat[:, h // seg])
+            sim.step(np.clip(base[:, h] + flat[:, h // seg], -1.0, 1.0) * self.task.max_torque)
             total += axle_rewards(sim, self.wear_weight)
         return total.reshape(b, k, 6)
 
-    def _optimise(self, rows: np.ndarray, mean: np.ndarray) -> np.ndarray:
-        """Best knot plan (b, knots, 6) starting from ``mean``."""
+    def _optimise(self, rows: np.ndarray, mean: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """Best knot plan (b, knots, 6), offsets on ``base`` (b, horizon, 6), starting from ``mean``."""
         b, K = len(rows), self.samples
         start = mean.copy()
         sigma = np.full_like(mean, self.sigma)
         for it in range(self.iterations):
             seqs = np.clip(mean[:, None] + sigma[:, None] * self.rng.standard_normal((b, K, self.knots, 6)), -1, 1)
             seqs[:, 0] = mean
-            seqs[:, 1] = 0.0  # the notch demand alone
-            ret = self._rollout(rows, seqs)                       # (b, K, 6)
+            seqs[:, 1] = 0.0  # the notch demand alone, or the prior replayed
+            ret = self._rollout(rows, seqs, base)                     # (b, K, 6)
             order = np.argsort(-ret, axis=1)                      # per axle, best first
             idx = order[:, :self.n_elite, :]                      # (b, E, 6) sample index per axle
             el = np.take_along_axis(seqs, idx[:, :, None, :].repeat(self.knots, axis=2), axis=1)  # (b, E, knots, 6)
@@ -134,7 +159,7 @@ class Planner:
         # the per-axle choice ignores how the axles couple (body, weight transfer): keep it only if,
         # rolled out jointly, it earns at least the notch demand alone and the shifted previous plan
         cands = np.stack([best, np.zeros_like(best), start], axis=1)  # (b, 3, knots, 6)
-        joint = self._rollout(rows, cands).sum(axis=2)                # (b, 3)
+        joint = self._rollout(rows, cands, base).sum(axis=2)                # (b, 3)
         return cands[np.arange(b), np.argmax(joint, axis=1)]
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
@@ -150,14 +175,18 @@ class Planner:
             start = np.asarray(episode_start, bool).reshape(b)
             self.plan[start] = 0.0
             self.age[start] = self.replan
+            self.t[start] = 0
         due = np.flatnonzero(self.age >= self.replan)
         if due.size:
             seg = self.horizon // self.knots
             shifted = np.concatenate([self.plan[due, self.replan:], np.repeat(self.plan[due, -1:], self.replan, 1)], 1)
             mean = shifted[:, ::seg]                              # (d, knots, 6)
-            best = self._optimise(rows[due], mean)
+            best = self._optimise(rows[due], mean, self._prior(due, self.horizon))
             self.plan[due] = np.repeat(best, seg, axis=1)
             self.age[due] = 0
-        action = self.plan[np.arange(b), self.age].astype(np.float32)
+        offset = self.plan[np.arange(b), self.age]
+        action = (offset if self.prior is None
+                  else np.clip(self._prior(np.arange(b), 1)[:, 0] + offset, -1.0, 1.0)).astype(np.float32)
         self.age += 1
+        self.t += 1
         return (action[0] if single else action), state

@@ -1,6 +1,14 @@
 """Search the parameters a baseline's design rule leaves open, on the evaluation seeds.
 
     python -m baselines.tune pi_creep [--trials 32] [--batch 8] [--seconds 20] [--write]
+    python -m baselines.tune pi_creep --suite v1 --write     # suite v1's tuning seeds -> tuned/v1/
+
+``--suite v1``: the objective is the mean over suite v1's headline families
+(``loco_env.suite.FAMILIES``, on LocoTraction-v1) of the family's mean reward per step, over
+``--family-episodes`` episodes of each family's **tuning** seeds (never its benchmark seeds), with
+the family's env arguments and length; the result goes to ``baselines/tuned/v1/NAME.json``, which
+``baselines.make(NAME, env, tuning="v1")`` (the suite v1 benchmark) reads.  ``wear_pi_retuned`` is
+tuned there as a variant: its threshold scale joins wear_pi's parameters.
 
 Objective: mean reward per step over an evaluation suite — every thesis scenario with seeds
 100 000 … (``--thesis-episodes``) and random scenarios with seeds 100 000 … (``--random-episodes``),
@@ -42,7 +50,9 @@ SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
     "mat_pno": {"period": (0.05, 0.5, True), "step": (0.0005, 0.01, True), "tau": (0.01, 0.3, True)},
     "mat_sg": {"period": (0.05, 0.5, True), "rate": (0.001, 0.1, True), "tau": (0.01, 0.3, True)},
 }
+SPACES["wear_pi_retuned"] = {**SPACES["wear_pi"], "threshold_scale": (0.3, 1.2, False)}
 TUNED_DIR = Path(__file__).with_name("tuned")
+BASELINES_TUNED_ON_V0 = ("pi_creep", "pi_creep_bogie", "wear_pi", "fuzzy", "fuzzy_smc", "mat_pno", "mat_sg")
 
 
 def suite(thesis_episodes: int, random_episodes: int) -> list[tuple[str | None, int]]:
@@ -67,9 +77,41 @@ def evaluate(name: str, param_sets: list[dict], episodes: list[tuple[str | None,
     return scores / len(episodes)
 
 
-def load_tuned(name: str) -> dict:
+TUNINGS = (None, "v1")  # None: tuned on the v0 evaluation suite (tuned/NAME.json); "v1": on suite v1 (tuned/v1/)
+
+
+def tuned_path(name: str, tuning: str | None = None) -> Path:
+    """Where the parameters of ``name`` tuned on ``tuning``'s suite live."""
+    if tuning not in TUNINGS:
+        raise ValueError(f"unknown tuning {tuning!r}; valid: {list(TUNINGS)}")
+    return (TUNED_DIR if tuning is None else TUNED_DIR / tuning) / f"{name}.json"
+
+
+def evaluate_v1(name: str, param_sets: list[dict], family_episodes: int, tuning: str | None = "v1") -> np.ndarray:
+    """Mean over suite v1's headline families of each parameter set's mean reward per step on
+    ``family_episodes`` tuning episodes per family (LocoTraction-v1, the family's env arguments)."""
+    from loco_env.suite import FAMILIES
+    from loco_env.versions import version_kwargs
+
+    from . import make
+    scores = np.zeros(len(param_sets))
+    fams = [f for f in FAMILIES if f.headline]
+    for fam in fams:
+        kw = fam.env_kwargs({**version_kwargs("LocoTraction-v1"), "privileged": True})
+        eps = fam.episodes("tune", family_episodes)
+        rewards = []
+        for scenario in dict.fromkeys(sc for sc, _ in eps):
+            seeds = [s for sc, s in eps if sc == scenario]
+            rec = rollout([lambda env, p=p: make(name, env, tuning=tuning, **p) for p in param_sets], seeds,
+                          steps_for(fam.seconds, kw), options={"scenario": scenario}, env_kwargs=kw)
+            rewards.append(rec["reward"].mean(axis=0))  # (policies, episodes)
+        scores += np.concatenate(rewards, axis=1).mean(axis=1)
+    return scores / len(fams)
+
+
+def load_tuned(name: str, tuning: str | None = None) -> dict:
     """The tuned parameters of ``name`` (empty when none are shipped)."""
-    path = TUNED_DIR / f"{name}.json"
+    path = tuned_path(name, tuning)
     return json.loads(path.read_text())["params"] if path.exists() else {}
 
 
@@ -82,30 +124,51 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--thesis-episodes", type=int, default=2)
     ap.add_argument("--random-episodes", type=int, default=8)
     ap.add_argument("--seed", type=int, default=0, help="sampler seed")
+    ap.add_argument("--suite", choices=("v0", "v1"), default="v0",
+                    help="v0: the thesis + random evaluation episodes (tuned/NAME.json); v1: suite v1's tuning seeds "
+                         "(tuned/v1/NAME.json)")
+    ap.add_argument("--family-episodes", type=int, default=3, help="suite v1: tuning episodes per family")
     ap.add_argument("--write", action="store_true", help=f"store the result in {TUNED_DIR.name}/NAME.json")
     args = ap.parse_args(argv)
+    tuning = "v1" if args.suite == "v1" else None
+    if args.suite == "v0" and args.name not in BASELINES_TUNED_ON_V0:
+        raise SystemExit(f"{args.name} is tuned on suite v1 only (--suite v1)")
     import optuna
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space = SPACES[args.name]
     episodes = suite(args.thesis_episodes, args.random_episodes)
+    if tuning == "v1":
+        from loco_env.suite import FAMILIES
+        episodes = [(f"{f.name}:{sc}", seed) for f in FAMILIES if f.headline for sc, seed in
+                    f.episodes("tune", args.family_episodes)]
+
+    def objective(params: list[dict]) -> np.ndarray:
+        if tuning == "v1":
+            return evaluate_v1(args.name, params, args.family_episodes)
+        return evaluate(args.name, params, episodes, args.seconds)
+
     study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=args.seed))
     from . import make  # noqa: F401  (fail early on an unknown name)
     # the design defaults first, so the search can only improve on them
-    study.enqueue_trial({k: v for k, v in _defaults(args.name).items() if k in space})
+    study.enqueue_trial({k: min(max(v, space[k][0]), space[k][1]) for k, v in _defaults(args.name, tuning).items()
+                         if k in space})
     t0 = time.perf_counter()
     with tqdm(total=args.trials, desc=f"tune {args.name}", unit="trial") as bar:
         while len(study.trials) < args.trials:
             trials = [study.ask() for _ in range(min(args.batch, args.trials - len(study.trials)))]
             params = [{k: t.suggest_float(k, lo, hi, log=log) for k, (lo, hi, log) in space.items()} for t in trials]
-            for t, v in zip(trials, evaluate(args.name, params, episodes, args.seconds)):
+            for t, v in zip(trials, objective(params)):
                 study.tell(t, float(v))
             bar.update(len(trials))
             bar.set_postfix(best=f"{study.best_value:.4f}")
     default = study.trials[0].value
     result = {
         "params": study.best_params, "objective": study.best_value, "design_default_objective": default,
-        "objective_definition": "mean reward per step, env defaults, episodes below",
-        "episodes": [[sc or "random", s] for sc, s in episodes], "seconds": args.seconds,
+        "objective_definition": ("mean over suite v1's headline families of the mean reward per step, "
+                                 "LocoTraction-v1 with each family's env arguments and length, episodes below"
+                                 if tuning == "v1" else "mean reward per step, env defaults, episodes below"),
+        "episodes": [[sc or "random", s] for sc, s in episodes],
+        "seconds": "each family's" if tuning == "v1" else args.seconds,
         "trials": args.trials, "sampler": f"optuna TPESampler(seed={args.seed}) {optuna.__version__}",
         "command": "python -m baselines.tune " + " ".join(sys.argv[1:] if argv is None else argv),
         "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}",
@@ -113,17 +176,23 @@ def main(argv: list[str] | None = None) -> None:
     }
     print(json.dumps(result, indent=1))
     if args.write:
-        TUNED_DIR.mkdir(exist_ok=True)
-        (TUNED_DIR / f"{args.name}.json").write_text(json.dumps(result, indent=1) + "\n")
+        path = tuned_path(args.name, tuning)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(result, indent=1) + "\n")
 
 
-def _defaults(name: str) -> dict:
-    """The constructor defaults of ``name`` (its design defaults, before any tuned file)."""
+def _defaults(name: str, tuning: str | None = None) -> dict:
+    """The starting point of the search: the constructor defaults of ``name`` (its design defaults)
+    with, for a variant, its fixed parameters, and under ``tuning`` the earlier tuned set (v0's)."""
     import inspect
 
-    from . import BASELINES
-    sig = inspect.signature(BASELINES[name].__init__)
-    return {k: p.default for k, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
+    from . import BASELINES, VARIANTS, controller_of
+    sig = inspect.signature(BASELINES[controller_of(name)].__init__)
+    out = {k: p.default for k, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
+    out.update(VARIANTS.get(name, (None, {}))[1])
+    if tuning is not None:
+        out.update(load_tuned(controller_of(name)))
+    return out
 
 
 if __name__ == "__main__":

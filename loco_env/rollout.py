@@ -23,6 +23,7 @@ import numpy as np
 from .task import DEFAULTS
 from .vector import LocoTractionVectorEnv
 
+ACTION = "action"  # a record key beside the info keys: the actions the policies sent, (steps, P, E, 6)
 PolicyBuilder = Callable[[Any], Any]  # env -> object with predict(obs, episode_start=, deterministic=)
 
 
@@ -41,8 +42,8 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
             progress: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
     """Run every policy on every seed for ``steps`` control periods (no truncation inside).
 
-    Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...); string keys
-    (``condition``) as object arrays.  ``progress(step)`` is called after every step."""
+    Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...) or ``ACTION``;
+    string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step."""
     n_pol, n_ep = len(builders), len(seeds)
     venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **(env_kwargs or {}))
     policies = [build(venv) for build in builders]
@@ -62,7 +63,7 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
         obs, reward, _, _, info = venv.step(actions)
         out["reward"][t] = reward
         for key in record:
-            value = np.asarray(info[key])
+            value = actions.copy() if key == ACTION else np.asarray(info[key])
             if key not in out:  # strings as objects: a fixed width would cut a longer later name
                 out[key] = np.empty((steps, *value.shape), dtype=object if value.dtype.kind in "USO" else value.dtype)
             out[key][t] = value

@@ -25,6 +25,7 @@ import numpy as np
 
 from .params import CONDITIONS, ContactCondition, ModelParams
 from .physics.drive import check_notch
+from .stretches import STRETCH_SCENARIOS, stretch_scenario_parts
 from .track import FrictionMap
 
 KMH = 1.0 / 3.6
@@ -101,7 +102,8 @@ THESIS_SUITE: tuple[str, ...] = tuple(n for n in THESIS_CASES if not n.endswith(
 # "random": the env default; "random_low_speed_mix": the same generator, but half the draws start at
 # 1–30 km/h, where the creep controllers work (a training distribution, see random_scenario)
 RANDOM_FAMILIES: tuple[str, ...] = ("random", "random_low_speed_mix")
-SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + RANDOM_FAMILIES
+# the benchmark suite v1's stretch generators (loco_env/stretches.py), drawn from the copy's stream as "random"
+SCENARIO_NAMES: tuple[str, ...] = tuple(THESIS_CASES) + RANDOM_FAMILIES + tuple(STRETCH_SCENARIOS)
 
 
 def check_scenario_name(name: str) -> str:
@@ -179,6 +181,9 @@ def scenario_from_options(options: dict | None, rng: np.random.Generator, defaul
         base = CoreScenario("custom", 0.0, 8, duration, FrictionMap.uniform("dry"))
     elif check_scenario_name(name) in RANDOM_FAMILIES:
         base = random_scenario(rng, duration, low_speed_mix=name == "random_low_speed_mix")
+    elif name in STRETCH_SCENARIOS:
+        v0, notch, fmap = stretch_scenario_parts(rng, STRETCH_SCENARIOS[name], duration)
+        base = CoreScenario(name, v0, notch, duration, fmap)
     else:
         base = thesis_scenario(name, params, duration)
     fmap = base.friction

@@ -10,7 +10,8 @@ Per control period k (dt s), for axle j on bogie k:
     ω̇_f      = ω̇_f + dt/(τ + dt) · ((v_wj,k − v_wj,k−1)/(r dt) − ω̇_f)      filtered wheel accel.
     F̂_j      = (T_j − J ω̇_f) / r ,   μ̂_j = F̂_j / Q_j,static                 eq. 3.24
     (P/A)_j  = |F̂_j / 2 · (v_wj − V_m)| / A_nominal                         per wheel, W/mm²
-b (radar biases) and ε (wheel-diameter errors) are drawn once per episode.  The
+b (radar biases) and ε (wheel-diameter errors, plus a faulty tachometer's scale error on one axle
+with probability ``tacho_fault_probability``) are drawn once per episode.  The
 observed ``speed`` is the mean of the two radars.  ``measure`` below is that code, compiled (the
 task step in ``loco_env/task_kernel.py`` calls it); ``SensorParams`` holds its parameters,
 ``pack`` puts them in the slots ``SP_*`` it reads, ``SensorState`` is its state for B copies.
@@ -55,6 +56,12 @@ class SensorParams:
     """Per-axle wheel-diameter error drawn U(−e, e) per episode, - (assumed)."""
     latency_steps: int = 0
     """Measurement delay in control periods, -."""
+    tacho_fault_probability: float = 0.0
+    """Probability per episode that one axle's tachometer is faulty, -: a wrong wheel diameter set
+    after re-profiling, or a damaged tone wheel, reads that axle's speed with a scale error of
+    ± ``tacho_fault_error`` on top of its diameter error (axle and sign drawn per episode; assumed)."""
+    tacho_fault_error: float = 0.03
+    """Scale error of a faulty tachometer, - (assumed; a 3 % diameter error is ≈ 33 mm on a 1.1 m wheel)."""
     observer_time_constant: float = 0.02
     """Filter time constant τ of the adhesion observer (eq. 3.24), s (assumed)."""
     min_speed: float = 0.1
@@ -62,7 +69,8 @@ class SensorParams:
 
     def __post_init__(self) -> None:
         for name in ("radar_noise_rel", "radar_noise_abs", "radar_bias_max", "tacho_resolution",
-                     "wheel_diameter_error_max", "observer_time_constant", "min_speed"):
+                     "wheel_diameter_error_max", "observer_time_constant", "min_speed", "tacho_fault_probability",
+                     "tacho_fault_error"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"SensorParams.{name} must be finite and >= 0, got {v!r}")
@@ -71,6 +79,9 @@ class SensorParams:
         if not (isinstance(self.latency_steps, (int, np.integer)) and 0 <= self.latency_steps <= 100):
             raise ValueError(f"SensorParams.latency_steps must be an integer in [0, 100], got "
                              f"{self.latency_steps!r}")
+        if self.tacho_fault_probability > 1.0 or self.tacho_fault_error >= 0.1:
+            raise ValueError(f"SensorParams.tacho_fault_probability must lie in [0, 1] and tacho_fault_error below "
+                             f"0.1, got {self.tacho_fault_probability!r}, {self.tacho_fault_error!r}")
         if self.min_speed <= 0:
             raise ValueError(f"SensorParams.min_speed must be > 0, got {self.min_speed!r}")
 

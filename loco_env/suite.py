@@ -11,10 +11,23 @@ search (``baselines.tune``), and the benchmark (``agents.benchmark``) each take 
 | evaluation | ``EVAL_SEED`` + k | ``EvalCallback``, ``baselines.tune``, ``--eval-seeds`` |
 | benchmark | ``BENCHMARK_SEED`` + k (thesis), + ``RANDOM_SEED_OFFSET`` + k (random) | ``agents.benchmark`` |
 
+Suite v1 (``FAMILIES``, the benchmark of ``LocoTraction-v1``) is a table of named scenario
+families, each with its own disjoint seed ranges (``Family.seeds``):
+
+| split | seeds of family number f (its place in ``FAMILIES``), episode k |
+|---|---|
+| ``train`` | f · ``FAMILY_TRAIN_BLOCK`` + k (inside the training range) |
+| ``tune`` | ``V1_TUNE_SEED`` + f · ``FAMILY_STRIDE`` + k (baselines' tuning, evaluation during training) |
+| ``benchmark`` | ``V1_BENCHMARK_SEED`` + f · ``FAMILY_STRIDE`` + k |
+
+Episode k of a family with several scenarios runs scenario k mod (number of scenarios).
+
 The library holds the definition so that baselines (core install) and agents (training
 extras) read one home; nothing here imports either of them.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
 
 from .scenarios import THESIS_CASES, THESIS_SUITE
 
@@ -49,3 +62,107 @@ def suite(episodes: int, n_random: int, scenarios: list[str] | None = None, seed
         else:
             raise ValueError(f"unknown scenario {name!r}; valid: {[*THESIS_CASES, RANDOM]}")
     return out
+
+
+# -- suite v1: scenario families where adhesion limits (issue 29) ------------------------------------
+FAMILY_TRAIN_BLOCK = 5000     # training seeds of family f: f·5000 … f·5000 + 4999
+FAMILY_STRIDE = 1000          # tuning / benchmark seeds of family f: base + f·1000 + k
+V1_TUNE_SEED = 150_000        # tuning and evaluation seeds of suite v1
+V1_BENCHMARK_SEED = 250_000   # benchmark seeds of suite v1
+SPLITS = ("train", "tune", "benchmark")
+
+
+@dataclass(frozen=True)
+class Family:
+    """A named family of episodes: its scenarios, the env arguments it changes, its length.
+
+    ``sensors`` and ``train`` override fields of ``SensorParams`` and ``TrainParams``;
+    ``headline``: whether it counts in the headline score (envelope-bound families are a check
+    that nothing breaks there, with no weight)."""
+
+    name: str
+    scenarios: tuple[str, ...]
+    description: str
+    headline: bool = True
+    sensors: dict = field(default_factory=dict)
+    train: dict = field(default_factory=dict)
+    seconds: float = 20.0
+    label: str = ""
+    """A caveat shown beside the family's results (e.g. a model-dependent condition)."""
+
+    def env_kwargs(self, base: dict | None = None) -> dict:
+        """``base`` env arguments (e.g. a version's) with this family's sensor and train changes."""
+        from .params import ModelParams
+        from .sensors import SensorParams
+        kw = dict(base or {})
+        if self.sensors:
+            sensors = SensorParams.coerce(kw.get("sensors"))
+            kw["sensors"] = replace(sensors, **self.sensors)
+        if self.train:
+            params = kw.get("params") or ModelParams()
+            kw["params"] = replace(params, train=replace(params.train, **self.train))
+        return kw
+
+    def episodes(self, split: str, n: int) -> list[tuple[str, int]]:
+        """(scenario, seed) of the first ``n`` episodes of ``split`` (``SPLITS``)."""
+        f = family_index(self.name)
+        if split == "train":
+            if n > FAMILY_TRAIN_BLOCK:
+                raise ValueError(f"family {self.name!r} has {FAMILY_TRAIN_BLOCK} training seeds, asked for {n}")
+            base = f * FAMILY_TRAIN_BLOCK
+        elif split in ("tune", "benchmark"):
+            if n > FAMILY_STRIDE:
+                raise ValueError(f"family {self.name!r} has {FAMILY_STRIDE} {split} seeds, asked for {n}")
+            base = (V1_TUNE_SEED if split == "tune" else V1_BENCHMARK_SEED) + f * FAMILY_STRIDE
+        else:
+            raise ValueError(f"unknown split {split!r}; valid: {list(SPLITS)}")
+        return [(self.scenarios[k % len(self.scenarios)], base + k) for k in range(n)]
+
+
+_LOW_MIXED = ("low_adhesion_mixed",)
+# Order fixes each family's seed block: append new families, never reorder.
+FAMILIES: tuple[Family, ...] = (
+    Family("thesis", ("thesis_low_speed", "thesis_wear_low_speed"),
+           "the thesis' low-speed cases (§4.2, Paper E): notch 8 from 10 km/h, dry → wet / FM → dry"),
+    Family("low_adhesion_mixed", _LOW_MIXED,
+           "heavy haul at 15–35 km/h over 20–150 m stretches of wet, FM, leaf-like and dry rail, Davis resistance",
+           train={"resistance": "davis"}),
+    Family("frequent_changes", ("frequent_changes",),
+           "5–30 km/h, the condition changing every 3–20 m, Davis resistance", train={"resistance": "davis"}),
+    Family("mu0_field", ("mu0_field",),
+           "5–35 km/h over a correlated random μ0 field (2 m cells, 25 m correlation, μ0 0.05–0.45)",
+           train={"resistance": "davis"}),
+    Family("crawling", ("crawling_low_adhesion",),
+           "starting and crawling at 0.5–10 km/h on wet, FM and leaf-like rail", train={"resistance": "davis"}),
+    Family("crawling_oil", ("crawling_oil",), "crawling at 0.5–10 km/h with oil stretches",
+           train={"resistance": "davis"},
+           label="model-dependent: the oil preset is fitted to 0–10 % creep, the optimum here lies beyond it"),
+    Family("ruling_grade", ("crawling_low_adhesion",),
+           "the crawling conditions on a 0.5 % ruling grade with the full train; 40 s; a stall fails the episode",
+           train={"resistance": "davis", "grade": 0.005}, seconds=40.0),
+    Family("latency", _LOW_MIXED, "low_adhesion_mixed with measurements 3 control periods late",
+           sensors={"latency_steps": 3}, train={"resistance": "davis"}),
+    Family("radar_bias", _LOW_MIXED,
+           "low_adhesion_mixed with radar bias ±2 % and wheel-diameter errors ±0.5 %",
+           sensors={"radar_bias_max": 0.02, "wheel_diameter_error_max": 0.005}, train={"resistance": "davis"}),
+    Family("tacho_fault", _LOW_MIXED, "low_adhesion_mixed with one axle's tachometer 3 % off in every episode",
+           sensors={"tacho_fault_probability": 1.0}, train={"resistance": "davis"}),
+    Family("envelope_check", ("thesis_medium_speed", "thesis_high_speed", "thesis_wear_high_speed", RANDOM),
+           "where the notch envelope binds (thesis medium / high speed, random): a check, not scored",
+           headline=False),
+)
+FAMILY_NAMES: tuple[str, ...] = tuple(f.name for f in FAMILIES)
+HEADLINE_FAMILIES: tuple[str, ...] = tuple(f.name for f in FAMILIES if f.headline)
+
+
+def family_index(name: str) -> int:
+    """Place of family ``name`` in ``FAMILIES`` (its seed block); ``ValueError`` names the valid ones."""
+    try:
+        return FAMILY_NAMES.index(name)
+    except ValueError:
+        raise ValueError(f"unknown family {name!r}; valid: {list(FAMILY_NAMES)}") from None
+
+
+def family(name: str) -> Family:
+    """The family called ``name``."""
+    return FAMILIES[family_index(name)]

@@ -234,6 +234,9 @@ class TractionTask:
             if s.enabled:
                 ss.bias[i] = rng.uniform(-s.radar_bias_max, s.radar_bias_max, 2)
                 ss.diam[i] = rng.uniform(-s.wheel_diameter_error_max, s.wheel_diameter_error_max, 6)
+                if s.tacho_fault_probability > 0.0 and rng.uniform() < s.tacho_fault_probability:
+                    # no draw when faults are off: the default streams stay as they were
+                    ss.diam[i, int(rng.integers(6))] += s.tacho_fault_error * (1.0 if rng.uniform() < 0.5 else -1.0)
                 self._draw_block(i, rng)
             else:
                 ss.bias[i], ss.diam[i] = 0.0, 0.0

@@ -94,7 +94,7 @@ def test_bad_train_arguments_raise(tmp_path):
 
 @pytest.mark.slow
 def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
-    res = benchmark.main(["--quick", "--agents", str(trained), "--baselines", "notch", "oracle",
+    res = benchmark.main(["--quick", "--suite", "v0", "--agents", str(trained), "--baselines", "notch", "oracle",
                           "--scenarios", "thesis_low_speed", "random", "--output", str(tmp_path), "--no-progress"])
     for name in ("benchmark.md", "episodes.csv", "summary.csv", "pareto.png", "history_thesis_low_speed.png"):
         assert (tmp_path / name).is_file(), name

@@ -12,7 +12,7 @@ from loco_env.suite import BENCHMARK_SEED
 from baselines import design
 from baselines.base import EngagedPI
 from baselines.rollout import side_by_side
-from baselines.tune import SPACES, TUNED_DIR, load_tuned
+from baselines.tune import BASELINES_TUNED_ON_V0, SPACES, TUNINGS, load_tuned, tuned_path
 
 PERIODS = (1e-3, 5e-3, 1e-2, 2e-2)
 R, J, Q = 0.508, 1200.0, 219_090.0  # wheel radius, axle inertia, static axle load of the default model
@@ -88,23 +88,34 @@ def test_gain_switch_and_bad_parameters():
     assert baselines.make("pi_creep_thesis", env).gains == "thesis"
 
 
-def test_tuned_data_is_complete_and_used():
+@pytest.mark.parametrize("tuning", TUNINGS)
+def test_tuned_data_is_complete_and_used(tuning):
     """Every tuned file records its command and machine, lies inside its search space, and is what
-    ``make`` builds with; the evaluation episodes are never the benchmark's."""
-    env = gym.make("LocoTraction-v0", privileged=True)
-    files = sorted(TUNED_DIR.glob("*.json"))
-    assert {f.stem for f in files} == set(SPACES)
+    ``make`` builds with; the tuning episodes are never the benchmark's (v0: below the benchmark's
+    seeds; v1: suite v1's tuning range, below its benchmark range)."""
+    from loco_env.suite import V1_BENCHMARK_SEED, V1_TUNE_SEED
+    env = gym.make("LocoTraction-v0" if tuning is None else "LocoTraction-v1", privileged=True)
+    directory = tuned_path("x", tuning).parent
+    files = sorted(directory.glob("*.json"))
+    assert {f.stem for f in files} == (set(BASELINES_TUNED_ON_V0) if tuning is None else set(SPACES))
     for f in files:
         data = json.loads(f.read_text())
         assert data["command"].startswith(f"python -m baselines.tune {f.stem}")
         assert data["objective"] >= data["design_default_objective"]
-        assert all(seed < BENCHMARK_SEED for _, seed in data["episodes"])
+        if tuning is None:
+            assert all(seed < BENCHMARK_SEED for _, seed in data["episodes"])
+        else:
+            assert "--suite v1" in data["command"]
+            assert all(V1_TUNE_SEED <= seed < V1_BENCHMARK_SEED for _, seed in data["episodes"])
         for k, v in data["params"].items():
             lo, hi, _ = SPACES[f.stem][k]
             assert lo <= v <= hi, (f.stem, k, v)
-        pol = baselines.make(f.stem, env)
+        pol = baselines.make(f.stem, env, tuning=tuning)
         if "tau" in data["params"] and hasattr(pol, "tau"):
             assert pol.tau == pytest.approx(design.loop_tau(data["params"]["tau"], pol.ctx.control_period))
+        if "threshold_scale" in data["params"]:
+            unscaled = baselines.make("wear_pi", env, gains="thesis").threshold
+            assert pol.threshold == pytest.approx(unscaled * data["params"]["threshold_scale"])
 
 
 # Creep tracking on the thesis' wet case at every period (issue 16 item 4), from SETTLE s after the

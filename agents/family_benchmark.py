@@ -1,0 +1,204 @@
+"""Suite v1 of the benchmark: the families of ``loco_env.suite.FAMILIES``, normalized scores, headroom.
+
+``python -m agents.benchmark`` runs this on LocoTraction-v1 (``--suite v0`` runs the earlier
+thesis + random suite).  Per family, every policy meets the same episodes (the family's
+benchmark seeds, or its tuning seeds with ``--eval-seeds``) side by side in one batched env
+(``agents.benchmark.run_scenario``), the baselines with their parameters tuned on the suite's
+tuning seeds (``python -m baselines.tune NAME --suite v1``); the scores, the reference and the
+aggregates are ``agents/scores.py``'s, the stored reference ``agents/reference.py``'s.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from loco_env.rollout import steps_for
+from loco_env.suite import Family
+
+from . import scores as sc
+from loco_env.physics.wear import regrinding_cost_ratio
+
+from .benchmark import GRINDING_REFERENCE, METRICS, SuiteResult, run_scenario, summarise, write_csv
+
+PROFILE_TAUS = np.linspace(-0.5, 1.0, 61)
+TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tuning seeds (baselines/tuned/v1/)
+
+
+def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwargs: dict | None = None,
+                 split: str = "benchmark", progress: bool = True, seconds: float | None = None) -> SuiteResult:
+    """Every policy on ``episodes`` episodes of each family (``seconds`` overrides the families' lengths)."""
+    res = SuiteResult()
+    t0 = time.perf_counter()
+    total = sum(steps_for(seconds or f.seconds, env_kwargs) * len({s for s, _ in f.episodes(split, episodes)})
+                for f in fams)
+    with tqdm(total=total, desc="benchmark", unit="step", disable=not progress) as bar:
+        for fam in fams:
+            kw = fam.env_kwargs(env_kwargs)
+            eps = fam.episodes(split, episodes)
+            for scenario in dict.fromkeys(s for s, _ in eps):
+                bar.set_postfix_str(f"{fam.name}: {scenario}")
+                seeds = [seed for s, seed in eps if s == scenario]
+                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, TUNING)
+                res.histories.setdefault(fam.name, hist)
+                ref = metrics.get("oracle", {}).get("mean_force_kN")
+                for pol in policies:
+                    m = metrics[pol]
+                    m["utilisation"] = m["mean_force_kN"] / ref if ref is not None else np.full(len(seeds), np.nan)
+                    for e, seed in enumerate(seeds):
+                        res.episodes.append({"policy": pol, "family": fam.name, "scenario": scenario, "seed": seed,
+                                             **{k: float(m[k][e]) for k in METRICS}})
+    res.wall_s = time.perf_counter() - t0
+    return res
+
+
+def family_rows(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``benchmark.summarise`` per (family, policy) (the family in the "scenario" column)."""
+    return summarise([{**r, "scenario": r["family"]} for r in episodes])
+
+
+def _ci(t: tuple[float, float, float]) -> str:
+    return f"{t[0]:.3f} [{t[1]:.3f}, {t[2]:.3f}]"
+
+
+def physical(rows: list[dict[str, Any]], families: list[str]) -> dict[str, dict[str, float]]:
+    """Per policy over ``families``: mean reward and force / oracle (means of the family means), ∫F dx,
+    mass loss, slips and stalls (sums of the per-episode means over the families), and the regrinding
+    cost against ``GRINDING_REFERENCE``'s mass loss (thesis Ch. VI, ``physics.wear.regrinding_cost_ratio``)."""
+    out: dict[str, dict[str, float]] = {}
+    for pol in dict.fromkeys(r["policy"] for r in rows):
+        sel = [r for r in rows if r["policy"] == pol and r["scenario"] in families]
+        if sel:
+            out[pol] = {"mean_reward": float(np.mean([r["mean_reward"] for r in sel])),
+                        "utilisation": float(np.mean([r["utilisation"] for r in sel])),
+                        "work_MJ": float(np.sum([r["work_MJ"] for r in sel])),
+                        "mass_loss_g": float(np.sum([r["mass_loss_g"] for r in sel])),
+                        "slip_events": float(np.sum([r["slip_events"] for r in sel])),
+                        "stalled": float(np.sum([r["stalled"] for r in sel]))}
+    ref = out.get(GRINDING_REFERENCE, {}).get("mass_loss_g")
+    for p in out.values():
+        ok = ref is not None and ref > 0 and p["mass_loss_g"] > 0
+        p["regrinding_cost"] = float(regrinding_cost_ratio(p["mass_loss_g"], ref)) if ok else float("nan")
+    return out
+
+
+def improvement_lines(episodes, aggregates, families, groups) -> list[str]:
+    """P(X > Y) of each agent (seed group or single) and of the privileged oracle against the best
+    non-privileged baseline by IQM."""
+    import baselines
+    base = [a for a in aggregates if a["policy"] in baselines.NAMES and a["policy"] not in sc.PRIVILEGED]
+    if not base:
+        return []
+    best = base[0]["policy"]
+    y = sc.score_matrix(episodes, groups[best], families)
+    lines = ["", f"### Probability of improvement over the best baseline ({best})", "",
+             "P(X > Y): the probability that a run of X scores above a run of Y on a family, averaged over the "
+             "headline families (rliable), with its 95 % bootstrap CI.", "", "| X | P(X > " + best + ") |", "|---|---|"]
+    for a in aggregates:
+        if a["policy"] == best:
+            continue
+        x = sc.score_matrix(episodes, groups[a["policy"]], families)
+        if x is None or x.shape != y.shape:  # rliable pairs runs: equal run counts only
+            continue
+        lines.append(f"| {a['policy']} | {_ci(sc.probability_of_improvement(x, y))} |")
+    return lines
+
+
+def markdown(res: SuiteResult, fams: list[Family], header: str, details: dict,
+             aggregates: list[dict[str, Any]], groups: dict[str, list[str]], heads: list[dict[str, Any]]) -> str:
+    rows = family_rows(res.episodes)
+    head_fams = [f.name for f in fams if f.headline]
+    phys = physical(rows, head_fams)
+    lines = [header, "", "### Headline: normalized score over the headline families", "",
+             f"Families: {', '.join(head_fams)}.  Score per episode (R − R_low) / (R_ref − R_low): 0 = "
+             f"`{sc.LOW_POLICY}`, 1 = the best known (reference below); IQM over episodes × training seeds with its "
+             "95 % stratified bootstrap CI (rliable).  Physical metrics: mean reward and force / oracle are means "
+             "of the family means; mass loss, slips and stalls are summed over the families (per-episode means).",
+             f"Regrinding cost: relative to `{GRINDING_REFERENCE}` from the mass loss (thesis Ch. VI).",
+             "", "| policy | IQM score [95 % CI] | mean score | mean reward | force / oracle | ∫F dx (MJ) | mass loss (g) "
+             f"| regrinding cost vs {GRINDING_REFERENCE} | slips | stalls | mean regret |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for a in aggregates:
+        members = groups[a["policy"]]
+        p = {k: float(np.mean([phys[m][k] for m in members if m in phys])) for k in
+             ("mean_reward", "utilisation", "work_MJ", "mass_loss_g", "regrinding_cost", "slip_events", "stalled")}
+        regret = np.mean([r["regret"] for r in res.episodes if r["policy"] in members and r["family"] in head_fams])
+        lines.append(f"| {a['policy']} | {_ci((a['iqm'], a['ci_low'], a['ci_high']))} | {a['mean_score']:.3f} "
+                     f"| {p['mean_reward']:.4f} | {p['utilisation']:.3f} | {p['work_MJ']:.1f} | {p['mass_loss_g']:.3f} "
+                     f"| {100 * p['regrinding_cost']:.0f} % | {p['slip_events']:.1f} | {p['stalled']:.2f} "
+                     f"| {regret:.4f} |")
+    lines += ["", "### Headroom per family", "",
+              "Best non-privileged policy by mean reward per step, the reference (the per-episode best known: "
+              "stored planner warm-started from the oracle, the oracle, every policy run) and the gap "
+              "(reference − best) / |reference|.  Planner 2× vs 1×: the change of its mean return when its "
+              "samples double, on the episodes where it ran at both budgets (convergence bar 0.5 %); planner s / "
+              "episode: the oracle and the 1× planner, one episode, on the machine that stored them; beaten: episodes "
+              "where a non-privileged policy beat the stored planner; who: which run set the reference, per episode.", "",
+              "| family | best non-privileged | its reward | reference | oracle | gap | planner 2× vs 1× "
+              "| planner s / episode | beaten | who | note |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    labels = {f.name: f.label or ("not scored (envelope check)" if not f.headline else "") for f in fams}
+    for h in heads:
+        conv = (f"{100 * h['convergence']:.2f} % ({h['convergence_episodes']} ep.)" if "convergence" in h
+                else "not stored")
+        secs = f"{h['planner_s']:.0f}" if "planner_s" in h else "–"
+        who = ", ".join(f"{k} {v}" for k, v in sorted(h["by"].items(), key=lambda kv: -kv[1]))
+        gap = "no headroom" if h["gap"] <= 0.0 else f"{100 * h['gap']:.1f} %"
+        lines.append(f"| {h['family']} | {h['best_policy']} | {h['best']:.4f} | {h['reference']:.4f} | {h['oracle']:.4f} "
+                     f"| {gap} | {conv} | {secs} | {h['beats_planner']}/{h['stored']} | {who} | {labels[h['family']]} |")
+    lines += ["", "### IQM score per family [95 % CI]", "", "| policy | " + " | ".join(head_fams) + " |",
+              "|---|" + "---|" * len(head_fams)]
+    for a in aggregates:
+        lines.append(f"| {a['policy']} | " + " | ".join(_ci(a[f]) for f in head_fams) + " |")
+    lines += improvement_lines(res.episodes, aggregates, head_fams, groups)
+    lines += ["", "### Mean reward per step, by family", "", "| policy | " + " | ".join(f.name for f in fams) + " |",
+              "|---|" + "---|" * len(fams)]
+    for pol in dict.fromkeys(r["policy"] for r in rows):
+        cells = [next((f"{r['mean_reward']:.4f}" for r in rows if r["policy"] == pol and r["scenario"] == f.name), "–")
+                 for f in fams]
+        lines.append(f"| {pol} | " + " | ".join(cells) + " |")
+    for fam in fams:
+        sel = [r for r in rows if r["scenario"] == fam.name]
+        if not sel:
+            continue
+        lines += ["", f"### {fam.name} ({sel[0]['episodes']} episodes, {fam.seconds:g} s)", "", fam.description
+                  + (f" — {fam.label}" if fam.label else ""), "",
+                  "| policy | " + " | ".join(h for h, _ in METRICS.values()) + " |", "|---|" + "---|" * len(METRICS)]
+        for r in sel:
+            cells = [f"{r[k]:{f}} ± {r[k + '_std']:{f}}" if r["episodes"] > 1 else f"{r[k]:{f}}"
+                     for k, (_, f) in METRICS.items()]
+            lines.append(f"| {r['policy']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def report(res: SuiteResult, fams: list[Family], out: Path, header: str, reference: dict,
+           seed_groups: dict[str, list[str]], plots: bool = True, reps: int = sc.BOOTSTRAP_REPS) -> str:
+    """Scores, aggregates and tables of a family run, written to ``out``; returns the markdown."""
+    details = sc.add_scores(res.episodes, reference, {f.name: f.seconds for f in fams})
+    head_fams = [f.name for f in fams if f.headline]
+    groups = sc.policy_groups(res.episodes, seed_groups)
+    aggregates = sc.aggregate(res.episodes, head_fams, seed_groups, reps) if head_fams else []
+    heads = sc.headroom(res.episodes, details, [f.name for f in fams])
+    text = markdown(res, fams, header, details, aggregates, groups, heads)
+    (out / "benchmark.md").write_text(text)
+    write_csv(out / "episodes.csv", res.episodes)
+    write_csv(out / "summary.csv", family_rows(res.episodes))
+    if aggregates:
+        write_csv(out / "scores.csv", [{"policy": a["policy"], "runs": a["runs"], "iqm": a["iqm"], "ci_low": a["ci_low"],
+                                        "ci_high": a["ci_high"], "mean_score": a["mean_score"],
+                                        **{f"{f}_iqm": a[f][0] for f in head_fams}} for a in aggregates])
+    write_csv(out / "headroom.csv", [{k: v for k, v in h.items() if k != "by"} for h in heads])
+    if plots:
+        from .plots import history_figure, pareto_figure, scores_figure
+        if aggregates:
+            profiles = sc.performance_profile(res.episodes, head_fams, {a["policy"]: groups[a["policy"]]
+                                                                       for a in aggregates}, PROFILE_TAUS, reps)
+            scores_figure(aggregates, profiles, PROFILE_TAUS, out / "scores.png",
+                          f"suite v1, {len(head_fams)} headline families")
+        pareto_figure(family_rows(res.episodes), out / "pareto.png")
+        for name, hist in res.histories.items():
+            history_figure(hist, name, out / f"history_{name}.png")
+    return text
+
