@@ -459,11 +459,11 @@ def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwar
               f"{'seeds ' + str(V1_TUNE_SEED) + '+ (tuning, not the benchmark' + chr(39) + 's)' if args.eval_seeds else 'benchmark seeds ' + str(V1_BENCHMARK_SEED) + '+'}"
               f"{', drive ' + args.drive if args.drive else ''}"
               f"{', parameter set ' + args.parameter_set if args.parameter_set else ''}); stored reference "
-              f"{ref_file if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
+              f"{str(ref_file) + ' where an episode matches (headroom table: stored)' if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; wall time {res.wall_s:.0f} s.  "
               "Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
     text = report(res, fams, out, header, reference, seed_groups(names[:len(names) - n_baselines]),
-                  plots=not args.no_plots, reps=args.bootstrap_reps or BOOTSTRAP_REPS)
+                  plots=not args.no_plots, reps=args.bootstrap_reps or BOOTSTRAP_REPS, seconds=seconds)
     print(text)
     print(f"wrote {out}/")
     return res

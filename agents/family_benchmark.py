@@ -174,9 +174,12 @@ def markdown(res: SuiteResult, fams: list[Family], header: str, details: dict,
 
 
 def report(res: SuiteResult, fams: list[Family], out: Path, header: str, reference: dict,
-           seed_groups: dict[str, list[str]], plots: bool = True, reps: int = sc.BOOTSTRAP_REPS) -> str:
-    """Scores, aggregates and tables of a family run, written to ``out``; returns the markdown."""
-    details = sc.add_scores(res.episodes, reference, {f.name: f.seconds for f in fams})
+           seed_groups: dict[str, list[str]], plots: bool = True, reps: int = sc.BOOTSTRAP_REPS,
+           seconds: float | None = None) -> str:
+    """Scores, aggregates and tables of a family run (episodes of ``seconds``, default each family's
+    own length: stored reference rows of another length are not used), written to ``out``; returns
+    the markdown."""
+    details = sc.add_scores(res.episodes, reference, {f.name: seconds or f.seconds for f in fams})
     head_fams = [f.name for f in fams if f.headline]
     groups = sc.policy_groups(res.episodes, seed_groups)
     aggregates = sc.aggregate(res.episodes, head_fams, seed_groups, reps) if head_fams else []

@@ -38,6 +38,7 @@ REFERENCE_DIR = Path(__file__).with_name("references")
 COLUMNS = ("env_id", "family", "scenario", "seed", "seconds", "oracle", "planner", "planner_2x",
            "samples", "iterations", "wall_s")
 DEFAULT_EPISODES = 8  # the benchmark's default episodes per family
+CONVERGENCE_EPISODES = 2  # episodes per family where the planner also runs at 2× samples
 
 
 def reference_path(env_id: str = LATEST) -> Path:
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--episodes", type=int, default=DEFAULT_EPISODES, help="benchmark episodes per family")
     ap.add_argument("--samples", type=int, default=24, help="planner samples per iteration (the 2× run doubles it)")
     ap.add_argument("--iterations", type=int, default=3, help="planner cross-entropy iterations")
-    ap.add_argument("--convergence-episodes", type=int, default=2,
+    ap.add_argument("--convergence-episodes", type=int, default=CONVERGENCE_EPISODES,
                     help="episodes per family on which the planner also runs at twice the samples")
     ap.add_argument("--output", type=Path, default=None, help="CSV (default agents/references/<env id>.csv); "
                     "rows of the families run replace the file's rows of the same families")

@@ -92,9 +92,17 @@ def _quiet(fn, *args, seed: int = BOOTSTRAP_SEED, **kwargs):
         np.random.set_state(state)
 
 
+def iqm(scores: np.ndarray) -> float:
+    """Interquartile mean of every entry: rliable's ``metrics.aggregate_iqm``
+    (``scipy.stats.trim_mean(x, 0.25, axis=None)``), vectorised: SciPy's wrapper costs ≈ 0.6 ms a
+    call, and the bootstrap calls it thousands of times (tests/test_suite_v1.py compares the two)."""
+    x = np.sort(np.asarray(scores, dtype=np.float64), axis=None)
+    k = int(0.25 * x.size)
+    return float(x[k:x.size - k].mean())
+
+
 def _iqm(scores: np.ndarray) -> np.ndarray:
-    from rliable import metrics
-    return np.array([metrics.aggregate_iqm(scores)])
+    return np.array([iqm(scores)])
 
 
 def interval(matrix: np.ndarray, reps: int = BOOTSTRAP_REPS, seed: int = BOOTSTRAP_SEED) -> tuple[float, float, float]:

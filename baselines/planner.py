@@ -126,10 +126,12 @@ class Planner:
         dst.track.trigger[:] = src.track.trigger[rep]
         return dst
 
-    def _rollout(self, rows: np.ndarray, seqs: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def _rollout(self, rows: np.ndarray, seqs: np.ndarray, base: np.ndarray | None = None) -> np.ndarray:
         """Per-axle returns (b, K, 6) of knot sequences ``seqs`` (b, K, knots, 6), offsets on the actions
-        ``base`` (b, horizon, 6), from the env's state."""
+        ``base`` (b, horizon, 6; default none), from the env's state."""
         b, k = seqs.shape[:2]
+        if base is None:
+            base = np.zeros((b, self.horizon, 6))
         sim = self._clone(rows, k)
         seg = self.horizon // self.knots
         total = np.zeros((b * k, 6))

@@ -74,7 +74,9 @@ class LocoTractionEnv(gym.Env):
     ``thesis_high_speed`` (all axles switch when the car body reaches the thesis' speeds,
     §4.2), ``thesis_wear_low_speed``, ``thesis_wear_high_speed`` (patches met axle by axle,
     §4.3.2), ``thesis_*_speed_spatial`` (the §4.2 cases with spatial patches), ``random``,
-    ``random_low_speed_mix`` (the random generator with half its starts at 1–30 km/h); or
+    ``random_low_speed_mix`` (the random generator with half its starts at 1–30 km/h), the
+    benchmark suite v1's stretch generators ``low_adhesion_mixed``, ``frequent_changes``,
+    ``mu0_field``, ``crawling_low_adhesion``, ``crawling_oil`` (``loco_env/stretches.py``); or
     a custom case ``{"friction": [(position_m, condition), ...], "initial_speed": m_per_s,
     "notch": n}`` (positions from the leading axle at reset, dry before the first;
     ``"transition_length"`` optional; a ``FrictionMap`` also takes ``trigger="time"`` or

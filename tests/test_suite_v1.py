@@ -9,7 +9,7 @@ import pytest
 import baselines
 import loco_env  # noqa: F401  (registers the envs)
 from loco_env.params import CONDITIONS
-from loco_env.rollout import ACTION, rollout
+from loco_env.rollout import ACTION, rollout, steps_for
 from loco_env.sensors import SensorParams
 from loco_env.stretches import MAX_ACCELERATION, STRETCH_SCENARIOS, StretchSpec, stretch_map, stretch_scenario_parts
 from loco_env.suite import (BENCHMARK_SEED, EVAL_SEED, FAMILIES, FAMILY_NAMES, HEADLINE_FAMILIES, RANDOM_SEED_OFFSET,
@@ -154,12 +154,17 @@ def test_normalized_scores_span_the_thesis_controller_to_the_best_known():
 
 
 def test_iqm_and_its_bootstrap_interval_are_rliable_s_and_reproducible():
+    pytest.importorskip("rliable")
     from agents import scores
     rng = np.random.default_rng(0)
     m = rng.uniform(0, 1, (12, 3))
     point, lo, hi = scores.interval(m, reps=300)
     flat = np.sort(m.ravel())
     assert point == pytest.approx(flat[9:27].mean())  # IQM of 36 values: the middle 18
+    from rliable import metrics
+    for shape in ((12, 3), (7, 1), (5, 4), (1, 1)):
+        x = rng.normal(size=shape)
+        assert scores.iqm(x) == pytest.approx(metrics.aggregate_iqm(x), rel=1e-12)
     assert lo <= point <= hi and (lo, hi) == scores.interval(m, reps=300)[1:]
     p, plo, phi = scores.probability_of_improvement(m + 0.5, m, reps=200)
     assert p > 0.8 and plo <= p <= phi
@@ -196,9 +201,10 @@ def test_stored_reference_covers_the_benchmark_episodes():
         pytest.skip("no stored reference")
     for name in HEADLINE_FAMILIES:
         fam = family(name)
-        for scenario, seed in fam.episodes("benchmark", benchmark.V1_EPISODES):
-            row = ref[(name, scenario, seed, fam.seconds)]
-            assert all(np.isfinite(v) for v in row.values())
+        rows = [ref[(name, scenario, seed, fam.seconds)] for scenario, seed in
+                fam.episodes("benchmark", benchmark.V1_EPISODES)]
+        assert all(np.isfinite([r["oracle"], r["planner"], r["wall_s"]]).all() for r in rows)
+        assert sum(np.isfinite(r["planner_2x"]) for r in rows) >= reference.CONVERGENCE_EPISODES, name
 
 
 def test_quick_v1_benchmark_writes_scores_and_headroom(tmp_path):
@@ -214,3 +220,20 @@ def test_quick_v1_benchmark_writes_scores_and_headroom(tmp_path):
     low = [r for r in res.episodes if r["policy"] == "pi_creep_thesis"]
     assert {r["family"] for r in res.episodes} == {"crawling", "latency"} and all(r["score"] == 0.0 for r in low)
     assert all(r["reference"] >= r["mean_reward"] for r in res.episodes)
+
+
+def test_stored_oracle_return_is_what_the_oracle_scores_here():
+    """The stored reference was computed on the same episodes: the oracle's return replays (to a
+    cross-machine tolerance: another CPU or libm differs in the last bits, which grow over 2000 steps)."""
+    from agents import reference
+    ref = reference.load_reference()
+    if not ref:
+        pytest.skip("no stored reference")
+    fam = family("crawling")
+    scenario, seed = fam.episodes("benchmark", 1)[0]
+    kw = fam.env_kwargs({**version_kwargs("LocoTraction-v1"), "privileged": True})
+    rec = rollout([lambda env: baselines.make("oracle", env)], [seed], steps_for(fam.seconds, kw),
+                  options={"scenario": scenario}, env_kwargs=kw)
+    stored = ref[(fam.name, scenario, seed, fam.seconds)]
+    assert rec["reward"][:, 0, 0].mean() == pytest.approx(stored["oracle"], rel=1e-3, abs=1e-4)
+    assert stored["planner"] >= stored["oracle"] - 0.05 * abs(stored["oracle"])  # warm start: no collapse
