@@ -453,13 +453,14 @@ def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwar
     seconds = args.seconds if (args.quick or args.seconds != DEFAULTS.episode_duration) else None
     res = run_families(names, fams, args.episodes, env_kwargs, split, progress=not args.no_progress, seconds=seconds)
     ref_file = args.reference or reference_path(args.env_id)
+    shown = os.path.relpath(ref_file) if Path(ref_file).is_absolute() else str(ref_file)  # no machine paths in reports
     reference = load_reference(ref_file, args.env_id) if split == "benchmark" and not args.parameter_set \
         and not args.drive else {}
     header = (f"Benchmark suite v1 on {args.env_id} ({len(fams)} families, {args.episodes} episodes each, "
               f"{'seeds ' + str(V1_TUNE_SEED) + '+ (tuning, not the benchmark' + chr(39) + 's)' if args.eval_seeds else 'benchmark seeds ' + str(V1_BENCHMARK_SEED) + '+'}"
               f"{', drive ' + args.drive if args.drive else ''}"
               f"{', parameter set ' + args.parameter_set if args.parameter_set else ''}); stored reference "
-              f"{str(ref_file) + ' where an episode matches (headroom table: stored)' if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
+              f"{shown + ' where an episode matches (headroom table: stored)' if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; wall time {res.wall_s:.0f} s.  "
               "Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
     text = report(res, fams, out, header, reference, seed_groups(names[:len(names) - n_baselines]),
