@@ -64,16 +64,22 @@ def add_scores(episodes: list[dict[str, Any]], reference: dict | None = None, se
 
 def score_matrix(episodes: list[dict[str, Any]], members: list[str], families: list[str]) -> np.ndarray | None:
     """(runs, families) normalized scores of ``members`` (training seeds of one config, or one
-    baseline): runs = episodes × members, the same episode order in every family; ``None`` when a
-    family lacks episodes or scores."""
+    baseline): runs = episodes × members.  Episodes without a score (no span: the same episodes for
+    every policy) are left out, and every family is cut to the smallest count left, so that the matrix
+    is rectangular as rliable needs; ``None`` when a family has no scored episode or a member lacks one."""
     cols = []
     for fam in families:
-        col = [r["score"] for m in members for r in episodes if r["policy"] == m and r["family"] == fam]
-        if not col or not np.all(np.isfinite(col)):
+        per = [[r["score"] for r in episodes if r["policy"] == m and r["family"] == fam] for m in members]
+        if not all(per) or len({len(p) for p in per}) != 1:
             return None
-        cols.append(col)
-    if len({len(c) for c in cols}) != 1:
+        keep = np.all(np.isfinite(np.array(per)), axis=0)  # an episode every member has a score on
+        cols.append([v for p in per for v, k in zip(p, keep) if k])
+    n = min(len(c) for c in cols)
+    if n == 0:
         return None
+    per_member = [len(c) // len(members) for c in cols]
+    m_n = min(per_member)
+    cols = [[v for i in range(len(members)) for v in c[i * k:i * k + m_n]] for c, k in zip(cols, per_member)]
     return np.array(cols).T
 
 

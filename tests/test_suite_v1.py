@@ -170,6 +170,18 @@ def test_iqm_and_its_bootstrap_interval_are_rliable_s_and_reproducible():
     assert p > 0.8 and plo <= p <= phi
 
 
+def test_score_matrix_leaves_out_unscored_episodes_for_every_policy_alike():
+    from agents import scores
+    eps = _rows({"a": [0.1, 0.2, 0.3], "b": [0.2, 0.3, 0.4]}, fam="f") + _rows({"a": [0.5, 0.6], "b": [0.1, 0.2]}, fam="g")
+    for r in eps:
+        r["score"] = float("nan") if (r["family"], r["seed"]) == ("f", 1) else r["mean_reward"]
+    m = scores.score_matrix(eps, ["a"], ["f", "g"])
+    np.testing.assert_allclose(m, [[0.1, 0.5], [0.3, 0.6]])
+    m2 = scores.score_matrix(eps, ["a", "b"], ["f", "g"])  # two members: each cut alike
+    np.testing.assert_allclose(m2, [[0.1, 0.5], [0.3, 0.6], [0.2, 0.1], [0.4, 0.2]])
+    assert scores.score_matrix(eps, ["c"], ["f"]) is None
+
+
 def test_headroom_names_the_best_non_privileged_policy():
     from agents import scores
     eps = _rows({"pi_creep_thesis": [0.1, 0.1], "a": [0.3, 0.35], "b": [0.2, 0.4], "oracle": [0.4, 0.4]})
