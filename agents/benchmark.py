@@ -283,12 +283,18 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     bound = next((r["mean_reward"] for r in out if r["policy"] == UPPER_BOUND), None)
     for r in out:  # share of the receding-horizon planner's reward (NaN without a planner row)
         r["share_of_bound"] = r["mean_reward"] / bound if bound else float("nan")
-    ref = next((r["mass_loss_g"] for r in out if r["policy"] == GRINDING_REFERENCE), None)
-    for r in out:
+    add_grinding_columns(out)
+    return sorted(out, key=lambda r: -r["mean_reward"])
+
+
+def add_grinding_columns(rows: list[dict[str, Any]]) -> None:
+    """Set ``grinding_interval`` and ``regrinding_cost`` of each row (a policy's ``mass_loss_g``)
+    relative to ``GRINDING_REFERENCE``'s row (thesis Ch. VI; NaN without it)."""
+    ref = next((r["mass_loss_g"] for r in rows if r["policy"] == GRINDING_REFERENCE), None)
+    for r in rows:
         ok = ref is not None and ref > 0 and r["mass_loss_g"] > 0
         r["grinding_interval"] = float(grinding_interval_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
         r["regrinding_cost"] = float(regrinding_cost_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
-    return sorted(out, key=lambda r: -r["mean_reward"])
 
 
 def families(rows: list[dict[str, Any]]) -> dict[str, list[str]]:
@@ -456,8 +462,9 @@ def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwar
     shown = os.path.relpath(ref_file) if Path(ref_file).is_absolute() else str(ref_file)  # no machine paths in reports
     reference = load_reference(ref_file, args.env_id) if split == "benchmark" and not args.parameter_set \
         and not args.drive else {}
-    header = (f"Benchmark suite v1 on {args.env_id} ({len(fams)} families, {args.episodes} episodes each, "
-              f"{'seeds ' + str(V1_TUNE_SEED) + '+ (tuning, not the benchmark' + chr(39) + 's)' if args.eval_seeds else 'benchmark seeds ' + str(V1_BENCHMARK_SEED) + '+'}"
+    seeds = (f"tuning seeds {V1_TUNE_SEED}+ (not the benchmark's)" if args.eval_seeds
+             else f"benchmark seeds {V1_BENCHMARK_SEED}+")
+    header = (f"Benchmark suite v1 on {args.env_id} ({len(fams)} families, {args.episodes} episodes each, {seeds}"
               f"{', drive ' + args.drive if args.drive else ''}"
               f"{', parameter set ' + args.parameter_set if args.parameter_set else ''}); stored reference "
               f"{shown + ' where an episode matches (headroom table: stored)' if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "

@@ -20,9 +20,7 @@ from loco_env.rollout import steps_for
 from loco_env.suite import Family
 
 from . import scores as sc
-from loco_env.physics.wear import regrinding_cost_ratio
-
-from .benchmark import GRINDING_REFERENCE, METRICS, SuiteResult, run_scenario, summarise, write_csv
+from .benchmark import GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, run_scenario, summarise, write_csv
 
 PROFILE_TAUS = np.linspace(-0.5, 1.0, 61)
 TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tuning seeds (baselines/tuned/v1/)
@@ -33,15 +31,12 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
     """Every policy on ``episodes`` episodes of each family (``seconds`` overrides the families' lengths)."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    total = sum(steps_for(seconds or f.seconds, env_kwargs) * len({s for s, _ in f.episodes(split, episodes)})
-                for f in fams)
+    total = sum(steps_for(seconds or f.seconds, env_kwargs) * len(f.by_scenario(split, episodes)) for f in fams)
     with tqdm(total=total, desc="benchmark", unit="step", disable=not progress) as bar:
         for fam in fams:
             kw = fam.env_kwargs(env_kwargs)
-            eps = fam.episodes(split, episodes)
-            for scenario in dict.fromkeys(s for s, _ in eps):
+            for scenario, seeds in fam.by_scenario(split, episodes):
                 bar.set_postfix_str(f"{fam.name}: {scenario}")
-                seeds = [seed for s, seed in eps if s == scenario]
                 metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, TUNING)
                 res.histories.setdefault(fam.name, hist)
                 ref = metrics.get("oracle", {}).get("mean_force_kN")
@@ -64,24 +59,21 @@ def _ci(t: tuple[float, float, float]) -> str:
     return f"{t[0]:.3f} [{t[1]:.3f}, {t[2]:.3f}]"
 
 
-def physical(rows: list[dict[str, Any]], families: list[str]) -> dict[str, dict[str, float]]:
+def physical(rows: list[dict[str, Any]], families: list[str]) -> dict[str, dict[str, Any]]:
     """Per policy over ``families``: mean reward and force / oracle (means of the family means), ∫F dx,
     mass loss, slips and stalls (sums of the per-episode means over the families), and the regrinding
     cost against ``GRINDING_REFERENCE``'s mass loss (thesis Ch. VI, ``physics.wear.regrinding_cost_ratio``)."""
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict[str, Any]] = {}
     for pol in dict.fromkeys(r["policy"] for r in rows):
         sel = [r for r in rows if r["policy"] == pol and r["scenario"] in families]
         if sel:
-            out[pol] = {"mean_reward": float(np.mean([r["mean_reward"] for r in sel])),
+            out[pol] = {"policy": pol, "mean_reward": float(np.mean([r["mean_reward"] for r in sel])),
                         "utilisation": float(np.mean([r["utilisation"] for r in sel])),
                         "work_MJ": float(np.sum([r["work_MJ"] for r in sel])),
                         "mass_loss_g": float(np.sum([r["mass_loss_g"] for r in sel])),
                         "slip_events": float(np.sum([r["slip_events"] for r in sel])),
                         "stalled": float(np.sum([r["stalled"] for r in sel]))}
-    ref = out.get(GRINDING_REFERENCE, {}).get("mass_loss_g")
-    for p in out.values():
-        ok = ref is not None and ref > 0 and p["mass_loss_g"] > 0
-        p["regrinding_cost"] = float(regrinding_cost_ratio(p["mass_loss_g"], ref)) if ok else float("nan")
+    add_grinding_columns(list(out.values()))
     return out
 
 

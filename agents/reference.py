@@ -2,6 +2,7 @@
 
     python -m agents.reference                          # every family of suite v1, its benchmark seeds
     python -m agents.reference --families crawling --episodes 4 --output runs/reference.csv
+    python -m agents.reference --summary                # per-family summary of the stored file
 
 Per family and benchmark episode (``loco_env.suite.FAMILIES``, the benchmark's seeds and length):
 
@@ -31,8 +32,8 @@ import numpy as np
 from tqdm import tqdm
 
 from loco_env.rollout import ACTION, rollout, steps_for
-from loco_env.suite import FAMILIES, FAMILY_NAMES, family
-from loco_env.versions import LATEST, add_env_id_argument, version_kwargs
+from loco_env.suite import FAMILIES, FAMILY_NAMES, SUITE_ENV_ID, family
+from loco_env.versions import add_env_id_argument, version_kwargs
 
 REFERENCE_DIR = Path(__file__).with_name("references")
 COLUMNS = ("env_id", "family", "scenario", "seed", "seconds", "oracle", "planner", "planner_2x",
@@ -41,12 +42,12 @@ DEFAULT_EPISODES = 8  # the benchmark's default episodes per family
 CONVERGENCE_EPISODES = 2  # episodes per family where the planner also runs at 2× samples
 
 
-def reference_path(env_id: str = LATEST) -> Path:
+def reference_path(env_id: str = SUITE_ENV_ID) -> Path:
     """Where the stored reference of ``env_id`` lives."""
     return REFERENCE_DIR / f"{env_id}.csv"
 
 
-def load_reference(path: Path | str | None = None, env_id: str = LATEST) -> dict[tuple[str, str, int, float], dict]:
+def load_reference(path: Path | str | None = None, env_id: str = SUITE_ENV_ID) -> dict[tuple[str, str, int, float], dict]:
     """Stored reference rows by (family, scenario, seed, seconds); empty when there is none."""
     path = Path(path) if path is not None else reference_path(env_id)
     if not path.exists():
@@ -74,9 +75,8 @@ def family_reference(name: str, episodes: int, env_id: str, samples: int, iterat
     fam = family(name)
     kw = fam.env_kwargs({**version_kwargs(env_id), "privileged": True})
     rows = []
-    eps = fam.episodes("benchmark", episodes)
-    for scenario in dict.fromkeys(sc for sc, _ in eps):
-        seeds = [s for sc, s in eps if sc == scenario]
+    checked = {s for _, s in fam.episodes("benchmark", convergence_episodes)}
+    for scenario, seeds in fam.by_scenario("benchmark", episodes):
         t0 = time.perf_counter()
         rec = rollout([lambda env: baselines.make("oracle", env)], seeds, steps_for(fam.seconds, kw),
                       options={"scenario": scenario}, env_kwargs=kw, record=(ACTION,))
@@ -84,7 +84,7 @@ def family_reference(name: str, episodes: int, env_id: str, samples: int, iterat
         prior = np.moveaxis(rec[ACTION][:, 0], 0, 1)  # (episodes, steps, 6)
         plan1 = planner_returns(scenario, seeds, fam.seconds, kw, samples, iterations, prior)
         wall = (time.perf_counter() - t0) / len(seeds)  # oracle + planner at 1×, per episode
-        check = [e for e, seed in enumerate(seeds) if [s for _, s in eps].index(seed) < convergence_episodes]
+        check = [e for e, seed in enumerate(seeds) if seed in checked]
         plan2 = np.full(len(seeds), np.nan)
         if check:
             plan2[check] = planner_returns(scenario, [seeds[e] for e in check], fam.seconds, kw, 2 * samples,
@@ -111,6 +111,24 @@ def convergence(rows: list[dict]) -> dict[str, float]:
     return out
 
 
+def summary(rows: list[dict]) -> str:
+    """Per family: episodes, mean oracle and planner returns, the planner's gain, on how many episodes
+    it beat the oracle, the 2×-vs-1× change (``convergence``) and the summed wall time (a markdown table)."""
+    conv = convergence(rows)
+    lines = ["| family | episodes | oracle | planner | planner gain | planner > oracle | 2× vs 1× | wall (min) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["family"] for r in rows):
+        sel = [r for r in rows if r["family"] == name]
+        o = np.array([float(r["oracle"]) for r in sel])
+        p = np.array([float(r["planner"]) for r in sel])
+        n2 = sum(r["planner_2x"] not in ("", None) for r in sel)
+        c = f"{100 * conv[name]:.3f} % ({n2} ep.)" if name in conv else "–"
+        lines.append(f"| {name} | {len(sel)} | {o.mean():.4f} | {p.mean():.4f} | "
+                     f"{100 * (p.mean() - o.mean()) / abs(o.mean()):+.2f} % | {int((p > o).sum())}/{len(sel)} | {c} | "
+                     f"{sum(float(r['wall_s']) for r in sel) / 60:.1f} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_env_id_argument(ap)
@@ -122,8 +140,13 @@ def main(argv: list[str] | None = None) -> None:
                     help="episodes per family on which the planner also runs at twice the samples")
     ap.add_argument("--output", type=Path, default=None, help="CSV (default agents/references/<env id>.csv); "
                     "rows of the families run replace the file's rows of the same families")
+    ap.add_argument("--summary", action="store_true", help="print the stored file's per-family summary and exit")
     args = ap.parse_args(argv)
     out = args.output or reference_path(args.env_id)
+    if args.summary:
+        with out.open() as fh:
+            print(summary([r for r in csv.DictReader(fh) if r["env_id"] == args.env_id]))
+        return
     kept: list[dict] = []
     if out.exists():
         with out.open() as fh:
@@ -139,8 +162,7 @@ def main(argv: list[str] | None = None) -> None:
             w = csv.DictWriter(fh, fieldnames=COLUMNS)
             w.writeheader()
             w.writerows(sorted(kept + rows, key=lambda r: (r["env_id"], order[r["family"]], int(r["seed"]))))
-    for name, c in convergence(rows).items():
-        print(f"{name:22s} planner 2× vs 1×: {100 * c:.3f} %")
+    print(summary(rows))
     print(f"wrote {out} ({len(rows)} episodes, {time.perf_counter() - t0:.0f} s, {platform.machine()}, "
           f"{platform.processor() or 'cpu'})")
 

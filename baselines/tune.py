@@ -90,18 +90,16 @@ def tuned_path(name: str, tuning: str | None = None) -> Path:
 def evaluate_v1(name: str, param_sets: list[dict], family_episodes: int, tuning: str | None = "v1") -> np.ndarray:
     """Mean over suite v1's headline families of each parameter set's mean reward per step on
     ``family_episodes`` tuning episodes per family (LocoTraction-v1, the family's env arguments)."""
-    from loco_env.suite import FAMILIES
+    from loco_env.suite import FAMILIES, SUITE_ENV_ID
     from loco_env.versions import version_kwargs
 
     from . import make
     scores = np.zeros(len(param_sets))
     fams = [f for f in FAMILIES if f.headline]
     for fam in fams:
-        kw = fam.env_kwargs({**version_kwargs("LocoTraction-v1"), "privileged": True})
-        eps = fam.episodes("tune", family_episodes)
+        kw = fam.env_kwargs({**version_kwargs(SUITE_ENV_ID), "privileged": True})
         rewards = []
-        for scenario in dict.fromkeys(sc for sc, _ in eps):
-            seeds = [s for sc, s in eps if sc == scenario]
+        for scenario, seeds in fam.by_scenario("tune", family_episodes):
             rec = rollout([lambda env, p=p: make(name, env, tuning=tuning, **p) for p in param_sets], seeds,
                           steps_for(fam.seconds, kw), options={"scenario": scenario}, env_kwargs=kw)
             rewards.append(rec["reward"].mean(axis=0))  # (policies, episodes)

@@ -70,6 +70,7 @@ FAMILY_STRIDE = 1000          # tuning / benchmark seeds of family f: base + f·
 V1_TUNE_SEED = 150_000        # tuning and evaluation seeds of suite v1
 V1_BENCHMARK_SEED = 250_000   # benchmark seeds of suite v1
 SPLITS = ("train", "tune", "benchmark")
+SUITE_ENV_ID = "LocoTraction-v1"  # the version suite v1 is measured on (its tuning, reference and benchmark)
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,11 @@ class Family:
         else:
             raise ValueError(f"unknown split {split!r}; valid: {list(SPLITS)}")
         return [(self.scenarios[k % len(self.scenarios)], base + k) for k in range(n)]
+
+    def by_scenario(self, split: str, n: int) -> list[tuple[str, list[int]]]:
+        """``episodes(split, n)`` grouped per scenario, in order: one batched rollout each."""
+        eps = self.episodes(split, n)
+        return [(sc, [s for c, s in eps if c == sc]) for sc in dict.fromkeys(c for c, _ in eps)]
 
 
 _LOW_MIXED = ("low_adhesion_mixed",)

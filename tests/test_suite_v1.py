@@ -35,6 +35,10 @@ def test_family_seed_ranges_are_disjoint_and_train_seeds_stay_in_the_training_ra
         FAMILIES[0].episodes("benchmark", 1001)
     with pytest.raises(ValueError, match="unknown split"):
         FAMILIES[0].episodes("test", 1)
+    thesis = family("thesis")
+    assert thesis.by_scenario("tune", 3) == [("thesis_low_speed", [thesis.episodes("tune", 3)[0][1],
+                                                                  thesis.episodes("tune", 3)[2][1]]),
+                                             ("thesis_wear_low_speed", [thesis.episodes("tune", 3)[1][1]])]
     with pytest.raises(ValueError, match="unknown family 'nowhere'"):
         family("nowhere")
 
@@ -203,6 +207,10 @@ def test_reference_file_round_trip(tmp_path):
     assert reference.convergence([{"family": "x", "planner": "1.0", "planner_2x": "1.01"}])["x"] == pytest.approx(
         0.01 / 1.01)
     assert reference.load_reference(tmp_path / "none.csv") == {}
+    rows = [{"family": "x", "oracle": "0.5", "planner": "0.6", "planner_2x": "", "wall_s": "60"},
+            {"family": "x", "oracle": "0.5", "planner": "0.4", "planner_2x": "0.41", "wall_s": "60"}]
+    text = reference.summary(rows)
+    assert "| x | 2 | 0.5000 | 0.5000 | +0.00 % | 1/2 | 2.439 % (1 ep.) | 2.0 |" in text
 
 
 def test_stored_reference_covers_the_benchmark_episodes():
