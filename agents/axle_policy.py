@@ -70,10 +70,11 @@ def layout_for(env_names: list[str]) -> AxleLayout:
 class AxleVecEnv(VecEnv):
     """SB3 VecEnv of 6 N axle agents over an SB3 VecEnv of N LocoTraction-v0 copies (residual mode)."""
 
-    def __init__(self, venv, base: str, scale: float, target: str = "torque", alpha: float = LOWPASS_ALPHA) -> None:
+    def __init__(self, venv, base: str, scale: float, target: str = "torque", alpha: float = LOWPASS_ALPHA,
+                 tuning: str | None = None) -> None:
         self.venv = venv
         self.n = venv.num_envs
-        self.residual = Residual(venv, base, scale, target, alpha)
+        self.residual = Residual(venv, base, scale, target, alpha, tuning)
         self.layout = layout_for(list(venv.get_attr("observation_names")[0]))
         task = venv.venv.task
         self.wear_weight, self.threshold = task.cfg.wear_weight, task.cfg.params.wear.type3_power_density

@@ -2,6 +2,7 @@
 
     env action a_k = clip(b_k + scale · r_k, −1, 1),   r_k = r_{k−1} + α (u_k − r_{k−1})   (target "torque")
     env action a_k = b_k(thresholds × (1 + scale · r_k))                                (target "thresholds")
+    env action a_k = b_k(thresholds × exp(scale · r_k))                                 (target "log_thresholds")
 
 b_k is the baseline's action (``baselines.make(base, env)``, default the designed ``wear_pi``,
 which reads only the ordinary observation) at the same observation, u_k ∈ [−1, 1] the policy
@@ -10,7 +11,11 @@ memoryless Gaussian policy otherwise chatters, see ``agents/wrappers.py``), ``sc
 fraction of the env's torque scale.  With ``target: thresholds`` the residual instead scales the
 base's creep and P/A thresholds per axle (``scale`` 0.5: 0.5–1.5 ×, i.e. 2–6 % creep and
 17–51 W/mm² for ``wear_pi``): the agent supervises the designed loop and chooses how hard each
-axle works, the loop does the fast regulation.  The policy observes the env's observation followed by
+axle works, the loop does the fast regulation.  ``target: log_thresholds`` scales them by
+exp(scale · r) instead (``scale`` ln 12 ≈ 2.5: 1/12–12 ×, i.e. 0.18–27 % creep for a 2.2 % base
+threshold), a range that reaches both the 6–26 % creep that is reward-optimal at crawl speed and the
+1.2–1.4 % at 20–50 km/h on low adhesion (issue 30).  ``tuning`` picks the base's parameter set
+(``baselines.make(..., tuning=)``: None the v0 set, "v1" suite v1's).  The policy observes the env's observation followed by
 ``base_action_1..6`` (b_k; b_{k−1} for the thresholds target, whose base acts after the policy)
 and ``residual_1..6`` (r_{k−1}).  A fresh PPO policy outputs u ≈ 0
 (SB3 initialises the action layer with gain 0.01), so training starts at the baseline and the
@@ -35,7 +40,9 @@ from .wrappers import LOWPASS_ALPHA
 DEFAULT_BASE = "wear_pi"
 DEFAULT_SCALE = 0.25
 # what the residual moves: the torque (added to the base's action) or the base's thresholds
-TARGETS = ("torque", "thresholds")
+TARGETS = ("torque", "thresholds", "log_thresholds")
+THRESHOLD_TARGETS = ("thresholds", "log_thresholds")
+MAX_SCALE = {"torque": 2.0, "thresholds": 2.0, "log_thresholds": 4.0}  # log: up to e^4 ≈ 55 ×
 THRESHOLD_BASES = ("pi_creep", "wear_pi")  # designed creep loops with a creep (and P/A) threshold
 
 
@@ -45,12 +52,12 @@ def extra_names() -> list[str]:
 
 
 # the keys of a residual config that build a ``Residual`` (``residual_args``)
-RESIDUAL_ARGS = ("base", "scale", "target", "alpha")
+RESIDUAL_ARGS = ("base", "scale", "target", "alpha", "tuning")
 
 
 def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
-    """``{"base": name, "scale": s, "target": t, "alpha": α, "shared_axles": bool}`` with defaults;
-    ``ValueError`` naming a bad entry.  ``alpha``: the residual's low-pass coefficient per control
+    """``{"base": name, "scale": s, "target": t, "alpha": α, "tuning": None | "v1", "shared_axles": bool}``
+    with defaults; ``ValueError`` naming a bad entry.  ``alpha``: the residual's low-pass coefficient per control
     period (time constant ≈ T/α).  ``shared_axles``: one policy per axle, learning from the axle's
     share of the reward (``agents/axle_policy.py``)."""
     cfg = dict(cfg or {})
@@ -69,15 +76,20 @@ def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
     if base not in baselines.NAMES or base == "oracle":
         raise ValueError(f"residual base {base!r}: must be a non-privileged baseline of {list(baselines.NAMES)}")
     scale = float(cfg.get("scale", DEFAULT_SCALE))
-    if not (np.isfinite(scale) and 0.0 < scale <= 2.0):
-        raise ValueError(f"residual scale {scale!r}: must lie in (0, 2]")
+    if not (np.isfinite(scale) and 0.0 < scale <= MAX_SCALE[target]):
+        raise ValueError(f"residual scale {scale!r}: must lie in (0, {MAX_SCALE[target]}] for target {target!r}")
+    from baselines.tune import TUNINGS
+    tuning = cfg.get("tuning")
+    if tuning not in TUNINGS:
+        raise ValueError(f"residual tuning {tuning!r}: must be one of {list(TUNINGS)}")
     alpha = float(cfg.get("alpha", LOWPASS_ALPHA))
     if not (np.isfinite(alpha) and 0.0 < alpha <= 1.0):
         raise ValueError(f"residual alpha {alpha!r}: must lie in (0, 1]")
-    if target == "thresholds" and baselines.controller_of(base) not in THRESHOLD_BASES:
-        raise ValueError(f"residual target 'thresholds' needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
+    if target in THRESHOLD_TARGETS and baselines.controller_of(base) not in THRESHOLD_BASES:
+        raise ValueError(f"residual target {target!r} needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
                          f"got {base!r}")
-    return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha}
+    return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha,
+            "tuning": tuning}
 
 
 def residual_args(cfg: dict[str, Any] | None) -> dict[str, Any]:
@@ -97,11 +109,11 @@ class Residual:
     """Per-copy residual state over a batch; ``observe`` then ``act`` once per control period."""
 
     def __init__(self, env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque",
-                 alpha: float = LOWPASS_ALPHA) -> None:
+                 alpha: float = LOWPASS_ALPHA, tuning: str | None = None) -> None:
         import baselines
-        cfg = check_residual({"base": base, "scale": scale, "target": target, "alpha": alpha})
+        cfg = check_residual({"base": base, "scale": scale, "target": target, "alpha": alpha, "tuning": tuning})
         self.base_name, self.scale, self.target, self.alpha = cfg["base"], cfg["scale"], cfg["target"], cfg["alpha"]
-        self.base = baselines.make(self.base_name, env)
+        self.base = baselines.make(self.base_name, env, tuning=cfg["tuning"])
         # thresholds target: the base's own thresholds, scaled per axle by m = 1 + scale · r
         self.thresholds = {k: getattr(self.base, k) for k in ("threshold", "wear_threshold") if hasattr(self.base, k)}
         self.r: np.ndarray | None = None
@@ -147,7 +159,8 @@ class Residual:
         self.r = (self.r + self.alpha * (u - self.r)).astype(np.float32)
         if self.target == "torque":
             return np.clip(self.b + self.scale * self.r, -1.0, 1.0).astype(np.float32)
-        m = 1.0 + self.scale * self.r.astype(np.float64)
+        r = self.r.astype(np.float64)
+        m = np.exp(self.scale * r) if self.target == "log_thresholds" else 1.0 + self.scale * r
         for k, v in self.thresholds.items():
             setattr(self.base, k, v * m)
         self.b = self._base_action(self._raw, self._start)
@@ -158,9 +171,9 @@ class ResidualVecWrapper(VecEnvWrapper):
     """The residual mode between an SB3 policy and an SB3 VecEnv of LocoTraction-v0."""
 
     def __init__(self, venv, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque",
-                 alpha: float = LOWPASS_ALPHA) -> None:
+                 alpha: float = LOWPASS_ALPHA, tuning: str | None = None) -> None:
         super().__init__(venv, observation_space=observation_space(venv.observation_space))
-        self.residual = Residual(venv, base, scale, target, alpha)
+        self.residual = Residual(venv, base, scale, target, alpha, tuning)
 
     def reset(self):
         self.residual.r = None
@@ -181,10 +194,10 @@ class ResidualEnvWrapper(gym.Wrapper):
     """The residual mode around a single LocoTraction-v0 env (rl_zoo3's ``env_wrapper``)."""
 
     def __init__(self, env: gym.Env, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE,
-                 target: str = "torque", alpha: float = LOWPASS_ALPHA) -> None:
+                 target: str = "torque", alpha: float = LOWPASS_ALPHA, tuning: str | None = None) -> None:
         super().__init__(env)
         self.observation_space = observation_space(env.observation_space)
-        self.residual = Residual(env, base, scale, target, alpha)
+        self.residual = Residual(env, base, scale, target, alpha, tuning)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)

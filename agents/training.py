@@ -21,7 +21,7 @@ DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
 OUTPUT_DEFAULT = "runs/ppo"
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
-                "hyperparams_file", "algo", "frame_stack", "bc")
+                "hyperparams_file", "algo", "frame_stack", "bc", "suite")
 
 
 def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
@@ -57,6 +57,15 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     if args.n_envs is not None:
         cfg["n_envs"] = args.n_envs
     cfg["env_kwargs"] = {**(cfg.get("env_kwargs") or {}), **parse_kv(args.env_kwargs, "--env-kwargs")}
+    if cfg.get("suite") is not None:
+        from agents.suite_env import SUITE_VERSIONS, check_suite
+        cfg["suite"] = check_suite(cfg["suite"])
+        version = SUITE_VERSIONS[cfg["suite"]["version"]]
+        if cfg.get("env_id") not in (None, version):
+            raise ValueError(f"suite {cfg['suite']['version']} runs on {version}, not env_id {cfg['env_id']!r}")
+        cfg["env_id"] = version
+        if "scenario" in cfg["env_kwargs"]:
+            raise ValueError("suite training: the families choose the scenarios; drop env_kwargs scenario")
     resolve_env(cfg)
     cfg["seed"] = args.seed
     for key in ("n_envs", "n_timesteps"):
@@ -109,7 +118,8 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     from agents.wrappers import ActionModeWrapper, check_action_mode
     from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
 
-    check_train_seeds(cfg["seed"], cfg["n_envs"])
+    if not cfg.get("suite"):
+        check_train_seeds(cfg["seed"], cfg["n_envs"])
     env_kwargs = cfg["env_kwargs"]
     norm = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, **(cfg.get("normalize") or {})}
     mode = check_action_mode(cfg.get("action_mode", "absolute"))
@@ -126,12 +136,19 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     else:
         def action_map(v):
             return ActionModeWrapper(v, mode, **obs_kw)
-    venv = SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs)
+    if cfg.get("suite"):  # the suite's families side by side, on their training / tuning seeds
+        from agents.suite_env import suite_vec_env
+        venv = suite_vec_env(cfg["suite"], cfg["n_envs"], "train", env_kwargs, info_keys, action_map, fixed=False)
+        # at least two evaluation episodes per family (a family's scenarios alternate)
+        n_eval = max(n_eval, 2 * len(cfg["suite"]["families"]))
+        eval_env = suite_vec_env(cfg["suite"], n_eval, "tune", env_kwargs, info_keys, action_map, fixed=True)
+    else:
+        venv = action_map(SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs))
+        eval_env = action_map(SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs))
     venv.seed(cfg["seed"])
-    venv = VecMonitor(action_map(venv), str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
+    venv = VecMonitor(venv, str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
     venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
-    eval_env = SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs)
-    eval_env = VecMonitor(action_map(eval_env), str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
+    eval_env = VecMonitor(eval_env, str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm["norm_obs"],
                             clip_obs=norm["clip_obs"])
     return venv, eval_env
@@ -311,7 +328,7 @@ def train(args: argparse.Namespace) -> Path:
     per = venv.num_envs // n_envs  # SB3 agents per env copy: 6 with shared axles (axle-steps), else 1
     callbacks = [DomainMetricsCallback(), *config_callbacks(cfg, per)]
     if args.eval_freq > 0:
-        callbacks.append(EvalCallback(eval_env, n_eval_episodes=args.eval_envs * per,
+        callbacks.append(EvalCallback(eval_env, n_eval_episodes=eval_env.num_envs,
                                       eval_freq=max(1, args.eval_freq // n_envs), log_path=str(out),
                                       best_model_save_path=str(out / "best"), deterministic=True,
                                       verbose=args.verbose))

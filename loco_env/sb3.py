@@ -20,22 +20,29 @@ class SB3VecEnv(VecEnv):
 
     ``info_keys``: the info entries each per-copy dict carries (building them costs time
     at hundreds of copies).  Seeds set by ``seed(s)`` give copy i the seed s + i.
-    ``fixed_seed``: every ``reset()`` re-seeds copy i with fixed_seed + i, so repeated
-    evaluations (``EvalCallback``) meet the same held-out scenarios.
+    ``fixed_seed``: every ``reset()`` re-seeds copy i with fixed_seed + i (or with
+    fixed_seed[i], a sequence of ``num_envs`` seeds), so repeated evaluations
+    (``EvalCallback``) meet the same held-out scenarios.
     """
 
     def __init__(self, num_envs: int = 1, info_keys: Sequence[str] = SB3_INFO_KEYS,
-                 fixed_seed: int | None = None, **env_kwargs: Any) -> None:
+                 fixed_seed: int | Sequence[int] | None = None, **env_kwargs: Any) -> None:
         env_kwargs["autoreset_mode"] = AutoresetMode.SAME_STEP
         self.venv = LocoTractionVectorEnv(num_envs=num_envs, **env_kwargs)
         self.info_keys = tuple(info_keys)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._actions: np.ndarray | None = None
+        if fixed_seed is not None and not isinstance(fixed_seed, (int, np.integer)):
+            fixed_seed = [int(s) for s in fixed_seed]
+            if len(fixed_seed) != num_envs:
+                raise ValueError(f"fixed_seed: {len(fixed_seed)} seeds for {num_envs} copies")
         self.fixed_seed = fixed_seed
 
     def reset(self):
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
-        if self.fixed_seed is not None:
+        if isinstance(self.fixed_seed, list):
+            seeds = list(self.fixed_seed)
+        elif self.fixed_seed is not None:
             seeds = [self.fixed_seed + i for i in range(self.num_envs)]
         opts = self._options[0] if self._options and self._options[0] else None
         obs, _ = self.venv.reset(seed=seeds, options=opts)

@@ -49,6 +49,23 @@ def test_thresholds_target_scales_the_base_thresholds():
     assert np.all(up >= ref.predict(obs)[0] - 1e-6)
 
 
+def test_log_thresholds_target_reaches_a_wide_range_and_uses_the_chosen_tuning():
+    """target log_thresholds: thresholds × exp(scale r); u = 0 is the base with the asked tuning."""
+    venv = LocoTractionVectorEnv(num_envs=2)
+    res = Residual(venv, "wear_pi_retuned", 2.5, "log_thresholds", alpha=1.0, tuning="v1")
+    ref = baselines.make("wear_pi_retuned", venv, tuning="v1")
+    assert ref.threshold != baselines.make("wear_pi_retuned", venv).threshold  # the two tunings differ
+    obs, _ = venv.reset(seed=[5, 6], options={"scenario": "thesis_low_speed"})
+    res.observe(obs, None)
+    np.testing.assert_array_equal(res.act(np.zeros((2, 6))), ref.predict(obs, episode_start=np.ones(2, bool))[0])
+    res.observe(obs, None)
+    res.act(np.array([[1, -1, 0.5, 0, 1, -1]] * 2, np.float32))
+    m = np.exp(2.5 * np.array([1, -1, 0.5, 0, 1, -1]))
+    np.testing.assert_allclose(res.base.threshold, ref.threshold * m[None].repeat(2, 0), rtol=1e-6)
+    np.testing.assert_allclose(res.base.wear_threshold, ref.wear_threshold * m[None].repeat(2, 0), rtol=1e-6)
+    assert m.max() * ref.threshold > 0.26 and m.min() * ref.threshold < 0.012  # crawl optimum and low-adhesion one
+
+
 @pytest.mark.parametrize("alpha", [None, 0.1])
 def test_residual_is_low_passed_and_scaled(alpha):
     """r_k = r_{k-1} + α (u_k − r_{k-1}), α the config's ``alpha`` (default LOWPASS_ALPHA)."""
@@ -71,7 +88,10 @@ def test_residual_is_low_passed_and_scaled(alpha):
                                         ({"scale": 0.0}, "scale"), ({"scale": float("nan")}, "scale"),
                                         ({"gain": 1}, "gain"), ({"target": "speed"}, "target"),
                                         ({"target": "thresholds", "base": "fuzzy"}, "fuzzy"),
-                                        ({"alpha": 0.0}, "alpha"), ({"alpha": 1.5}, "alpha")])
+                                        ({"alpha": 0.0}, "alpha"), ({"alpha": 1.5}, "alpha"),
+                                        ({"scale": 2.5}, "scale"), ({"scale": 4.5, "target": "log_thresholds"}, "4.5"),
+                                        ({"target": "log_thresholds", "base": "mat_pno"}, "mat_pno"),
+                                        ({"tuning": "v9"}, "v9")])
 def test_bad_residual_settings_raise(cfg, match):
     with pytest.raises(ValueError, match=match):
         check_residual(cfg)
