@@ -95,8 +95,9 @@ class LocoTractionEnv(gym.Env):
     ``gymnasium.make("LocoTraction-v1", control_period=0.01, wear_weight=0.2,
     reward_mode="scalar", scenario="random", sensors=None, privileged=False,
     power_density_estimate=True, params=None, episode_duration=20.0, drive=None,
-    parameter_set="realistic", render_mode=None)`` (``LocoTraction-v0``: the same with
-    ``parameter_set=None``, i.e. Table 1's locomotive)
+    parameter_set="realistic", integrator=None, render_mode=None)`` (``LocoTraction-v0``: the same
+    with ``parameter_set=None``, i.e. Table 1's locomotive; ``LocoTraction-v2``: with
+    ``integrator="trbdf2"``)
     — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
     takes the same); ``scenario``: default when reset gives none; ``params``: a
     ``ModelParams``; ``episode_duration``: seconds over which random patches are placed (the
@@ -106,13 +107,22 @@ class LocoTractionEnv(gym.Env):
     (switching-level DTC, for validation), ``"dc"`` (separately excited DC motors); docs/model.md §8;
     ``parameter_set``: the locomotive's suspension and geometry, one of ``params.PARAMETER_SETS`` —
     ``"table1"`` (Table 1 as printed), ``"modal"``, ``"realistic"``, ``"htc_truck"``
-    (docs/parameter_sets.md); with a ``params`` whose locomotive is customised, pass ``parameter_set=None``.
+    (docs/parameter_sets.md); with a ``params`` whose locomotive is customised, pass ``parameter_set=None``;
+    ``integrator``: the kernel's slip stage, ``"implicit_euler"`` (first order, 0.5 ms substeps) or
+    ``"trbdf2"`` (second order, 1 ms substeps; ``params.INTEGRATORS``, docs/model.md §6).
     The detailed drives add per-axle ``motor_current`` (A), ``motor_flux`` (V·s),
     ``electrical_power`` (W, mean over the period) and ``motor_efficiency`` to ``info``; the
     observations are the same for every drive.  ``env.unwrapped.physics`` is the
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
+    * v2: v1 with the second-order split step (``integrator="trbdf2"``: a TR-BDF2 slip stage with the
+      stiff stage outside the exact linear flow, the envelope torque at the substep's mid spin) at
+      1 ms substeps instead of implicit Euler at 0.5 ms.  The same model; the trajectories differ
+      from v1's by its discretisation error (≤ 1 % in creep, axle force and speed against the SciPy
+      reference on every accuracy case, where v1's 0.5 ms reaches 1.5 % in creep on oil at 1 km/h;
+      ``python -m loco_env.tools.order``, docs/validation/order.md).  The suite v1 benchmark, the
+      reference and the shipped agents stay on v1.
     * v1: the primary suspension fitted to the bogie-pitch eigenvalue of Papers C/D
       (−1.7 ± 20.8i: 3.31 Hz, ζ = 0.081; ``parameter_set="realistic"``: 4.778 MN/m and
       37.37 kN·s/m per axle instead of Table 1's literal 89 MN/m and 10 kN·s/m, whose bogie pitch

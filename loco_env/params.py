@@ -531,6 +531,15 @@ THESIS_CONTROL_PERIOD = 1e-3
 models sample at 1 ms; §4.1.3), s: the ``--thesis-timing`` runs and the thesis-claim tests."""
 
 
+INTEGRATORS = ("implicit_euler", "trbdf2")
+"""Slip stage of the kernel's split step (docs/model.md §6): 'implicit_euler' (first order; v0, v1)
+or 'trbdf2' (TR-BDF2, second order and L-stable)."""
+DEFAULT_SUBSTEP = {"implicit_euler": 0.5e-3, "trbdf2": 1e-3}
+"""Each integrator's default substep, s: the largest that keeps the creep, axle-force and speed error
+within 1 % of the SciPy reference on every accuracy case (docs/model.md §6,
+``python -m loco_env.tools.order``)."""
+
+
 @dataclass(frozen=True)
 class ModelParams:
     """Everything the simulator needs, grouped."""
@@ -540,10 +549,14 @@ class ModelParams:
     drive: DriveParams = field(default_factory=DriveParams)
     train: TrainParams = field(default_factory=TrainParams)
     wear: WearParams = field(default_factory=WearParams)
-    substep: float = 0.5e-3
+    substep: float = DEFAULT_SUBSTEP["implicit_euler"]
     """Internal integration step, s (see docs/model.md for the error study)."""
+    integrator: str = "implicit_euler"
+    """Slip stage of the split step (``INTEGRATORS``)."""
 
     def __post_init__(self) -> None:
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(f"ModelParams.integrator {self.integrator!r}: must be one of {list(INTEGRATORS)}")
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 from gymnasium import spaces
 
-from .params import DEFAULT_CONTROL_PERIOD, DRIVE_KINDS, LocomotiveParams, ModelParams
+from .params import DEFAULT_CONTROL_PERIOD, DEFAULT_SUBSTEP, DRIVE_KINDS, INTEGRATORS, LocomotiveParams, ModelParams
 from .physics.layout import (N_OUT, OUT_CREEP, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL, OUT_POSITION,
                              OUT_MOTOR_CURRENT, OUT_MOTOR_EFFICIENCY, OUT_MOTOR_FLUX, OUT_MOTOR_POWER,
                              OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA)
@@ -79,7 +79,19 @@ class TaskConfig:
     ``params.loco`` (None: keep it).  ``LocoTraction-v1`` registers 'realistic'.  With a ``params``
     whose locomotive is neither Table 1's nor the named set's, pass ``parameter_set=None``."""
 
+    integrator: str | None = None
+    """Slip stage of the kernel's split step (``params.INTEGRATORS``); sets ``params.integrator`` and,
+    where ``params.substep`` is the old integrator's default, that integrator's default substep
+    (``params.DEFAULT_SUBSTEP``; None: keep both).  ``LocoTraction-v2`` registers 'trbdf2'."""
+
     def __post_init__(self) -> None:
+        if self.integrator is not None:
+            if self.integrator not in INTEGRATORS:
+                raise ValueError(f"integrator={self.integrator!r} is not an integrator; choose one of {INTEGRATORS}")
+            p = self.params
+            h = DEFAULT_SUBSTEP[self.integrator] if p.substep == DEFAULT_SUBSTEP[p.integrator] else p.substep
+            object.__setattr__(self, "params", replace(p, integrator=self.integrator, substep=h))
+            object.__setattr__(self, "integrator", None)  # one home: params.integrator
         if self.parameter_set is not None:
             loco = LocomotiveParams.preset(self.parameter_set)  # ValueError for an unknown name
             if self.params.loco not in (LocomotiveParams(), loco):

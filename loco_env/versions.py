@@ -13,6 +13,8 @@ VERSIONS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "LocoTraction-v0": MappingProxyType({}),
     # v1: the primary suspension fitted to Papers C/D's bogie-pitch eigenvalue (params.PARAMETER_SETS).
     "LocoTraction-v1": MappingProxyType({"parameter_set": "realistic"}),
+    # v2: v1 with the second-order split step (TR-BDF2 slip stage, its default substep; issue 31).
+    "LocoTraction-v2": MappingProxyType({"parameter_set": "realistic", "integrator": "trbdf2"}),
 })
 """Registered id → the env keyword arguments that make it (on top of ``task.DEFAULTS``)."""
 

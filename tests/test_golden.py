@@ -34,7 +34,9 @@ from loco_env.tools import golden
 def test_every_case_is_stored_and_small():
     files = sorted(p.name for p in golden.GOLDEN_DIR.glob("*.npz"))
     assert files == sorted(f"{c.name}.npz" for c in golden.CASES)
-    assert sum(p.stat().st_size for p in golden.GOLDEN_DIR.glob("*.npz")) < 1.5e6
+    # ≈ 1.3 MB for v0 and ≈ 0.2 MB for each later version (its two pinned cases)
+    from loco_env.versions import VERSIONS
+    assert sum(p.stat().st_size for p in golden.GOLDEN_DIR.glob("*.npz")) < 1.3e6 + 0.2e6 * (len(VERSIONS) - 1)
     # the set covers every thesis scenario, random ones, both env kinds, sensors on/off, both drive settings
     cases = golden.CASES
     assert set(golden.THESIS) <= {c.scenario for c in cases}

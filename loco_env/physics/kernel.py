@@ -17,6 +17,15 @@ Method (docs/model.md §6): Strang splitting with substep h,
     ρ: ``motor_reaction``), by Newton's method (diagonal + rank-one Jacobian,
     Sherman–Morrison), which removes the stiff spin/creep time scale (up to
     ~10⁴ s⁻¹ at 1 km/h).  Creep uses the bogie contact speed V_b frozen over h.
+    That slip stage is implicit Euler (``integrator`` 'implicit_euler': first order).  With
+    'trbdf2' it is TR-BDF2 (γ = 2 − √2; Bank et al. 1985, Hosea & Shampine 1996): a trapezoidal
+    stage to t + γh, then a BDF2 stage to t + h, each solved by the same Newton iteration,
+        w_γ = w + (γh/2)(f(w) + f(w_γ)),
+        w⁺ = (w_γ − (1−γ)² w)/(γ(2−γ)) + h (1−γ)/(2−γ) f(w⁺),
+    i.e. w⁺ = w + h f̄ with the mean force F̄ = (F(w) + F(w_γ))/(2(2−γ)) + (1−γ)/(2−γ) F(w⁺), which
+    the bogie and spin impulses then apply (so they reproduce w⁺ exactly); wear integrates with
+    the same weights.  Second order and L-stable: with the exact flow Φ around it, the whole
+    Strang step is second order.
 Work accumulators use mid-step velocities, so the discrete energy balance closes.
 """
 from __future__ import annotations
@@ -36,17 +45,22 @@ from .layout import (AFTER_ENERGY, AFTER_MASS_LOSS, AFTER_MOTOR, AFTER_MOTOR_ENE
                      OUT_MU0, OUT_NORMAL, OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE,
                      OUT_WEAR_INDEX, P_AREA, P_CR, P_ENERGY, P_F0, P_FADE, P_FB, P_GRADE_LOCO, P_GRADE_TRAIN, P_H,
                      P_HERTZ, P_IB, P_IW, P_IXRES_LOCO, P_IXRES_TRAIN, P_KMILD, P_KR, P_KSEV, P_LBH, P_MBX, P_MW,
-                     P_N0, P_N_DOF, P_OFFSET, P_PB, P_PHI, P_PMAX, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU,
+                     P_N0, P_N_DOF, P_OFFSET, P_PB, P_PHI, P_PMAX, P_INTEGRATOR, P_QC, P_QREF, P_RHO, P_RL0, P_RW, P_STIFF, P_TAU,
                      P_VFLOOR, P_VMAX, P_VMIN, P_VRAMP)
 from .blocks import Blocks
 from .multibody import AXLE_STRIDE, BODY_X, BOGIE_STRIDE, BOGIE_THETA0, BOGIE_X0, SPIN0, WHEEL_Z0
 
 NEWTON_ITERATIONS = 4  # at most; fewer once an iteration moves no slip (same result, bit for bit)
+TRBDF2_NEWTON_ITERATIONS = 3  # at most, per TR-BDF2 stage (each starts near its root: the step start, the extrapolated stage)
+TRBDF2_GAMMA = 2.0 - math.sqrt(2.0)  # the stage fraction that makes TR-BDF2 L-stable with one Jacobian form
 # Scratch of one impulse step: per-bogie vectors of 3 (floats), segment indices (ints).
 SCRATCH = Blocks(("w0", 3, "m/s"), ("wn", 3, "m/s"), ("fz", 3, "N"), ("dz", 3, "N·s/m"), ("yy", 3, "m/s"),
                  ("qw", 3, "N"), ("nl", 3, "N"), ("st", 3, "contact stiffness"), ("ar", 3, "mm²"), ("lam", 3, "-"),
-                 ("tenv", 6, "N·m: envelope torques"))
-(S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM, S_TENV) = SCRATCH.offsets()
+                 ("tenv", 6, "N·m: envelope torques"), ("cc", 3, "m/s: a stage's known part"),
+                 ("wg", 3, "m/s: TR-BDF2 stage slip"), ("f0", 3, "N"), ("fg", 3, "N"), ("fb", 3, "N: mean force"),
+                 ("rt", 3, "kg/s: mean wear rate"))
+(S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM, S_TENV, S_CC, S_WG, S_F0, S_FG, S_FB,
+ S_RT) = SCRATCH.offsets()
 N_SCRATCH = SCRATCH.size
 
 
@@ -130,13 +144,22 @@ def _flow(x, n, phi, iflex, buf):
             x[n + iflex[a - nf]] = acc
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _envelope_command(omega, comp, notch, P, phi):
+    """(envelope torque, commanded torque clip(envelope + comp) within [min(env, 0), max(env, 0)]) of one
+    axle at spin ω (rad/s), N·m at the axle."""
+    rw = P[P_RW]
+    env = tractive_envelope(omega * rw, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
+                            P[P_VRAMP], P[P_VFLOOR], phi) * rw / 6.0
+    return env, min(max(env + comp, min(env, 0.0)), max(env, 0.0))
+
+
 @njit(cache=True, error_model="numpy")
 def _drive_torques(x, n, comp, notch, P, tq, tenv):
     """Axle torques of this substep from the command clip(envelope + compensation): a first-order
     lag (τ = 0: the command itself) for the 'envelope' drive, else the mean torque of each motor
     over the substep (``motors.motor_substep``) tracking the command."""
     h = P[P_H]
-    rw = P[P_RW]
     phi = P[P_PHI:P_PHI + 9]
     kind = int(P[P_DRIVE])
     alpha = 1.0 if P[P_TAU] <= 0.0 else 1.0 - math.exp(-h / P[P_TAU])
@@ -144,12 +167,8 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
     D = P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS]
     for j in range(6):
         omega = x[n + SPIN0 + AXLE_STRIDE * j]
-        env = tractive_envelope(omega * rw, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
-                                P[P_VRAMP], P[P_VFLOOR], phi) * rw / 6.0
+        env, cmd = _envelope_command(omega, comp[j], notch, P, phi)
         tenv[j] = env
-        lo = min(env, 0.0)
-        hi = max(env, 0.0)
-        cmd = min(max(env + comp[j], lo), hi)
         if kind == DRIVE_ENVELOPE:
             tq[j] += alpha * (cmd - tq[j])
             continue
@@ -234,6 +253,136 @@ def _report_axle(x, n, j, P, out, f, nl, w_new, ve, area, scale, torque, envelop
         out[OUT_MOTOR_FLUX, j] = 0.0
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _stage_newton(wn, cc, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, iterations):
+    """Solve w = c − a F(w) − β ΣF(w) for one bogie's three slips (a = s r²/I, β = s (1/m_b + L²/I_b),
+    s the stage's step) by at most ``iterations`` Newton steps from ``wn``, in place; leaves F(w),
+    dF/dw in fz, dz.  J = diag(1 + a d_i) + β 1 dᵀ, solved by Sherman–Morrison.  A step that moves no
+    slip has reached the fixed point (every later one would repeat it exactly): stop there."""
+    for it in range(iterations):
+        sum_f = 0.0
+        for i in range(3):
+            fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+            sum_f += fz[i]
+        d_y = 0.0
+        d_z = 0.0
+        for i in range(3):
+            dd = max(1.0 + a_spin * dz[i], 1e-6)
+            yy[i] = -(wn[i] - (cc[i] - a_spin * fz[i] - beta * sum_f)) / dd
+            d_y += dz[i] * yy[i]
+            d_z += dz[i] * beta / dd
+        corr = d_y / (1.0 + d_z)
+        moved = False
+        for i in range(3):
+            w_next = wn[i] + (yy[i] - beta / max(1.0 + a_spin * dz[i], 1e-6) * corr)
+            moved |= w_next != wn[i]
+            wn[i] = w_next
+        if not moved:
+            return
+    for i in range(3):
+        fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _wheel_wear_rate(f, w, area, P, scale):
+    """Mass-loss rate of one axle (two wheels) at axle force f (N) and slip w (m/s), kg/s."""
+    return 2.0 * mass_loss_rate(abs(0.5 * f * w), area, P[P_QC], P[P_KMILD], P[P_KSEV], scale)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0, wn, fz,
+                  dz, yy, cc, wg, f0, fg, fb, rt):
+    """TR-BDF2 slip stage of bogie k over h (module docstring): end slips in wn, end forces F(w⁺) in fz,
+    the mean force F̄ in fb and the mean wear rate in rt; with ``midpoint_torque`` (the envelope drive
+    without lag) the axle torques of the substep in tq (and their envelopes in tenv).  The creep's speed V_b moves with the bogie's
+    impulse, dV_b/dt = b ΣF + ρ L ΣT / I_b (b = 1/m_b + L²/I_b); each stage takes it at its own time
+    from the forces already known (an O(h²) predictor, enough for second order)."""
+    h = P[P_H]
+    rw = P[P_RW]
+    g = TRBDF2_GAMMA
+    a1 = rw * rw / P[P_IW]
+    b1 = 1.0 / P[P_MBX] + P[P_LBH] * P[P_LBH] / P[P_IB]
+    sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
+    reaction = P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
+    vmin = P[P_VMIN]
+    ve = max(abs(vb), vmin)
+    sum_f0 = 0.0
+    for i in range(3):
+        f0[i], dz[i] = _axle_force(w0[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+        sum_f0 += f0[i]
+    if midpoint_torque:
+        # the envelope drive at the substep's mid spin ω + (h/2)(T − r F)/I (an O(h²) predictor): the
+        # envelope falls with the wheel's speed (constant power), so a start-of-step torque is first order
+        sum_t = 0.0
+        for i in range(3):
+            j = 3 * k + i
+            om = x[n + SPIN0 + AXLE_STRIDE * j]
+            tenv[j], tq[j] = _envelope_command(om + 0.5 * h * (tq[j] - rw * f0[i]) / P[P_IW], comp[j], notch, P,
+                                               P[P_PHI:P_PHI + 9])
+            sum_t += tq[j]
+        reaction = P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
+    ve = max(abs(vb + g * h * (b1 * sum_f0 + reaction)), vmin)
+    s1 = 0.5 * g * h
+    for i in range(3):
+        drive = rw * tq[3 * k + i] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]  # r T/I − ρ L ΣT/I_b
+        cc[i] = w0[i] + g * h * drive - s1 * (a1 * f0[i] + b1 * sum_f0)
+        wn[i] = w0[i]
+    _stage_newton(wn, cc, s1 * a1, s1 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
+    d = (1.0 - g) / (2.0 - g)
+    s2 = d * h
+    ve = max(abs(vb + h * (b1 * (fz[0] + fz[1] + fz[2]) + reaction)), vmin)
+    for i in range(3):
+        j = 3 * k + i
+        drive = rw * tq[j] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
+        wg[i] = wn[i]
+        fg[i] = fz[i]
+        cc[i] = (wg[i] - (1.0 - g) * (1.0 - g) * w0[i]) / (g * (2.0 - g)) + s2 * drive
+        wn[i] = w0[i] + (wg[i] - w0[i]) / g  # linear extrapolation of the first stage
+    _stage_newton(wn, cc, s2 * a1, s2 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
+    bw = 0.5 / (2.0 - g)
+    for i in range(3):
+        fb[i] = bw * (f0[i] + fg[i]) + d * fz[i]
+        scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
+        rt[i] = (bw * (_wheel_wear_rate(f0[i], w0[i], ar[i], P, scale) + _wheel_wear_rate(fg[i], wg[i], ar[i], P, scale))
+                 + d * _wheel_wear_rate(fz[i], wn[i], ar[i], P, scale))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, w0, rt, mean_rate, energy, mass_loss, out, report, nl, ve, ar, fend,
+                    tenv, fpar, ilo, ihi, lam):
+    """Bogie k's impulses over h from the axle forces ``fi`` (N): bogie surge and pitch, wheelset spins;
+    motor and creep work at mid-step velocities; wear from ``rt`` (``mean_rate``) or from |F w_mid|;
+    with ``report`` the end-of-step quantities (force ``fend``) to ``out``."""
+    rw = P[P_RW]
+    iw = P[P_IW]
+    ib = P[P_IB]
+    lbh = P[P_LBH]
+    rho = P[P_RHO]
+    ixb = BOGIE_X0 + BOGIE_STRIDE * k
+    itb = BOGIE_THETA0 + BOGIE_STRIDE * k
+    sum_f = fi[0] + fi[1] + fi[2]
+    td_old = x[n + itb]
+    x[n + ixb] += h * sum_f / P[P_MBX]
+    x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
+    vb_new = x[n + ixb] + lbh * x[n + itb]
+    for i in range(3):
+        j = 3 * k + i
+        isp = n + SPIN0 + AXLE_STRIDE * j
+        om_old = x[isp]
+        x[isp] += h * (tq[j] - rw * fi[i]) / iw
+        w_new = x[isp] * rw - vb_new
+        w_mid = 0.5 * (w0[i] + w_new)
+        energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
+        energy[E_CREEP] += fi[i] * h * w_mid
+        # Wear per wheel: frictional power |F w|, density over pi a b.
+        scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
+        rate = rt[i] if mean_rate else _wheel_wear_rate(fi[i], w_mid, ar[i], P, scale)
+        mass_loss[j] += rate * h
+        if report:  # the creep at the step's end speed where the step is second order (mean_rate)
+            _report_axle(x, n, j, P, out, fend[i], nl[i], w_new, max(abs(vb_new), P[P_VMIN]) if mean_rate else ve,
+                         ar[i], scale, tq[j], tenv[j], fpar, ilo[i], ihi[i], lam[i])
+
+
 @njit(cache=True, error_model="numpy")
 def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
     """Impulse step B(h): drive, implicit creep, resistance, grade, wheel lift.
@@ -269,6 +418,14 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
     lam = sc[S_LAM:S_LAM + 3]
     ilo = isc[0:3]
     ihi = isc[3:6]
+    trbdf2 = P[P_INTEGRATOR] > 0.0
+    midpoint_torque = trbdf2 and int(P[P_DRIVE]) == DRIVE_ENVELOPE and P[P_TAU] <= 0.0
+    cc = sc[S_CC:S_CC + 3]
+    wg = sc[S_WG:S_WG + 3]
+    f0 = sc[S_F0:S_F0 + 3]
+    fg = sc[S_FG:S_FG + 3]
+    fb = sc[S_FB:S_FB + 3]
+    rt = sc[S_RT:S_RT + 3]
     for k in range(2):
         ixb = BOGIE_X0 + BOGIE_STRIDE * k
         itb = BOGIE_THETA0 + BOGIE_STRIDE * k
@@ -276,62 +433,17 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
         _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        # Newton on the three new slip velocities of this bogie:
-        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
-        # moves no slip has reached the fixed point: every later one would repeat it exactly.
-        settled = False
-        for it in range(NEWTON_ITERATIONS):
-            sum_f = 0.0
+        if trbdf2:  # second-order slip stage (its own Newton stages, the envelope torque at mid spin)
+            _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0,
+                          wn, fz, dz, yy, cc, wg, f0, fg, fb, rt)
+            sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
+        else:  # implicit Euler: w⁺ = c − a F(w⁺) − β ΣF(w⁺), c = w + h (r T/I − ρ L ΣT/I_b)
             for i in range(3):
-                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-                sum_f += fz[i]
-            d_y = 0.0
-            d_z = 0.0
-            for i in range(3):
-                j = 3 * k + i
-                wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
-                res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
-                dd = max(1.0 + a_spin * dz[i], 1e-6)
-                yy[i] = -res / dd
-                d_y += dz[i] * yy[i]
-                d_z += dz[i] * beta / dd
-            corr = d_y / (1.0 + d_z)
-            settled = True
-            for i in range(3):
-                dd = max(1.0 + a_spin * dz[i], 1e-6)
-                w_next = wn[i] + (yy[i] - beta / dd * corr)
-                if w_next != wn[i]:
-                    settled = False
-                wn[i] = w_next
-            if settled:
-                break
-        # Forces at the converged slips (already known if Newton settled), then the impulses.
-        if not settled:
-            sum_f = 0.0
-            for i in range(3):
-                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-                sum_f += fz[i]
-        td_old = x[n + itb]
-        x[n + ixb] += h * sum_f / mbx
-        x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
-        vb_new = x[n + ixb] + lbh * x[n + itb]
-        for i in range(3):
-            j = 3 * k + i
-            isp = n + SPIN0 + AXLE_STRIDE * j
-            om_old = x[isp]
-            x[isp] += h * (tq[j] - rw * fz[i]) / iw
-            w_new = x[isp] * rw - vb_new
-            w_mid = 0.5 * (w0[i] + w_new)
-            energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
-            energy[E_CREEP] += fz[i] * h * w_mid
-            # Wear per wheel: frictional power |F w|, density over pi a b.
-            pw = abs(0.5 * fz[i] * w_mid)
-            scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
-            rate = 2.0 * mass_loss_rate(pw, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
-            mass_loss[j] += rate * h
-            if report:
-                _report_axle(x, n, j, P, out, fz[i], nl[i], w_new, ve, ar[i], scale, tq[j], tenv[j], fpar,
-                             ilo[i], ihi[i], lam[i])
+                cc[i] = w0[i] + h * rw * tq[3 * k + i] / iw - h * rho * lbh * sum_t / ib
+            _stage_newton(wn, cc, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, NEWTON_ITERATIONS)
+        # the impulses of the forces F(w⁺) (implicit Euler) or F̄ (TR-BDF2)
+        _apply_impulses(x, n, k, P, h, tq, sum_t, fb if trbdf2 else fz, w0, rt, trbdf2, energy, mass_loss, out, report,
+                        nl, ve, ar, fz, tenv, fpar, ilo, ihi, lam)
     _resistance_and_grade(x, n, P, mdiag, h, energy)
     _wheel_lift(x, n, P, h, energy)
 
@@ -345,6 +457,37 @@ def _trigger_coordinate(x, n, ftrig, t):
         x[i] = max(x[i], x[n + BODY_X])
         return x[i]
     return t
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_b_outside(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out, buf, sc, isc, track):
+    """One control period of the second-order step with the stiff slip stage outside:
+        B(h/2) · [Φ(h) · B(h)]^(n−1) · Φ(h) · B(h/2)
+    (B: ``_impulse`` with the TR-BDF2 slip stage).  The creep relaxes within a fraction of a
+    substep, so its state must end on its slow manifold: with the flow last, Φ(h/2)'s spring
+    impulse on the bogie moves the slip off it by O(h), a first-order error in the reported creep
+    and force (order reduction of splitting with a stiff part; measured on dry rail at 10 km/h,
+    notch 8: 6 % axle-force error at 2.5 ms with Φ outside, python -m loco_env.tools.order)."""
+    P = model.P
+    mats = model.mats
+    mdiag = model.mdiag
+    iflex = model.iflex
+    n = int(P[P_N_DOF])
+    h = P[P_H]
+    half = P.copy()
+    half[P_H] = 0.5 * h
+    energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
+    t0 = x[2 * n + AFTER_TIME]
+    for it in range(n_sub + 1):
+        if it > 0:
+            e0 = _mech_energy(x, n, mats, mdiag, iflex) if track else 0.0
+            _flow(x, n, mats[0], iflex, buf)
+            if track:
+                energy[E_DAMPER] += e0 - _mech_energy(x, n, mats, mdiag, iflex)
+        coord = _trigger_coordinate(x, n, ftrig, t0 + max(it * h - 0.5 * h, 0.0))
+        Q = half if it == 0 or it == n_sub else P
+        _impulse(x, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)
+    x[2 * n + AFTER_TIME] += n_sub * h
 
 
 @njit(cache=True, error_model="numpy")
@@ -369,6 +512,11 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out):
     kind = int(P[P_DRIVE])
     me = x[2 * n + AFTER_MOTOR_ENERGY:2 * n + AFTER_MOTOR_ENERGY + 6 * N_MOTOR_ENERGY]
     me0 = me.copy() if kind else me[:0]
+    if P[P_INTEGRATOR] > 0.0:
+        _advance_b_outside(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out, buf, sc, isc, track)
+        if kind:
+            _motor_report(me, me0, n_sub * P[P_H], out)
+        return
     _flow(x, n, mats[1], iflex, buf)
     for it in range(n_sub):
         if track:
@@ -421,12 +569,17 @@ def advance_parallel(X, comp, notch, n_sub, model, track, out):
 
 
 @njit(cache=True, error_model="numpy")
-def observe_row(x, notch, model, fpos, fpar, ftrans, ftrig, out):
-    """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length)."""
+def _report_at(x, n, comp, notch, model, fpos, fpar, ftrans, ftrig, out):
+    """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length on a copy)."""
     y = x.copy()
     Q = model.P.copy()
     Q[P_H] = 1e-12
-    n = int(Q[P_N_DOF])
     coord = _trigger_coordinate(y, n, ftrig, y[2 * n + AFTER_TIME])
-    _impulse(y, n, np.zeros(6), notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, np.empty(N_SCRATCH),
+    _impulse(y, n, comp, notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, np.empty(N_SCRATCH),
              np.empty(6, np.int64), out, True)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_row(x, notch, model, fpos, fpar, ftrans, ftrig, out):
+    """Per-axle outputs at state ``x`` without moving it (an impulse of negligible length)."""
+    _report_at(x, int(model.P[P_N_DOF]), np.zeros(6), notch, model, fpos, fpar, ftrans, ftrig, out)

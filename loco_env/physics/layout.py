@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..params import DRIVE_KINDS, GRAVITY, ModelParams
+from ..params import DRIVE_KINDS, GRAVITY, INTEGRATORS, ModelParams
 from .blocks import Blocks
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
@@ -57,14 +57,14 @@ PARAMS = Blocks(
     ("ixres_loco", 1, "DOF index"), ("ixres_train", 1, "DOF index"), ("rl0", 1, "N"), ("rl1", 1, "N·s/m"),
     ("rl2", 1, "N·s²/m²"), ("rt0", 1, "N"), ("rt1", 1, "N·s/m"), ("rt2", 1, "N·s²/m²"), ("grade_loco", 1, "N"),
     ("grade_train", 1, "N"), ("qc", 1, "W/mm²"), ("kmild", 1, "wear"), ("ksev", 1, "wear"), ("h", 1, "s"),
-    ("energy", 1, "0/1"), ("n_dof", 1, "-"),
+    ("integrator", 1, "params.INTEGRATORS index"), ("energy", 1, "0/1"), ("n_dof", 1, "-"),
     ("n0", 6, "N: static axle loads"), ("offset", 6, "m: axle distances behind the leading axle"),
     ("phi", 9, "-: notch power fractions"), ("drive", 1, "motors.DRIVE_*"), ("gear", 1, "axle-to-rotor ratio"),
     ("motor", N_MOTOR_PARAMS, "motors.pack_motor"))
 (P_RW, P_IW, P_MBX, P_IB, P_LBH, P_RHO, P_KR, P_CR, P_MW, P_STIFF, P_HERTZ, P_QREF, P_AREA,
  P_VMIN, P_F0, P_PMAX, P_VMAX, P_FADE, P_FB, P_PB, P_VRAMP, P_VFLOOR, P_TAU,
  P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, P_RL1, P_RL2, P_RT0, P_RT1, P_RT2, P_GRADE_LOCO, P_GRADE_TRAIN,
- P_QC, P_KMILD, P_KSEV, P_H, P_ENERGY, P_N_DOF, P_N0, P_OFFSET, P_PHI, P_DRIVE, P_GEAR, P_MOTOR) = PARAMS.offsets()
+ P_QC, P_KMILD, P_KSEV, P_H, P_INTEGRATOR, P_ENERGY, P_N_DOF, P_N0, P_OFFSET, P_PHI, P_DRIVE, P_GEAR, P_MOTOR) = PARAMS.offsets()
 N_PARAMS = PARAMS.size
 
 
@@ -193,6 +193,7 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_GRADE_TRAIN] = tr.mass * GRAVITY * sin_g
     P[P_QC], P[P_KMILD], P[P_KSEV] = we.type3_power_density, we.k0_mild, we.k0_severe
     P[P_H] = p.substep
+    P[P_INTEGRATOR] = INTEGRATORS.index(p.integrator)
     P[P_N_DOF] = n
     P[P_N0:P_N0 + 6] = n0
     P[P_OFFSET:P_OFFSET + 6] = lo.axle_offsets()

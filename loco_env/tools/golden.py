@@ -102,6 +102,10 @@ CASES: tuple[Case, ...] = (
     Case("v1_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
          options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v1"),
     Case("v1_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v1"),
+    # LocoTraction-v2 (recorded 2026-12-18 when it was published): the second-order split step
+    Case("v2_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
+         options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v2"),
+    Case("v2_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v2"),
 )
 
 

@@ -85,11 +85,12 @@ def kernel_table(substeps: list[float], reference: bool, repeats: int = 5) -> li
     return lines
 
 
-def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None) -> float:
-    """Env steps per wall second of ``gymnasium.make("LocoTraction-v0")``; random actions,
+def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
+                    env_id: str = "LocoTraction-v0") -> float:
+    """Env steps per wall second of ``gymnasium.make(env_id)``; random actions,
     or those of the baseline ``policy`` (its predict time included)."""
     import gymnasium as gym
-    env = gym.make("LocoTraction-v0")
+    env = gym.make(env_id)
     ctrl = None
     if policy is not None:
         import baselines
@@ -108,10 +109,10 @@ def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None)
     return steps / (time.perf_counter() - t0)
 
 
-def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0) -> float:
+def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0") -> float:
     """Env steps (copies × steps) per wall second of the native vector env, random actions."""
     import gymnasium as gym
-    venv = gym.make_vec("LocoTraction-v0", num_envs=num_envs)
+    venv = gym.make_vec(env_id, num_envs=num_envs)
     venv.reset(seed=seed)
     rng = np.random.default_rng(seed)
     n = max(env_steps // num_envs, 20)
@@ -125,25 +126,61 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0) -> flo
     return n * num_envs / (time.perf_counter() - t0)
 
 
-def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int) -> list[str]:
+def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
+              env_ids: tuple[str, ...] = ("LocoTraction-v0",)) -> list[str]:
     import numba
     dt = DEFAULTS.control_period
     lines = [f"Env, random scenarios (seed 0), after warm-up (targets: single ≥ {TARGETS['single']:,}, vector ≥ "
-             f"{TARGETS['vector']:,} env-steps/s)", "", "| env | actions | numba threads | steps/s | real-time factor |",
-             "|---|---|---|---|---|"]
-    for pol in (None, "pi_creep"):
-        r = single_env_rate(steps, policy=pol)
-        lines.append(f"| single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} | {r:,.0f} "
-                     f"| {r * dt:,.0f} |")
+             f"{TARGETS['vector']:,} env-steps/s)", "", "| version | env | actions | numba threads | steps/s | real-time factor |",
+             "|---|---|---|---|---|---|"]
     default = numba.get_num_threads()
-    for t in threads:
-        if t > numba.config.NUMBA_NUM_THREADS:
-            continue
-        numba.set_num_threads(t)
-        for n in copies:
-            r = vector_env_rate(n, env_steps=steps * 10)
-            lines.append(f"| vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
-    numba.set_num_threads(default)
+    for env_id in env_ids:
+        v = env_id.split("-")[-1]
+        for pol in (None, "pi_creep"):
+            r = single_env_rate(steps, policy=pol, env_id=env_id)
+            lines.append(f"| {v} | single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} | {r:,.0f} "
+                         f"| {r * dt:,.0f} |")
+        for t in threads:
+            if t > numba.config.NUMBA_NUM_THREADS:
+                continue
+            numba.set_num_threads(t)
+            for n in copies:
+                r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id)
+                lines.append(f"| {v} | vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
+        numba.set_num_threads(default)
+    return lines
+
+
+def scaling_table(env_id: str, copies: tuple[int, ...] = (1, 16, 256, 1024, 4096), steps: int = 2000) -> list[str]:
+    """How the cost grows: µs per copy-step and memory per copy against the number of copies (2 numba
+    threads where available), and a single env's µs per step early and late in a 2000-step episode."""
+    import gymnasium as gym
+    import tracemalloc
+    lines = [f"Scaling ({env_id}, random scenarios, random actions)", "",
+             "| copies | env-steps/s | µs per copy-step | memory per copy (kB, traced allocations) |", "|---|---|---|---|"]
+    for n in copies:
+        tracemalloc.start()
+        venv = gym.make_vec(env_id, num_envs=n)
+        venv.reset(seed=0)
+        mem = tracemalloc.get_traced_memory()[0]
+        tracemalloc.stop()
+        venv.close()
+        r = vector_env_rate(n, env_steps=max(steps * 10, 20 * n), env_id=env_id)
+        lines.append(f"| {n} | {r:,.0f} | {1e6 / r:.2f} | {mem / n / 1024:.1f} |")
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    acts = rng.uniform(-1, 1, (2000, 6)).astype(np.float32)
+    marks = []
+    t_prev = time.perf_counter()
+    for k, a in enumerate(acts):
+        env.step(a)
+        if (k + 1) % 500 == 0:
+            t = time.perf_counter()
+            marks.append((k + 1, (t - t_prev) / 500 * 1e6))
+            t_prev = t
+    lines += ["", "Single env, µs per step over an episode (steps 1–500, …, 1501–2000): "
+              + ", ".join(f"{us:.1f}" for _, us in marks) + " (flat: no cost grows with the episode)."]
     return lines
 
 
@@ -239,8 +276,14 @@ def main(argv: list[str] | None = None) -> str:
             f"{' ' + ' '.join(argv) if argv else ''}`.", ""]
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
-    lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000)
+    lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000,
+                              ("LocoTraction-v0",) if quick else ("LocoTraction-v0", "LocoTraction-v1", "LocoTraction-v2"))
     lines += [""] + profile_table(200 if quick else 2000)
+    if not quick:
+        from .kernel_parts import __doc__ as parts_doc, markdown as parts_markdown
+        lines += ["", "The kernel's parts, ns per substep (`python -m loco_env.tools.kernel_parts`): "
+                  + " ".join(parts_doc.split("\n\n")[1].split()), "", parts_markdown()]
+        lines += [""] + scaling_table("LocoTraction-v2")
     if not (quick or args.no_train):
         lines += [""] + train_rate(16384 * 6)
     lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]

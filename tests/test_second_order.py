@@ -1,0 +1,97 @@
+"""The second-order split step (``integrator='trbdf2'``, issue 31): order, accuracy bound, stability,
+energy balance, and LocoTraction-v2, the version that uses it."""
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import loco_env as le
+from loco_env.params import DEFAULT_SUBSTEP, INTEGRATORS
+from loco_env.physics.reference.multibody import simulate_reference
+from loco_env.task import TaskConfig
+from loco_env.tools.order import BOUND, KMH, kernel_errors, params_for
+from loco_env.track import FrictionMap
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cond, speed_kmh, min_order", [("fm", 120.0, 1.9), ("wet", 5.0, 1.4)])
+def test_trbdf2_converges_second_order_and_implicit_euler_first(cond, speed_kmh, min_order):
+    """Errors against the SciPy reference at h, h/2, h/4: their ratio approaches 4 for TR-BDF2 (2 for
+    implicit Euler) in creep, axle force and speed.  At high speed (fm, 120 km/h) the order is 2; at
+    low speed the stiff creep reduces it (order reduction of splitting with a stiff part: wet at
+    5 km/h, gross slip, 1.5–1.8; docs/model.md §6, docs/validation/order.md)."""
+    fmap = FrictionMap.uniform(cond)
+    ref = simulate_reference(params_for("realistic", "implicit_euler", 5e-4), fmap, speed_kmh * KMH, 8, 1.0)
+    for integ, lo, hi in (("trbdf2", min_order, 2.6), ("implicit_euler", 0.7, 1.3)):
+        errs = [kernel_errors(params_for("realistic", integ, h), fmap, speed_kmh * KMH, 8, ref)
+                for h in (2.5e-3, 1.25e-3, 0.625e-3)]
+        for key in ("creep", "force", "speed"):
+            order = math.log2(errs[1][key] / errs[2][key])
+            assert lo < order < hi, (integ, key, [e[key] for e in errs])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("version, cond, speed_kmh, notch", [("realistic", "oil", 1.0, 8), (None, "wet", 5.0, 8),
+                                                             ("realistic", "dry", 80.0, -8), (None, "fm", 120.0, 8)])
+def test_default_trbdf2_substep_keeps_the_accuracy_bound(version, cond, speed_kmh, notch):
+    fmap = FrictionMap.uniform(cond)
+    ref = simulate_reference(params_for(version, "implicit_euler", 5e-4), fmap, speed_kmh * KMH, notch, 1.0)
+    e = kernel_errors(params_for(version, "trbdf2", DEFAULT_SUBSTEP["trbdf2"]), fmap, speed_kmh * KMH, notch, ref)
+    assert max(e.values()) <= BOUND, e
+
+
+def test_trbdf2_is_stable_at_its_largest_substep_in_gross_slip_on_oil():
+    """L-stability: slip runaway on oil at notch 8 from 1 km/h at the largest allowed substep (5 ms)
+    stays finite and bounded, as does the implicit Euler step at the same h."""
+    for integ in INTEGRATORS:
+        sim = le.Simulator(params_for("realistic", integ, 5e-3), FrictionMap.uniform("oil"))
+        sim.reset(1 * KMH, 8)
+        for _ in range(300):
+            sim.step()
+        assert np.all(np.isfinite(sim.state))
+        assert np.all(np.abs(sim.vertical_displacement["wheelsets"]) < 0.01)
+        assert np.all(sim.creep > 0.5)  # the wheels spin (gross slip), as in the reference
+
+
+def test_trbdf2_energy_balance_closes():
+    p = le.ModelParams(train=le.TrainParams(resistance="davis", grade=0.004), integrator="trbdf2", substep=2.5e-3)
+    sim = le.Simulator(p, FrictionMap.from_list([(40.0, "wet"), (80.0, "dry")]), track_energy=True)
+    sim.reset(10 * KMH, 8)
+    e0 = sim.mechanical_energy()
+    for _ in range(1000):
+        sim.step()
+    e = sim.energy
+    balance = e["motor"] - e["creep"] - e["damper"] - e["resistance"] + e["grade"] + e["lift"]
+    assert min(e["creep"], e["damper"], e["resistance"], e["motor"]) > 0
+    assert sim.mechanical_energy() - e0 == pytest.approx(balance, rel=0.01)
+    assert sim.mass_loss.sum() > 0
+
+
+def test_zero_creep_when_coasting_with_trbdf2():
+    sim = le.Simulator(le.ModelParams(integrator="trbdf2", substep=2.5e-3), FrictionMap.uniform("dry"))
+    sim.reset(40 * KMH, 0)
+    for _ in range(50):
+        sim.step()
+    np.testing.assert_allclose(sim.creep, 0.0, atol=1e-9)
+    np.testing.assert_allclose(sim.tractive_force, 0.0, atol=1e-3)
+
+
+def test_integrator_settings_are_checked_and_v2_registers_trbdf2():
+    with pytest.raises(ValueError, match="rk4"):
+        le.ModelParams(integrator="rk4")
+    with pytest.raises(ValueError, match="rk4"):
+        TaskConfig(integrator="rk4")
+    cfg = TaskConfig(integrator="trbdf2")
+    assert cfg.params.integrator == "trbdf2" and cfg.params.substep == DEFAULT_SUBSTEP["trbdf2"]
+    # a substep the user chose is kept
+    assert TaskConfig(params=le.ModelParams(substep=1e-3), integrator="trbdf2").params.substep == 1e-3
+    env = gym.make("LocoTraction-v2")
+    p = env.unwrapped.task.cfg.params
+    assert p.integrator == "trbdf2" and p.substep == DEFAULT_SUBSTEP["trbdf2"] and p.loco == le.LocomotiveParams.preset("realistic")
+    obs, _ = env.reset(seed=3)
+    for _ in range(20):
+        obs, r, *_ = env.step(env.action_space.sample())
+    assert np.all(np.isfinite(obs)) and np.isfinite(r)
+    # v1 keeps the first-order step at 0.5 ms
+    assert gym.make("LocoTraction-v1").unwrapped.task.cfg.params.integrator == "implicit_euler"
