@@ -1,10 +1,17 @@
-"""Train PPO (stable-baselines3) on LocoTraction-v0, on the native batched env.
+"""Train the learned controller: by default the distilled creep-target student (agents/distill.yml), or PPO.
 
-    python train.py                                   # defaults of agents/ppo.yml -> runs/ppo
-    python train.py --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
-    python train.py --env-kwargs wear_weight=0.5 --params learning_rate=1e-4 gamma=0.99
+    python train.py                                   # agents/distill.yml -> runs/train (the shipped `distilled`)
+    python train.py --seed 1000 -o runs/distilled_s1000
+    python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
+    python train.py --hyperparams agents/ppo.yml --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
+    python train.py --hyperparams agents/ppo.yml --env-kwargs wear_weight=0.5 --params learning_rate=1e-4
     python train.py --resume runs/ppo/checkpoints/rl_model_1000000_steps.zip --timesteps 2000000
-    python train.py --resume runs/ppo                 # after a crash: continue the run to its target
+    python train.py --resume runs/train               # after a crash: continue the run to its target
+
+The default (``algo: distill``, ``agents/distill.py``): DAgger distillation of the privileged oracle's
+creep targets on suite v1's training seeds into a per-axle student that sets the designed loop's
+creep threshold; ``--seed`` offsets the training episodes in each family's seed block.  The rest of
+this text is PPO's (``--hyperparams agents/ppo.yml`` and its relatives).
 
 Flags follow RL-Zoo: total timesteps, number of envs, seed, env kwargs, hyperparameters
 from a YAML file (``--hyperparams``; ``--params k=v`` overrides single entries), output
@@ -34,7 +41,7 @@ from agents.training import DEFAULT_HYPERPARAMS, OUTPUT_DEFAULT, train
 def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/ppo.yml)")
+    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill.yml; PPO: agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

@@ -36,6 +36,7 @@ from .wrappers import check_action_mode, mode_columns, to_env_action
 ZOO = Path(__file__).resolve().parent / "zoo"
 CHECKSUMS = ZOO / "SHA256SUMS"
 SHIPPED_FILES = ("model.zip", "vecnormalize.pkl")  # the pickles: verified before loading
+DISTILLED_FILES = ("student.pt", "metadata.json")  # a distilled student's (agents.distill)
 
 
 def sha256(path: Path) -> str:
@@ -54,11 +55,11 @@ def shipped_checksums() -> dict[str, str]:
     return out
 
 
-def verify_shipped(directory: Path) -> None:
+def verify_shipped(directory: Path, files: tuple[str, ...] = SHIPPED_FILES) -> None:
     """Raise ``ValueError`` unless every pickle of the shipped agent in ``directory`` matches its
     listed SHA-256 (a file that is not listed is refused too)."""
     sums = shipped_checksums()
-    for f in SHIPPED_FILES:
+    for f in files:
         key = f"{directory.name}/{f}"
         path = directory / f
         if key not in sums:
@@ -70,7 +71,8 @@ def verify_shipped(directory: Path) -> None:
 
 def available() -> list[str]:
     """Names of the shipped agents (directories of ``agents/zoo`` with a ``model.zip``)."""
-    return sorted(p.name for p in ZOO.iterdir() if (p / "model.zip").is_file()) if ZOO.is_dir() else []
+    return sorted(p.name for p in ZOO.iterdir() if (p / "model.zip").is_file() or (p / "student.pt").is_file()) \
+        if ZOO.is_dir() else []
 
 
 class PPOAgent:
@@ -190,11 +192,17 @@ class PPOAgent:
         self._lstm_state = None
 
 
-def load(name_or_path: str | Path) -> PPOAgent:
-    """A shipped agent by name (``available()``) or a ``train.py`` output directory."""
+def load(name_or_path: str | Path):
+    """A shipped agent by name (``available()``) or a ``train.py`` output directory (a ``PPOAgent``), or a
+    distilled student's directory (``agents.distill``, a ``DistilledAgent``)."""
     path = Path(name_or_path)
-    if not (path / "model.zip").is_file():
+    if not (path / "model.zip").is_file() and not (path / "student.pt").is_file():
         path = ZOO / str(name_or_path)
+    if (path / "student.pt").is_file():
+        from .distill import DistilledAgent
+        if path.resolve().parent == ZOO.resolve():
+            verify_shipped(path.resolve(), DISTILLED_FILES)
+        return DistilledAgent(path)
     if not (path / "model.zip").is_file():
         raise ValueError(f"unknown agent {str(name_or_path)!r}: not a directory with model.zip, nor a shipped "
                          f"agent {available()}")

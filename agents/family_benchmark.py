@@ -99,6 +99,37 @@ def improvement_lines(episodes, aggregates, families, groups) -> list[str]:
     return lines
 
 
+CLOSURE_GOAL = 0.5  # issue 30: a learned agent closes >= half the gap from the best baseline to the reference
+
+
+def gap_closure_lines(aggregates: list[dict[str, Any]], families: list[str], groups: dict[str, list[str]]) -> list[str]:
+    """Per learned agent (seed groups first, else single agents) and family: the best non-privileged
+    baseline's IQM [CI], the agent's, the share of the gap to the reference (score 1) it closes, and
+    whether it meets issue 30's goal (closes ≥ ``CLOSURE_GOAL`` with its CI's lower end above the
+    baseline's upper end; on ``thesis``: no worse than the baseline's IQM)."""
+    import baselines
+    base = [a for a in aggregates if a["policy"] in baselines.NAMES and a["policy"] not in sc.PRIVILEGED]
+    learned = [a for a in aggregates if a["policy"] not in baselines.NAMES and a["policy"] not in sc.PRIVILEGED]
+    grouped = [a for a in learned if len(groups.get(a["policy"], [])) > 1]
+    if not base or not learned:
+        return []
+    lines = ["", "### Gap closure: each learned agent against the best baseline, per family", "",
+             f"Per family: the best non-privileged baseline by IQM, the agent's IQM, the share of the gap from that "
+             f"baseline to the reference (score 1) the agent closes, and whether it meets issue 30's goal (closes ≥ "
+             f"{CLOSURE_GOAL:.0%}, its CI's lower end above the baseline's upper end; `thesis`: no worse than the "
+             "baseline).", "", "| agent | family | best baseline | its IQM [CI] | agent IQM [CI] | gap closed | goal |",
+             "|---|---|---|---|---|---|---|"]
+    for a in grouped or learned:
+        for f in families:
+            b = max(base, key=lambda r: r[f][0])
+            gap = 1.0 - b[f][0]
+            closed = (a[f][0] - b[f][0]) / gap if gap > 1e-9 else float("nan")
+            met = a[f][0] >= b[f][0] if f == "thesis" else (closed >= CLOSURE_GOAL and a[f][1] > b[f][2])
+            lines.append(f"| {a['policy']} | {f} | {b['policy']} | {_ci(b[f])} | {_ci(a[f])} | "
+                         f"{'–' if np.isnan(closed) else f'{100 * closed:.0f} %'} | {'met' if met else 'not met'} |")
+    return lines
+
+
 def markdown(res: SuiteResult, fams: list[Family], header: str, details: dict,
              aggregates: list[dict[str, Any]], groups: dict[str, list[str]], heads: list[dict[str, Any]]) -> str:
     rows = family_rows(res.episodes)
@@ -145,6 +176,7 @@ def markdown(res: SuiteResult, fams: list[Family], header: str, details: dict,
     for a in aggregates:
         lines.append(f"| {a['policy']} | " + " | ".join(_ci(a[f]) for f in head_fams) + " |")
     lines += improvement_lines(res.episodes, aggregates, head_fams, groups)
+    lines += gap_closure_lines(aggregates, head_fams, groups)
     lines += ["", "### Mean reward per step, by family", "", "| policy | " + " | ".join(f.name for f in fams) + " |",
               "|---|" + "---|" * len(fams)]
     for pol in dict.fromkeys(r["policy"] for r in rows):

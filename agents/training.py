@@ -17,8 +17,9 @@ from typing import Any
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
-DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo.yml"
-OUTPUT_DEFAULT = "runs/ppo"
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # train.py's default: the shipped learned controller
+PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
+OUTPUT_DEFAULT = "runs/train"
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
                 "hyperparams_file", "algo", "frame_stack", "bc", "suite")
@@ -270,6 +271,33 @@ def trained_settings(checkpoint: Path) -> dict[str, Any]:
     return {}
 
 
+def train_distilled(args: argparse.Namespace, cfg: dict[str, Any]) -> Path:
+    """``algo: distill`` (``agents/distill.py``): the config's ``distill`` block, the run's seed, its output."""
+    from agents.distill import train as distill_train
+    from loco_env.suite import SUITE_ENV_ID
+    unknown = set(cfg) - {"algo", "env_id", "distill"}
+    if unknown:
+        raise ValueError(f"algo 'distill' takes only the keys algo, env_id, distill; got {sorted(unknown)}")
+    if cfg.get("env_id", SUITE_ENV_ID) != SUITE_ENV_ID:
+        raise ValueError(f"algo 'distill' trains on suite v1's {SUITE_ENV_ID}, not {cfg['env_id']!r}")
+    if args.params or args.env_kwargs or args.resume or args.timesteps or args.n_envs:
+        raise ValueError("algo 'distill': set its entries in the YAML's distill block (python -m agents.distill -p "
+                         "KEY=VALUE for one-off changes); --params, --env-kwargs, --resume, -n and --n-envs are PPO's")
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "command.txt").write_text("python train.py " + " ".join(shlex.quote(a) for a in args.argv) + "\n")
+    (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "seed": args.seed, "hyperparams_file": str(args.hyperparams)},
+                                                    sort_keys=False))
+    commit = git_commit()
+    distill_train({**(cfg.get("distill") or {}), "seed": args.seed}, out, progress=not args.no_progress)
+    meta = json.loads((out / "metadata.json").read_text())
+    meta.update({"commit": commit, "command": (out / "command.txt").read_text().strip(), "seed": args.seed,
+                 "python": platform.python_version()})
+    (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
+    print(f"distilled in {meta['wall_time_s']:.0f} s -> {out}")
+    return out
+
+
 def train(args: argparse.Namespace) -> Path:
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
@@ -279,14 +307,19 @@ def train(args: argparse.Namespace) -> Path:
     from agents.callbacks import DomainMetricsCallback
 
     run_dir = Path(args.resume) if args.resume else None
+    if args.resume and args.hyperparams == str(DEFAULT_HYPERPARAMS):
+        args.hyperparams = str(PPO_HYPERPARAMS)  # resuming continues a PPO run
     resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
     if continue_run:  # a killed run: its own config, output directory and target
         saved = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else {}
-        if saved and args.hyperparams == str(DEFAULT_HYPERPARAMS):
+        if saved and args.hyperparams == str(PPO_HYPERPARAMS):
             args.hyperparams = str(run_dir / "config.yaml")
             args.seed = int(saved.get("seed", args.seed))
         if args.output == OUTPUT_DEFAULT:
             args.output = str(run_dir)
+    raw = yaml.safe_load(Path(args.hyperparams).read_text()) if Path(args.hyperparams).is_file() else {}
+    if (raw or {}).get("algo") == "distill":
+        return train_distilled(args, raw)
     cfg = resolve_config(args)
     if resume is not None:  # act, learn and remember as the checkpoint did, unless --params says otherwise
         given = parse_kv(args.params, "--params")

@@ -63,7 +63,8 @@ class Oracle(Controller):
     def _reset(self, mask):
         self.tracker.reset(mask)
 
-    def _control(self, x):
+    def creep_targets(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s* (B, 6), its force N, whether the envelope binds) for decoded privileged observations ``x``."""
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
         p = self.ctx.params
@@ -77,6 +78,10 @@ class Oracle(Controller):
                 s_tab, f_tab, b_tab = self._table(round(float(x["true_mu0"][i, j]), 6), int(notch[i]))
                 s_star[i, j], force[i, j], b = (_bilinear(t, load[i, j], v[i]) for t in (s_tab, f_tab, b_tab))
                 bound[i, j] = b > 0.5
+        return s_star, force, bound
+
+    def _control(self, x):
+        s_star, force, bound = self.creep_targets(x)
         comp = self.tracker(x, s_star, feedforward=force * self.ctx.wheel_radius)
         # where the envelope is the optimum, pass the notch demand through unchanged
         self.tracker.reset(bound)

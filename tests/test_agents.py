@@ -14,6 +14,9 @@ import train
 from agents import training
 from agents import benchmark
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, check_train_seeds, suite
+from agents.training import PPO_HYPERPARAMS
+
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # train.py's default is the distilled student
 
 TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
@@ -23,7 +26,7 @@ TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("ppo") / "tiny"
-    train.main([*TINY, "-o", str(out)])
+    train.main([*PPO, *TINY, "-o", str(out)])
     return out
 
 
@@ -87,7 +90,7 @@ def test_bad_train_arguments_raise(tmp_path):
     with pytest.raises(ValueError, match="key=value"):
         training.parse_kv(["gamma"], "--params")
     with pytest.raises(ValueError, match="n_envs"):
-        train.main(["--n-envs", "0", "-o", str(tmp_path / "never")])
+        train.main([*PPO, "--n-envs", "0", "-o", str(tmp_path / "never")])
     with pytest.raises(ValueError, match="unknown agent"):
         agents.load("no_such_agent")
 
@@ -167,23 +170,31 @@ def test_seed_rows_spread_over_training_seeds():
 
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
-    --hyperparams file (how to reproduce it)."""
+    --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students
+    of train.py's default config (agents/distill.yml), three seeds each."""
     import yaml
+    from agents.distill import DistilledAgent
     from loco_env.versions import LATEST, version_kwargs
-    assert {"ppo", "ppo_seed1000", "ppo_seed2000"} <= set(agents.available())  # >= 3 seeds of the default
+    assert {"ppo", "ppo_seed1000", "ppo_seed2000"} <= set(agents.available())  # >= 3 seeds of the PPO config
+    assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(agents.available())  # and of the default
     env = gym.make(LATEST)
     obs, _ = env.reset(seed=5, options={"scenario": "thesis_low_speed"})
     for name in agents.available():
         a = agents.load(name)
         cfg = yaml.safe_load((a.directory / "config.yaml").read_text())
-        assert a.metadata["timesteps"] >= cfg["n_timesteps"] and a.metadata["command"].startswith("python train.py")
-        assert a.metadata["env_kwargs"] == version_kwargs(LATEST) and cfg["env_id"] == LATEST, name  # trained on v1
-        act, _ = a.predict(obs)
+        assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] == LATEST, name  # trained on v1
+        if not isinstance(a, DistilledAgent):
+            assert a.metadata["timesteps"] >= cfg["n_timesteps"]
+            assert a.metadata["env_kwargs"] == version_kwargs(LATEST), name
+        act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
-    default = training.resolve_env(yaml.safe_load(open(training.DEFAULT_HYPERPARAMS)))
-    for name in ("ppo", "ppo_seed1000", "ppo_seed2000"):  # the default config, trained as shipped
-        cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
-        assert {k: cfg[k] for k in default} == default, name
+    for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
+                         (training.DEFAULT_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000"))):
+        default = yaml.safe_load(open(hyper))
+        default = training.resolve_env(default) if default.get("algo") != "distill" else default
+        for name in names:  # the config, trained as shipped
+            cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
+            assert {k: cfg[k] for k in default} == default, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",

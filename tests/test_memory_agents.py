@@ -14,6 +14,9 @@ from agents import training
 from agents.algorithms import FrameStacker, check_algorithm, check_frame_stack, stack_frames
 from loco_env.sb3 import SB3VecEnv
 from loco_env.vector import LocoTractionVectorEnv
+from agents.training import PPO_HYPERPARAMS
+
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # train.py's default is the distilled student
 
 
 
@@ -40,7 +43,7 @@ def _rollout(agent, steps=30, seed=5):
                 ids=["frame_stack", "recurrent_ppo"])
 def memory_run(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("mem") / "run"
-    train.main([*tiny(*request.param), "-o", str(out)])
+    train.main([*PPO, *tiny(*request.param), "-o", str(out)])
     return out
 
 
@@ -60,7 +63,7 @@ def test_resume_keeps_the_checkpoints_algorithm_and_stack(memory_run, tmp_path):
     """Resuming under the default hyperparameter file learns and remembers as the checkpoint did."""
     ckpt = sorted((memory_run / "checkpoints").glob("rl_model_*_steps.zip"))[-1]
     out = tmp_path / "resumed"
-    train.main(["-n", "256", "--n-envs", "4", "-p", "n_steps=64", "batch_size=128", "n_epochs=1",
+    train.main([*PPO, "-n", "256", "--n-envs", "4", "-p", "n_steps=64", "batch_size=128", "n_epochs=1",
                 "--env-kwargs", "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "0",
                 "--no-progress", "-v", "0", "--resume", str(ckpt), "-o", str(out)])
     first, again = (json.loads((d / "metadata.json").read_text()) for d in (memory_run, out))
@@ -141,7 +144,7 @@ def test_bad_memory_settings_raise(tmp_path):
         with pytest.raises(ValueError, match="frame_stack"):
             check_frame_stack(k)
     with pytest.raises(ValueError, match="MlpLstmPolicy"):
-        train.main(["-n", "64", "-p", "algo=recurrent_ppo", "-o", str(tmp_path / "never")])
+        train.main([*PPO, "-n", "64", "-p", "algo=recurrent_ppo", "-o", str(tmp_path / "never")])
     with pytest.raises(ValueError, match="critic_warmup"):
         train.main(["--hyperparams", str(training.ROOT / "agents" / "tqc.yml"), "-n", "64", "-p", "critic_warmup=10",
                     "-o", str(tmp_path / "never_tqc")])

@@ -15,6 +15,9 @@ from agents.residual import (Residual, ResidualEnvWrapper, ResidualVecWrapper, c
 from agents.wrappers import LOWPASS_ALPHA
 from loco_env.sb3 import SB3VecEnv
 from loco_env.vector import LocoTractionVectorEnv
+from agents.training import PPO_HYPERPARAMS
+
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # train.py's default is the distilled student
 
 
 def test_zero_residual_is_the_baseline_exactly():
@@ -123,7 +126,7 @@ def test_vec_and_single_wrappers_agree():
 
 def test_residual_training_and_loading(tmp_path):
     out = tmp_path / "res"
-    train.main(["-n", "512", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1",
+    train.main([*PPO, "-n", "512", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1",
                 "action_mode=residual", "residual={base: pi_creep, scale: 0.2}", "--env-kwargs",
                 "max_episode_steps=100", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                 "-o", str(out)])

@@ -10,6 +10,9 @@ from agents.suite_env import ConcatVecEnv, allocate, check_suite, family_groups,
 from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
 from loco_env.suite import FAMILY_NAMES, FAMILY_TRAIN_BLOCK, V1_TUNE_SEED, family
 from loco_env.versions import version_kwargs
+from agents.training import PPO_HYPERPARAMS
+
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # train.py's default is the distilled student
 
 
 def test_allocation_is_proportional_and_complete():
@@ -74,7 +77,7 @@ def test_concat_env_steps_each_family_with_its_own_arguments_and_seeds():
 
 def test_suite_training_runs_and_the_agent_loads(tmp_path):
     out = tmp_path / "suite"
-    train.main(["-n", "512", "--n-envs", "11", "-p", "n_steps=32", "batch_size=176", "n_epochs=1",
+    train.main([*PPO, "-n", "512", "--n-envs", "11", "-p", "n_steps=32", "batch_size=176", "n_epochs=1",
                 "suite={version: v1}", "critic_warmup=0", "--eval-freq", "0", "--checkpoint-freq", "0",
                 "--no-progress", "-v", "0", "-o", str(out)])
     a = agents.load(out)
@@ -83,4 +86,4 @@ def test_suite_training_runs_and_the_agent_loads(tmp_path):
     cfg = yaml.safe_load((out / "config.yaml").read_text())
     assert cfg["env_id"] == "LocoTraction-v1" and cfg["suite"]["families"] == list(FAMILY_NAMES)
     with pytest.raises(ValueError, match="scenario"):
-        train.main(["-n", "64", "-p", "suite=v1", "--env-kwargs", "scenario=thesis_low_speed", "-o", str(tmp_path / "x")])
+        train.main([*PPO, "-n", "64", "-p", "suite=v1", "--env-kwargs", "scenario=thesis_low_speed", "-o", str(tmp_path / "x")])

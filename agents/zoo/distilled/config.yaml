@@ -1,0 +1,17 @@
+algo: distill
+env_id: LocoTraction-v1
+distill:
+  base: wear_pi_retuned
+  tuning: v1
+  alpha: 0.5
+  families: all
+  episodes_per_family: 8
+  rounds: 4
+  epochs: 20
+  batch_size: 8192
+  learning_rate: 0.001
+  hidden:
+  - 64
+  - 64
+seed: 0
+hyperparams_file: /work/main/agents/distill.yml

@@ -1,0 +1,111 @@
+"""The distilled creep-target student (agents/distill.py): features, teacher labels, training, loading."""
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+
+import agents
+import baselines
+from agents.distill import (DEFAULTS, HISTORY_LAGS, MAX_CREEP, DistilledAgent, Features, ThresholdLoop, check_config,
+                            train)
+from loco_env.rollout import rollout, steps_for
+from loco_env.suite import family
+from loco_env.task import observation_names
+from loco_env.vector import LocoTractionVectorEnv
+from loco_env.versions import version_kwargs
+
+NAMES = observation_names(False)
+
+
+def test_features_carry_each_axles_history_and_restart_it_at_an_episode_start():
+    f = Features(NAMES)
+    obs = np.zeros((2, len(NAMES)), np.float32)
+    c1 = NAMES.index("creep_1")
+    for t in range(25):
+        obs[:, c1] = t
+        x = f(obs, np.ones(2, bool) if t == 0 else None)
+    assert x.shape == (12, f.size)
+    base = f.layout.size
+    assert x[0, base] == 24 - HISTORY_LAGS[0] and x[0, base + 2] == 24 - HISTORY_LAGS[1]  # creep lags of axle 1
+    assert x[0, base + 4] == 24.0  # axle 1's creep against the median axle (0)
+    start = np.array([True, False])
+    obs[:, c1] = 100
+    x = f(obs, start)
+    assert x[0, base] == 100 and x[6, base] == 25 - HISTORY_LAGS[0]  # copy 0 forgot its history, copy 1 not
+
+
+def test_teacher_labels_are_the_oracles_creep_in_the_measured_frame():
+    kw = {**version_kwargs("LocoTraction-v1"), "privileged": True}
+    venv = LocoTractionVectorEnv(num_envs=2, **kw)
+    obs, _ = venv.reset(seed=[3, 4], options={"scenario": "crawling_low_adhesion"})
+    loop = ThresholdLoop(venv, check_config({}), NAMES)
+    s, _, bound = loop.teacher.creep_targets(loop.teacher.ctx.decode(obs.astype(np.float64)))
+    ss = venv.task.sensors
+    want = (1 + np.where(bound, MAX_CREEP, s)) * (1 + ss.diam[:2]) / (1 + np.repeat(ss.bias[:2], 3, axis=1)) - 1
+    np.testing.assert_allclose(loop.teacher_log_s(obs), np.log(np.clip(want, 1e-3, MAX_CREEP)).ravel())
+    assert np.any(ss.diam[:2] != 0)  # the default sensors draw errors: the frame matters
+
+
+def test_the_oracles_creep_as_threshold_beats_the_designed_loop_where_it_crawls():
+    """The premise of distillation: wear_pi_retuned (suite v1 tuning) driven with s* as its creep
+    threshold scores above the same loop at its tuned threshold on crawling episodes."""
+    fam = family("crawling")
+    kw = {**fam.env_kwargs(version_kwargs("LocoTraction-v1")), "privileged": True}
+    (scenario, seeds), = fam.by_scenario("tune", 2)
+    cfg = check_config({})
+    out = rollout([lambda v: baselines.make("wear_pi_retuned", v, tuning="v1"), lambda v: ThresholdLoop(v, cfg, NAMES)],
+                  seeds, steps_for(5.0, kw), options={"scenario": scenario}, env_kwargs=kw)
+    base, teacher = out["reward"].mean(axis=0).mean(axis=1)
+    assert teacher > base + 0.01
+
+
+@pytest.mark.parametrize("cfg, match", [({"rounds": 0}, "rounds"), ({"alpha": 0}, "alpha"), ({"base": "fuzzy"}, "fuzzy"),
+                                        ({"tuning": "v9"}, "v9"), ({"bogus": 1}, "bogus")])
+def test_bad_distill_settings_raise(cfg, match):
+    with pytest.raises(ValueError, match=match):
+        check_config(cfg)
+
+
+def test_tiny_distillation_trains_loads_and_acts_deterministically(tmp_path):
+    cfg = {"families": ["thesis"], "episodes_per_family": 2, "rounds": 2, "epochs": 1, "hidden": [8]}
+    out = train(cfg, tmp_path / "d", progress=False)
+    a, b = agents.load(out), agents.load(out)
+    assert isinstance(a, DistilledAgent) and a.metadata["algo"] == "distill" and len(a.metadata["rounds"]) == 2
+    import gymnasium as gym
+    acts = []
+    for agent in (a, b):
+        env = gym.make("LocoTraction-v1")
+        agent.bind(env)
+        obs, _ = env.reset(seed=1, options={"scenario": "thesis_low_speed"})
+        seq = []
+        for t in range(30):
+            act, _ = agent.predict(obs, episode_start=np.array([t == 0]))
+            seq.append(act)
+            obs, *_ = env.step(act)
+        acts.append(np.array(seq))
+    np.testing.assert_array_equal(acts[0], acts[1])
+    assert np.all(np.abs(acts[0]) <= 1) and set(DEFAULTS) == set(a.cfg)
+    with pytest.raises(ValueError, match="bind"):
+        DistilledAgent(out).predict(obs)
+
+
+def test_train_py_default_is_the_distillation(tmp_path):
+    import train
+    from agents import training
+    assert training.DEFAULT_HYPERPARAMS.name == "distill.yml"
+    with pytest.raises(ValueError, match="distill"):
+        train.main(["-p", "rounds=1", "-o", str(tmp_path / "x")])
+
+
+def test_gap_closure_table_states_the_goal_per_family():
+    from agents.family_benchmark import gap_closure_lines
+    aggs = [{"policy": "wear_pi_retuned", "thesis": (0.98, 0.97, 0.99), "crawling": (0.70, 0.60, 0.80)},
+            {"policy": "mat_pno", "thesis": (0.90, 0.85, 0.95), "crawling": (0.75, 0.70, 0.78)},
+            {"policy": "oracle", "thesis": (1.0, 1.0, 1.0), "crawling": (1.0, 1.0, 1.0)},
+            {"policy": "a (2 seeds)", "thesis": (0.99, 0.98, 1.0), "crawling": (0.90, 0.85, 0.95)},
+            {"policy": "a", "thesis": (0.5, 0.4, 0.6), "crawling": (0.5, 0.4, 0.6)}]
+    text = "\n".join(gap_closure_lines(aggs, ["thesis", "crawling"], {"a (2 seeds)": ["a", "b"]}))
+    assert "| a (2 seeds) | thesis | wear_pi_retuned | 0.980 [0.970, 0.990] | 0.990 [0.980, 1.000] | 50 % | met |" in text
+    # crawling: the best baseline is mat_pno (0.75); 0.90 closes 60 %, and 0.85 > 0.78
+    assert "| a (2 seeds) | crawling | mat_pno | 0.750 [0.700, 0.780] | 0.900 [0.850, 0.950] | 60 % | met |" in text
+    assert "| a | " not in text  # a seed group stands for its members
