@@ -160,6 +160,7 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
     lag (τ = 0: the command itself) for the 'envelope' drive, else the mean torque of each motor
     over the substep (``motors.motor_substep``) tracking the command."""
     h = P[P_H]
+    rw = P[P_RW]
     phi = P[P_PHI:P_PHI + 9]
     kind = int(P[P_DRIVE])
     alpha = 1.0 if P[P_TAU] <= 0.0 else 1.0 - math.exp(-h / P[P_TAU])
@@ -167,8 +168,12 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
     D = P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS]
     for j in range(6):
         omega = x[n + SPIN0 + AXLE_STRIDE * j]
-        env, cmd = _envelope_command(omega, comp[j], notch, P, phi)
+        env = tractive_envelope(omega * rw, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
+                                P[P_VRAMP], P[P_VFLOOR], phi) * rw / 6.0
         tenv[j] = env
+        lo = min(env, 0.0)
+        hi = max(env, 0.0)
+        cmd = min(max(env + comp[j], lo), hi)
         if kind == DRIVE_ENVELOPE:
             tq[j] += alpha * (cmd - tq[j])
             continue
@@ -418,8 +423,102 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
     lam = sc[S_LAM:S_LAM + 3]
     ilo = isc[0:3]
     ihi = isc[3:6]
-    trbdf2 = P[P_INTEGRATOR] > 0.0
-    midpoint_torque = trbdf2 and int(P[P_DRIVE]) == DRIVE_ENVELOPE and P[P_TAU] <= 0.0
+    for k in range(2):
+        ixb = BOGIE_X0 + BOGIE_STRIDE * k
+        itb = BOGIE_THETA0 + BOGIE_STRIDE * k
+        vb = x[n + ixb] + lbh * x[n + itb]
+        ve = max(abs(vb), P[P_VMIN])
+        sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
+        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
+        # Newton on the three new slip velocities of this bogie:
+        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
+        # moves no slip has reached the fixed point: every later one would repeat it exactly.
+        settled = False
+        for it in range(NEWTON_ITERATIONS):
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
+            d_y = 0.0
+            d_z = 0.0
+            for i in range(3):
+                j = 3 * k + i
+                wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
+                res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
+                dd = max(1.0 + a_spin * dz[i], 1e-6)
+                yy[i] = -res / dd
+                d_y += dz[i] * yy[i]
+                d_z += dz[i] * beta / dd
+            corr = d_y / (1.0 + d_z)
+            settled = True
+            for i in range(3):
+                dd = max(1.0 + a_spin * dz[i], 1e-6)
+                w_next = wn[i] + (yy[i] - beta / dd * corr)
+                if w_next != wn[i]:
+                    settled = False
+                wn[i] = w_next
+            if settled:
+                break
+        # Forces at the converged slips (already known if Newton settled), then the impulses.
+        if not settled:
+            sum_f = 0.0
+            for i in range(3):
+                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+                sum_f += fz[i]
+        td_old = x[n + itb]
+        x[n + ixb] += h * sum_f / mbx
+        x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
+        vb_new = x[n + ixb] + lbh * x[n + itb]
+        for i in range(3):
+            j = 3 * k + i
+            isp = n + SPIN0 + AXLE_STRIDE * j
+            om_old = x[isp]
+            x[isp] += h * (tq[j] - rw * fz[i]) / iw
+            w_new = x[isp] * rw - vb_new
+            w_mid = 0.5 * (w0[i] + w_new)
+            energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
+            energy[E_CREEP] += fz[i] * h * w_mid
+            # Wear per wheel: frictional power |F w|, density over pi a b.
+            pw = abs(0.5 * fz[i] * w_mid)
+            scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
+            rate = 2.0 * mass_loss_rate(pw, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
+            mass_loss[j] += rate * h
+            if report:
+                _report_axle(x, n, j, P, out, fz[i], nl[i], w_new, ve, ar[i], scale, tq[j], tenv[j], fpar,
+                             ilo[i], ihi[i], lam[i])
+    _resistance_and_grade(x, n, P, mdiag, h, energy)
+    _wheel_lift(x, n, P, h, energy)
+
+@njit(cache=True, error_model="numpy")
+def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
+    """Impulse step B(h) with the TR-BDF2 slip stage (``integrator`` 'trbdf2'; ``_impulse`` is the
+    implicit-Euler one, kept apart so that its compiled loop stays as fast as before the split).
+
+    The friction segment under axle j is looked up at its track position when ``ftrig`` is 0
+    (``track.TRIGGERS``), else at ``coord`` for all axles at once (time, s, or peak body speed, m/s).
+    ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; with ``report`` the per-axle contact
+    quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).
+    """
+    h = P[P_H]
+    lbh = P[P_LBH]
+    tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
+    mass_loss = x[2 * n + AFTER_MASS_LOSS:2 * n + AFTER_MASS_LOSS + 6]
+    energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
+    tenv = sc[S_TENV:S_TENV + 6]
+    _drive_torques(x, n, comp, notch, P, tq, tenv)
+    w0 = sc[S_W0:S_W0 + 3]
+    wn = sc[S_WN:S_WN + 3]
+    fz = sc[S_FZ:S_FZ + 3]
+    dz = sc[S_DZ:S_DZ + 3]
+    yy = sc[S_YY:S_YY + 3]
+    qw = sc[S_QW:S_QW + 3]
+    nl = sc[S_NL:S_NL + 3]
+    st = sc[S_ST:S_ST + 3]
+    ar = sc[S_AR:S_AR + 3]
+    lam = sc[S_LAM:S_LAM + 3]
+    ilo = isc[0:3]
+    ihi = isc[3:6]
+    midpoint_torque = int(P[P_DRIVE]) == DRIVE_ENVELOPE and P[P_TAU] <= 0.0
     cc = sc[S_CC:S_CC + 3]
     wg = sc[S_WG:S_WG + 3]
     f0 = sc[S_F0:S_F0 + 3]
@@ -433,17 +532,12 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
         _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        if trbdf2:  # second-order slip stage (its own Newton stages, the envelope torque at mid spin)
-            _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0,
-                          wn, fz, dz, yy, cc, wg, f0, fg, fb, rt)
-            sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
-        else:  # implicit Euler: w⁺ = c − a F(w⁺) − β ΣF(w⁺), c = w + h (r T/I − ρ L ΣT/I_b)
-            for i in range(3):
-                cc[i] = w0[i] + h * rw * tq[3 * k + i] / iw - h * rho * lbh * sum_t / ib
-            _stage_newton(wn, cc, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, NEWTON_ITERATIONS)
-        # the impulses of the forces F(w⁺) (implicit Euler) or F̄ (TR-BDF2)
-        _apply_impulses(x, n, k, P, h, tq, sum_t, fb if trbdf2 else fz, w0, rt, trbdf2, energy, mass_loss, out, report,
-                        nl, ve, ar, fz, tenv, fpar, ilo, ihi, lam)
+        _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0, wn,
+                      fz, dz, yy, cc, wg, f0, fg, fb, rt)
+        sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
+        # the impulses of the stages' mean force F̄; wear from the stages' mean rate
+        _apply_impulses(x, n, k, P, h, tq, sum_t, fb, w0, rt, True, energy, mass_loss, out, report, nl, ve, ar, fz,
+                        tenv, fpar, ilo, ihi, lam)
     _resistance_and_grade(x, n, P, mdiag, h, energy)
     _wheel_lift(x, n, P, h, energy)
 
@@ -486,7 +580,7 @@ def _advance_b_outside(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, 
                 energy[E_DAMPER] += e0 - _mech_energy(x, n, mats, mdiag, iflex)
         coord = _trigger_coordinate(x, n, ftrig, t0 + max(it * h - 0.5 * h, 0.0))
         Q = half if it == 0 or it == n_sub else P
-        _impulse(x, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)
+        _impulse_trbdf2(x, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)
     x[2 * n + AFTER_TIME] += n_sub * h
 
 

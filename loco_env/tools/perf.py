@@ -237,15 +237,15 @@ def profile_table(n: int = 2000) -> list[str]:
 
 
 def train_rate(timesteps: int) -> list[str]:
-    """Timesteps per second of ``train.py`` with the default hyperparameters (no evaluation), and
+    """Timesteps per second of ``train.py`` with the PPO hyperparameters ``agents/ppo.yml`` (no evaluation), and
     the env's share of it (the same number of vector-env steps with random actions)."""
     root = Path(__file__).resolve().parents[2]
     sys.path.insert(0, str(root))
     import train
     with tempfile.TemporaryDirectory() as tmp:
         import json
-        train.main(["-n", str(timesteps), "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
-                    "-o", tmp])
+        train.main(["--hyperparams", str(root / "agents" / "ppo.yml"), "-n", str(timesteps), "--eval-freq", "0",
+                    "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", tmp])
         meta = json.loads((Path(tmp) / "metadata.json").read_text())
     env_rate = vector_env_rate(meta["n_envs"], env_steps=meta["timesteps"])
     env_s = meta["timesteps"] / env_rate
@@ -282,7 +282,7 @@ def main(argv: list[str] | None = None) -> str:
     if not quick:
         from .kernel_parts import __doc__ as parts_doc, markdown as parts_markdown
         lines += ["", "The kernel's parts, ns per substep (`python -m loco_env.tools.kernel_parts`): "
-                  + " ".join(parts_doc.split("\n\n")[1].split()), "", parts_markdown()]
+                  + " ".join(parts_doc.split("\n\n")[2].split()), "", parts_markdown()]
         lines += [""] + scaling_table("LocoTraction-v2")
     if not (quick or args.no_train):
         lines += [""] + train_rate(16384 * 6)
