@@ -74,7 +74,10 @@ def _loop_wear(f, w, area, P, reps):
 def _loop_impulse(x0, x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, sc, isc, out, reps):
     for _ in range(reps):
         x[:] = x0
-        K._impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
+        if P[K.P_INTEGRATOR] > 0.0:
+            K._impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
+        else:
+            K._impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
 
 
 def _best_ns(f, reps: int, repeats: int = 5, per: int = 1) -> float:
