@@ -27,9 +27,10 @@ TRAINING_STACK = ("torch", "stable_baselines3", "sb3_contrib", "agents", "train"
 
 
 def test_gymnasium_checker_passes():
+    env = gym.make(ENV_ID).unwrapped  # outside: gymnasium notes that a higher version (v2) is registered
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(gym.make(ENV_ID).unwrapped)
+        check_env(env)
 
 
 @pytest.mark.parametrize("autoreset_mode", ["NextStep", "SameStep"])
