@@ -243,6 +243,18 @@ def collect(cfg: dict[str, Any], student: Student | None, split: str, offset: in
     return np.concatenate(xs), np.concatenate(ys), float(np.mean(rewards))
 
 
+def observation_record() -> dict[str, Any]:
+    """What a student was trained on: the env arguments (suite v1's version) and the observation names and
+    scales it reads (``tests/test_agents.py`` checks them against today's env)."""
+    from loco_env.suite import SUITE_ENV_ID
+    from loco_env.vector import LocoTractionVectorEnv
+    from loco_env.versions import version_kwargs
+    kw = version_kwargs(SUITE_ENV_ID)
+    env = LocoTractionVectorEnv(num_envs=1, **kw)
+    return {"env_kwargs": kw, "observation_names": list(env.observation_names),
+            "observation_scales": [float(x) for x in env.observation_scales]}
+
+
 def train(cfg: dict[str, Any], output: Path, progress: bool = True) -> Path:
     """DAgger: round 0 teacher-driven, rounds 1… student-driven; refit on all data after each round."""
     import torch
@@ -266,7 +278,7 @@ def train(cfg: dict[str, Any], output: Path, progress: bool = True) -> Path:
         if progress:
             print(json.dumps(log[-1]), flush=True)
     torch.save(student.state(), output / "student.pt")
-    meta = {"algo": "distill", "config": cfg, "rounds": log, "observation_names": observation_names(False),
+    meta = {"algo": "distill", "config": cfg, "rounds": log, **observation_record(),
             "feature_size": feats.size, "history_lags": list(HISTORY_LAGS), "wall_time_s": round(time.perf_counter() - t0, 1),
             "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
             "machine": f"{platform.machine()}, {os.cpu_count()} cores"}

@@ -268,7 +268,7 @@ def test_benchmark_writes_outside_the_tracked_tree_by_default():
 def test_shipped_agent_files_match_their_checksums():
     from agents import checksums
     assert checksums.main(["--check"]) == 0
-    assert set(agents.shipped_checksums()) == {f"{a}/{f}" for a in agents.available() for f in agents.SHIPPED_FILES}
+    assert set(agents.shipped_checksums()) == {f"{a}/{f}" for a in agents.available() for f in checksums.agent_files(a)}
 
 
 def test_load_refuses_a_modified_shipped_file(tmp_path, monkeypatch):
@@ -321,7 +321,7 @@ def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
     run = tmp_path / "run"
     args = [a for a in TINY if a not in ("1024",)]
     args[args.index("-n") + 1:args.index("-n") + 1] = ["200000"]
-    cmd = [sys.executable, "train.py", *args, "--eval-freq", "0", "-o", str(run)]
+    cmd = [sys.executable, "train.py", *PPO, *args, "--eval-freq", "0", "-o", str(run)]
     proc = subprocess.Popen(cmd, cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.time() + 240
     while time.time() < deadline and len(list((run / "checkpoints").glob("rl_model_*_steps.zip"))) < 2:
@@ -344,12 +344,12 @@ def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
 def test_training_config_names_its_env_version():
     """A config trains on its env_id (default the latest); --env-kwargs and --params add to it."""
     from loco_env.versions import LATEST
-    args = train.make_parser().parse_args(["--seed", "0"])
+    args = train.make_parser().parse_args([*PPO, "--seed", "0"])
     cfg = training.resolve_config(args)
     assert cfg["env_id"] == LATEST and cfg["env_kwargs"] == {"parameter_set": "realistic"}
-    args = train.make_parser().parse_args(["--seed", "0", "--env-kwargs", "parameter_set=modal"])
+    args = train.make_parser().parse_args([*PPO, "--seed", "0", "--env-kwargs", "parameter_set=modal"])
     assert training.resolve_config(args)["env_kwargs"] == {"parameter_set": "modal"}
-    args = train.make_parser().parse_args(["--seed", "0", "-p", "env_id=LocoTraction-v0"])
+    args = train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v0"])
     assert training.resolve_config(args)["env_kwargs"] == {}
     with pytest.raises(ValueError, match="unknown env version"):
-        training.resolve_config(train.make_parser().parse_args(["--seed", "0", "-p", "env_id=LocoTraction-v7"]))
+        training.resolve_config(train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v7"]))

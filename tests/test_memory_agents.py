@@ -172,7 +172,7 @@ def test_bc_fits_the_actor_to_the_teacher():
 
     from agents.bc import teacher_rollouts, warm_start
     cfg = training.resolve_config(train.make_parser().parse_args(
-        [*tiny("action_mode=lowpass", "bc={teacher: oracle, epochs: 30, batch_size: 256}"),
+        [*PPO, *tiny("action_mode=lowpass", "bc={teacher: oracle, epochs: 30, batch_size: 256}"),
          "--env-kwargs", "scenario=thesis_low_speed", "max_episode_steps=100"]))
     venv = VecNormalize(SB3VecEnv(4, **cfg["env_kwargs"]))
     venv.seed(0)
