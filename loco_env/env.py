@@ -97,7 +97,7 @@ class LocoTractionEnv(gym.Env):
     power_density_estimate=True, params=None, episode_duration=20.0, drive=None,
     parameter_set="realistic", integrator=None, render_mode=None)`` (``LocoTraction-v0``: the same
     with ``parameter_set=None``, i.e. Table 1's locomotive; ``LocoTraction-v2``: with
-    ``integrator="trbdf2"``)
+    ``integrator="trbdf2"``; ``LocoTraction-v3``: with ``integrator="trbdf2_balanced"``)
     — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
     takes the same); ``scenario``: default when reset gives none; ``params``: a
     ``ModelParams``; ``episode_duration``: seconds over which random patches are placed (the
@@ -108,14 +108,23 @@ class LocoTractionEnv(gym.Env):
     ``parameter_set``: the locomotive's suspension and geometry, one of ``params.PARAMETER_SETS`` —
     ``"table1"`` (Table 1 as printed), ``"modal"``, ``"realistic"``, ``"htc_truck"``
     (docs/parameter_sets.md); with a ``params`` whose locomotive is customised, pass ``parameter_set=None``;
-    ``integrator``: the kernel's slip stage, ``"implicit_euler"`` (first order, 0.5 ms substeps) or
-    ``"trbdf2"`` (second order, 1 ms substeps; ``params.INTEGRATORS``, docs/model.md §6).
+    ``integrator``: the kernel's slip stage, ``"implicit_euler"`` (first order, 0.5 ms substeps),
+    ``"trbdf2"`` (second order, 1 ms substeps) or ``"trbdf2_balanced"`` (second order, the flow
+    leaving the slips to the stage, 10/3 ms substeps: the control period must then be a multiple
+    of 10/3 ms unless ``params.substep`` says otherwise; ``params.INTEGRATORS``, docs/model.md §6).
     The detailed drives add per-axle ``motor_current`` (A), ``motor_flux`` (V·s),
     ``electrical_power`` (W, mean over the period) and ``motor_efficiency`` to ``info``; the
     observations are the same for every drive.  ``env.unwrapped.physics`` is the
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
+    * v3: v1 with the balanced second-order split (``integrator="trbdf2_balanced"``: v2's TR-BDF2
+      slip stage, with the linear flow carrying each wheel's spin with its bogie and the stage
+      taking the flow's acceleration as a forcing, so the flow never moves a slip) at 10/3 ms
+      substeps (3 per 10 ms period).  The same model; the trajectories differ from v1's by its
+      discretisation error (≤ 0.43 % in creep, axle force and speed against the SciPy reference on
+      every accuracy case; docs/validation/order.md), and the env runs about twice as fast as v1.
+      The suite v1 benchmark, the reference and the shipped agents stay on v1.
     * v2: v1 with the second-order split step (``integrator="trbdf2"``: a TR-BDF2 slip stage with the
       stiff stage outside the exact linear flow, the envelope torque at the substep's mid spin) at
       1 ms substeps instead of implicit Euler at 0.5 ms.  The same model; the trajectories differ

@@ -531,10 +531,12 @@ THESIS_CONTROL_PERIOD = 1e-3
 models sample at 1 ms; §4.1.3), s: the ``--thesis-timing`` runs and the thesis-claim tests."""
 
 
-INTEGRATORS = ("implicit_euler", "trbdf2")
-"""Slip stage of the kernel's split step (docs/model.md §6): 'implicit_euler' (first order; v0, v1)
-or 'trbdf2' (TR-BDF2, second order and L-stable)."""
-DEFAULT_SUBSTEP = {"implicit_euler": 0.5e-3, "trbdf2": 1e-3}
+INTEGRATORS = ("implicit_euler", "trbdf2", "trbdf2_balanced")
+"""Slip stage of the kernel's split step (docs/model.md §6): 'implicit_euler' (first order; v0, v1),
+'trbdf2' (TR-BDF2, second order and L-stable; v2) or 'trbdf2_balanced' (the same stage in a split
+that leaves the slips to it: the linear flow carries the wheel spins with their bogie, the slip stage
+takes the flow's acceleration of the bogie as a known forcing)."""
+DEFAULT_SUBSTEP = {"implicit_euler": 0.5e-3, "trbdf2": 1e-3, "trbdf2_balanced": DEFAULT_CONTROL_PERIOD / 3}
 """Each integrator's default substep, s: the largest that keeps the creep, axle-force and speed error
 within 1 % of the SciPy reference on every accuracy case (docs/model.md §6,
 ``python -m loco_env.tools.order``)."""

@@ -15,6 +15,8 @@ VERSIONS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "LocoTraction-v1": MappingProxyType({"parameter_set": "realistic"}),
     # v2: v1 with the second-order split step (TR-BDF2 slip stage, its default substep; issue 31).
     "LocoTraction-v2": MappingProxyType({"parameter_set": "realistic", "integrator": "trbdf2"}),
+    # v3: v1 with the balanced second-order split (the flow leaves the slips to the TR-BDF2 stage; 10/3 ms).
+    "LocoTraction-v3": MappingProxyType({"parameter_set": "realistic", "integrator": "trbdf2_balanced"}),
 })
 """Registered id → the env keyword arguments that make it (on top of ``task.DEFAULTS``)."""
 

@@ -25,7 +25,14 @@ Method (docs/model.md §6): Strang splitting with substep h,
     i.e. w⁺ = w + h f̄ with the mean force F̄ = (F(w) + F(w_γ))/(2(2−γ)) + (1−γ)/(2−γ) F(w⁺), which
     the bogie and spin impulses then apply (so they reproduce w⁺ exactly); wear integrates with
     the same weights.  Second order and L-stable: with the exact flow Φ around it, the whole
-    Strang step is second order.
+    Strang step is second order.  Those two run B outside, B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2).
+    'trbdf2_balanced' splits the same field differently: Φ moves each wheelset's spin with its
+    bogie's contact speed (ω += ΔV_b/r, so the flow leaves every slip w = ωr − V_b unchanged) and
+    B's slip equation takes the flow's acceleration a_k of V_b as a known forcing (ω̇ −= a_k/r;
+    a_k = row_k·(q, v), ``multibody.contact_speed_rows``, moving within B with the bogie's damper
+    terms).  The two fields still sum to the model's, but the stiff slip is no longer pulled off
+    its slow manifold by every flow — the O(1)-stiff term of the splitting error (its commutator)
+    is gone (balanced splitting: Speth, Green, MacNamara & Strang, SIAM J. Numer. Anal. 51, 2013).
 Work accumulators use mid-step velocities, so the discrete energy balance closes.
 """
 from __future__ import annotations
@@ -58,9 +65,10 @@ SCRATCH = Blocks(("w0", 3, "m/s"), ("wn", 3, "m/s"), ("fz", 3, "N"), ("dz", 3, "
                  ("qw", 3, "N"), ("nl", 3, "N"), ("st", 3, "contact stiffness"), ("ar", 3, "mm²"), ("lam", 3, "-"),
                  ("tenv", 6, "N·m: envelope torques"), ("cc", 3, "m/s: a stage's known part"),
                  ("wg", 3, "m/s: TR-BDF2 stage slip"), ("f0", 3, "N"), ("fg", 3, "N"), ("fb", 3, "N: mean force"),
-                 ("rt", 3, "kg/s: mean wear rate"))
+                 ("rt", 3, "kg/s: mean wear rate"), ("acc", 2, "m/s²: the flow's contact acceleration per bogie"),
+                 ("dacc", 4, "1/s, m/s: its derivatives by bogie k's ẋ_b, θ̇_b"))
 (S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM, S_TENV, S_CC, S_WG, S_F0, S_FG, S_FB,
- S_RT) = SCRATCH.offsets()
+ S_RT, S_ACC, S_DACC) = SCRATCH.offsets()
 N_SCRATCH = SCRATCH.size
 
 
@@ -295,16 +303,31 @@ def _wheel_wear_rate(f, w, area, P, scale):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0, wn, fz,
+def _contact_speed(x, n, k, P):
+    """Bogie k's contact speed V_b = ẋ_b + L θ̇_b, m/s."""
+    return x[n + BOGIE_X0 + BOGIE_STRIDE * k] + P[P_LBH] * x[n + BOGIE_THETA0 + BOGIE_STRIDE * k]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, fa, qw, st, fpar, ilo, ihi, lam, ar, w0, wn, fz,
                   dz, yy, cc, wg, f0, fg, fb, rt):
     """TR-BDF2 slip stage of bogie k over h (module docstring): end slips in wn, end forces F(w⁺) in fz,
     the mean force F̄ in fb and the mean wear rate in rt; with ``midpoint_torque`` (the envelope drive
     without lag) the axle torques of the substep in tq (and their envelopes in tenv).  The creep's speed V_b moves with the bogie's
     impulse, dV_b/dt = b ΣF + ρ L ΣT / I_b (b = 1/m_b + L²/I_b); each stage takes it at its own time
-    from the forces already known (an O(h²) predictor, enough for second order)."""
+    from the forces already known (an O(h²) predictor, enough for second order).  ``fa`` (scratch
+    blocks acc, dacc): acc[k] (m/s²), the linear flow's acceleration a of V_b at the step's start,
+    which the slips take as a forcing in the balanced split (else 0); within the step it moves with
+    the bogie's own impulse through its damper terms, a = acc + dacc_x Δẋ_b + dacc_t Δθ̇_b (the same
+    predictor).  Returns the stage-weighted mean of that forcing over h (m/s²), which the spin
+    impulse applies."""
     h = P[P_H]
     rw = P[P_RW]
     g = TRBDF2_GAMMA
+    vb = _contact_speed(x, n, k, P)
+    acc = fa[k]
+    dacc_x = fa[2 + 2 * k]
+    dacc_t = fa[3 + 2 * k]
     a1 = rw * rw / P[P_IW]
     b1 = 1.0 / P[P_MBX] + P[P_LBH] * P[P_LBH] / P[P_IB]
     sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
@@ -322,26 +345,29 @@ def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st
         for i in range(3):
             j = 3 * k + i
             om = x[n + SPIN0 + AXLE_STRIDE * j]
-            tenv[j], tq[j] = _envelope_command(om + 0.5 * h * (tq[j] - rw * f0[i]) / P[P_IW], comp[j], notch, P,
-                                               P[P_PHI:P_PHI + 9])
+            om_mid = om + 0.5 * h * (tq[j] - rw * f0[i]) / P[P_IW] - 0.5 * h * acc / rw
+            tenv[j], tq[j] = _envelope_command(om_mid, comp[j], notch, P, P[P_PHI:P_PHI + 9])
             sum_t += tq[j]
         reaction = P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
     ve = max(abs(vb + g * h * (b1 * sum_f0 + reaction)), vmin)
     s1 = 0.5 * g * h
+    acc_g = acc + g * h * (dacc_x * sum_f0 / P[P_MBX] + dacc_t * (P[P_LBH] * sum_f0 + P[P_RHO] * sum_t) / P[P_IB])
     for i in range(3):
         drive = rw * tq[3 * k + i] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]  # r T/I − ρ L ΣT/I_b
-        cc[i] = w0[i] + g * h * drive - s1 * (a1 * f0[i] + b1 * sum_f0)
+        cc[i] = w0[i] + g * h * drive - s1 * (a1 * f0[i] + b1 * sum_f0) - s1 * (acc + acc_g)
         wn[i] = w0[i]
     _stage_newton(wn, cc, s1 * a1, s1 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
     d = (1.0 - g) / (2.0 - g)
     s2 = d * h
-    ve = max(abs(vb + h * (b1 * (fz[0] + fz[1] + fz[2]) + reaction)), vmin)
+    sum_fg = fz[0] + fz[1] + fz[2]
+    ve = max(abs(vb + h * (b1 * sum_fg + reaction)), vmin)
+    acc_1 = acc + h * (dacc_x * sum_fg / P[P_MBX] + dacc_t * (P[P_LBH] * sum_fg + P[P_RHO] * sum_t) / P[P_IB])
     for i in range(3):
         j = 3 * k + i
         drive = rw * tq[j] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
         wg[i] = wn[i]
         fg[i] = fz[i]
-        cc[i] = (wg[i] - (1.0 - g) * (1.0 - g) * w0[i]) / (g * (2.0 - g)) + s2 * drive
+        cc[i] = (wg[i] - (1.0 - g) * (1.0 - g) * w0[i]) / (g * (2.0 - g)) + s2 * drive - s2 * acc_1
         wn[i] = w0[i] + (wg[i] - w0[i]) / g  # linear extrapolation of the first stage
     _stage_newton(wn, cc, s2 * a1, s2 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
     bw = 0.5 / (2.0 - g)
@@ -350,13 +376,15 @@ def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st
         scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
         rt[i] = (bw * (_wheel_wear_rate(f0[i], w0[i], ar[i], P, scale) + _wheel_wear_rate(fg[i], wg[i], ar[i], P, scale))
                  + d * _wheel_wear_rate(fz[i], wn[i], ar[i], P, scale))
+    return bw * (acc + acc_g) + d * acc_1
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, w0, rt, mean_rate, energy, mass_loss, out, report, nl, ve, ar, fend,
-                    tenv, fpar, ilo, ihi, lam):
+def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, acc, w0, rt, mean_rate, energy, mass_loss, out, report, nl, ve, ar,
+                    fend, tenv, fpar, ilo, ihi, lam):
     """Bogie k's impulses over h from the axle forces ``fi`` (N): bogie surge and pitch, wheelset spins;
     motor and creep work at mid-step velocities; wear from ``rt`` (``mean_rate``) or from |F w_mid|;
+    ``acc`` (m/s²) the balanced split's forcing of the slips, applied to the spins as −acc/r;
     with ``report`` the end-of-step quantities (force ``fend``) to ``out``."""
     rw = P[P_RW]
     iw = P[P_IW]
@@ -374,7 +402,7 @@ def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, w0, rt, mean_rate, energy, mas
         j = 3 * k + i
         isp = n + SPIN0 + AXLE_STRIDE * j
         om_old = x[isp]
-        x[isp] += h * (tq[j] - rw * fi[i]) / iw
+        x[isp] += h * (tq[j] - rw * fi[i]) / iw - h * acc / rw
         w_new = x[isp] * rw - vb_new
         w_mid = 0.5 * (w0[i] + w_new)
         energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
@@ -525,6 +553,7 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
     fg = sc[S_FG:S_FG + 3]
     fb = sc[S_FB:S_FB + 3]
     rt = sc[S_RT:S_RT + 3]
+    fa = sc[S_ACC:S_ACC + 6]
     for k in range(2):
         ixb = BOGIE_X0 + BOGIE_STRIDE * k
         itb = BOGIE_THETA0 + BOGIE_STRIDE * k
@@ -532,12 +561,12 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
         _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, vb, qw, st, fpar, ilo, ihi, lam, ar, w0, wn,
-                      fz, dz, yy, cc, wg, f0, fg, fb, rt)
+        acc = _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, fa, qw, st, fpar, ilo, ihi, lam, ar, w0,
+                            wn, fz, dz, yy, cc, wg, f0, fg, fb, rt)
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
         # the impulses of the stages' mean force F̄; wear from the stages' mean rate
-        _apply_impulses(x, n, k, P, h, tq, sum_t, fb, w0, rt, True, energy, mass_loss, out, report, nl, ve, ar, fz,
-                        tenv, fpar, ilo, ihi, lam)
+        _apply_impulses(x, n, k, P, h, tq, sum_t, fb, acc, w0, rt, True, energy, mass_loss, out, report, nl, ve, ar,
+                        fz, tenv, fpar, ilo, ihi, lam)
     _resistance_and_grade(x, n, P, mdiag, h, energy)
     _wheel_lift(x, n, P, h, energy)
 
@@ -553,11 +582,22 @@ def _trigger_coordinate(x, n, ftrig, t):
     return t
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _flex_dot(x, n, row, iflex):
+    """row · (q, v) over the flexible DOFs."""
+    nf = iflex.size
+    acc = 0.0
+    for a in range(nf):
+        acc += row[a] * x[iflex[a]] + row[nf + a] * x[n + iflex[a]]
+    return acc
+
+
 @njit(cache=True, error_model="numpy")
 def _advance_b_outside(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out, buf, sc, isc, track):
     """One control period of the second-order step with the stiff slip stage outside:
         B(h/2) · [Φ(h) · B(h)]^(n−1) · Φ(h) · B(h/2)
-    (B: ``_impulse`` with the TR-BDF2 slip stage).  The creep relaxes within a fraction of a
+    (B: ``_impulse_trbdf2``; 'trbdf2_balanced' adds the spin transport after each Φ and B's forcing
+    by the flow's contact acceleration, module docstring).  The creep relaxes within a fraction of a
     substep, so its state must end on its slow manifold: with the flow last, Φ(h/2)'s spring
     impulse on the bogie moves the slip off it by O(h), a first-order error in the reported creep
     and force (order reduction of splitting with a stiff part; measured on dry rail at 10 km/h,
@@ -572,12 +612,28 @@ def _advance_b_outside(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, 
     half[P_H] = 0.5 * h
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
     t0 = x[2 * n + AFTER_TIME]
+    balanced = P[P_INTEGRATOR] > 1.5
+    for k in range(2):
+        sc[S_ACC + k] = 0.0
+        sc[S_DACC + 2 * k] = mats[3, 2 + k, 0] if balanced else 0.0
+        sc[S_DACC + 2 * k + 1] = mats[3, 2 + k, 1] if balanced else 0.0
     for it in range(n_sub + 1):
         if it > 0:
             e0 = _mech_energy(x, n, mats, mdiag, iflex) if track else 0.0
+            if balanced:
+                for k in range(2):
+                    sc[S_ACC + k] = _contact_speed(x, n, k, P)
             _flow(x, n, mats[0], iflex, buf)
             if track:
                 energy[E_DAMPER] += e0 - _mech_energy(x, n, mats, mdiag, iflex)
+            if balanced:  # the flow carries the spins with their bogie: it leaves the slips to B
+                for k in range(2):
+                    dv = (_contact_speed(x, n, k, P) - sc[S_ACC + k]) / P[P_RW]
+                    for i in range(3):
+                        x[n + SPIN0 + AXLE_STRIDE * (3 * k + i)] += dv
+        if balanced:  # B's forcing: the flow's acceleration of each contact speed at B's start
+            for k in range(2):
+                sc[S_ACC + k] = _flex_dot(x, n, mats[3, k], iflex)
         coord = _trigger_coordinate(x, n, ftrig, t0 + max(it * h - 0.5 * h, 0.0))
         Q = half if it == 0 or it == n_sub else P
         _impulse_trbdf2(x, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)

@@ -25,7 +25,7 @@ from .blocks import Blocks
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
 from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
-from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, static_wheel_loads, transition_matrices
+from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, contact_speed_rows, static_wheel_loads, transition_matrices
 
 # The drive and bookkeeping blocks after the 2n coordinates and velocities of the state vector.
 STATE_TAIL = Blocks(
@@ -116,7 +116,7 @@ class Model(NamedTuple):
     """The kernel's model record (numba reads it as a tuple of arrays)."""
 
     P: np.ndarray      # (N_PARAMS,) scalar parameters, slots P_*
-    mats: np.ndarray   # (3, 2nf, 2nf): Φ(h), Φ(h/2), K on the flexible DOFs (padded)
+    mats: np.ndarray   # (4, 2nf, 2nf): Φ(h), Φ(h/2), K on the flexible DOFs (padded), contact-speed rows (padded)
     mdiag: np.ndarray  # (n_dof,) diagonal mass matrix, kg or kg·m²
     iflex: np.ndarray  # (nf,) int64 indices of the flexible DOFs
 
@@ -145,7 +145,7 @@ class PackedModel:
     params: ModelParams
     matrices: Matrices
     P: np.ndarray  # (N_PARAMS,)
-    mats: np.ndarray  # (3, 2nf, 2nf): Φ(h), Φ(h/2), K_flex padded
+    mats: np.ndarray  # (4, 2nf, 2nf): Φ(h), Φ(h/2), K_flex padded, contact-speed rows padded
     mdiag: np.ndarray  # (n_dof,)
     iflex: np.ndarray  # (nf,) int64
     layout: StateLayout
@@ -165,9 +165,10 @@ def pack_model(p: ModelParams) -> PackedModel:
     iflex = m.flex_dofs
     nf = iflex.size
     phi_h, phi_half = transition_matrices(m, p.substep)
-    mats = np.zeros((3, 2 * nf, 2 * nf))
+    mats = np.zeros((4, 2 * nf, 2 * nf))
     mats[0], mats[1] = phi_h, phi_half
     mats[2, :nf, :nf] = m.K[np.ix_(iflex, iflex)]
+    mats[3, :4] = contact_speed_rows(m, lo.rail_force_lever)
     n0 = static_wheel_loads(p, m)
 
     P = np.zeros(N_PARAMS)

@@ -206,6 +206,21 @@ def state_matrix(m: Matrices) -> np.ndarray:
     return A
 
 
+def contact_speed_rows(m: Matrices, lever: float) -> np.ndarray:
+    """(4, 2nf): row k (0, 1) maps the flexible state (q, v) to the linear flow's acceleration of bogie
+    k's contact speed V_b = ẋ_b + L θ̇_b (L = ``lever``, m), m/s²: rows of A (``state_matrix``); row
+    2 + k starts with that acceleration's derivatives by the bogie's own ẋ_b (1/s) and θ̇_b (m/s)."""
+    A = state_matrix(m)
+    f = list(m.flex_dofs)
+    n = len(f)
+    rows = np.zeros((4, 2 * n))
+    for k in range(2):
+        ix, it = n + f.index(BOGIE_X0 + BOGIE_STRIDE * k), n + f.index(BOGIE_THETA0 + BOGIE_STRIDE * k)
+        rows[k] = A[ix] + lever * A[it]
+        rows[2 + k, :2] = rows[k, ix], rows[k, it]
+    return rows
+
+
 def transition_matrices(m: Matrices, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact discretisation Φ(h) = exp(A h) and Φ(h/2) of the spring–damper flow."""
     A = state_matrix(m)

@@ -106,6 +106,10 @@ CASES: tuple[Case, ...] = (
     Case("v2_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
          options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v2"),
     Case("v2_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v2"),
+    # LocoTraction-v3 (recorded 2026-12-18 when it was published): the balanced second-order split
+    Case("v3_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
+         options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v3"),
+    Case("v3_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v3"),
 )
 
 

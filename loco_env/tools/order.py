@@ -10,7 +10,10 @@ at each substep h with each integrator.  The error is the largest relative devia
 every control period, of the creep, the axle forces and the body speed (each normalised by the
 reference's largest magnitude; the speed by its change over the run, since the speed itself hides
 small errors), the largest of the three, and the observed order log2(e(2h) / e(h)) of that largest.  A substep is "within the bound" when every
-error is ≤ 1 % (``BOUND``).
+error is ≤ 1 % (``BOUND``).  The "late" columns take the same errors after ``SETTLE`` only: every case
+switches its notch on at t = 0 from zero slip, an initial layer (the slip relaxes within ~0.2 ms at
+low speed) that a step of h ≫ 0.2 ms cannot resolve and in which the observed order of any fixed-step
+method drops (order reduction; the ratio approaches 4 only once h resolves the layer).
 """
 from __future__ import annotations
 
@@ -29,13 +32,14 @@ KMH = 1 / 3.6
 BOUND = 0.01  # the accuracy bound on creep, axle force and speed (issue 31)
 SECONDS = 1.0
 SAMPLE = 0.01  # s: the reference's sample interval (simulate_reference's sample_dt) and the control period
+SETTLE = 0.1  # s: the "late" errors start here, after the initial layer of the notch switched on at t = 0
 # (friction preset, speed km/h, notch): the cases the accuracy tests cover (tests/test_kernel.py), the
 # stiffest first (gross slip on oil at 1 km/h, notch 8)
 CASES: tuple[tuple[str, float, int], ...] = (("oil", 1.0, 8), ("wet", 5.0, 8), ("wet_tian", 60.0, 8),
                                              ("fm", 120.0, 8), ("dry", 80.0, -8), ("dry", 10.0, 8))
 LOCOMOTIVES = {"v0": None, "v1": "realistic"}  # the versions' parameter sets (loco_env/versions.py)
-# each a divisor of SAMPLE; the halvings 5 → 0.625 ms give the order, the others the bound's candidates
-DEFAULT_SUBSTEPS = (5e-3, 2.5e-3, 2e-3, 1.25e-3, 1e-3, 0.625e-3, 0.5e-3)
+# each a divisor of SAMPLE; the halvings 5 → 0.15625 ms give the order, the others the bound's candidates
+DEFAULT_SUBSTEPS = (5e-3, SAMPLE / 3, 2.5e-3, 2e-3, 1.25e-3, 1e-3, 0.625e-3, 0.5e-3, 0.3125e-3, 0.15625e-3)
 
 
 def params_for(loco: str | None, integrator: str, substep: float) -> ModelParams:
@@ -45,6 +49,13 @@ def params_for(loco: str | None, integrator: str, substep: float) -> ModelParams
 
 def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref) -> dict[str, float]:
     """Largest relative errors of the kernel against the reference ``ref`` over ``SECONDS``."""
+    return kernel_errors_after(params, fmap, speed, notch, ref, (0.0,))[0]
+
+
+def kernel_errors_after(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref,
+                        settles: tuple[float, ...]) -> list[dict[str, float]]:
+    """``kernel_errors`` from t = each of ``settles`` on (s; one run, the normalisations those of the
+    whole run)."""
     from ..simulator import Simulator
     sim = Simulator(params, fmap, control_period=SAMPLE)  # the reference's samples; h must divide it
     sim.reset(speed, notch)
@@ -56,9 +67,14 @@ def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: i
         v.append(sim.speed)
     creep, force, v = np.array(creep), np.array(force), np.array(v)
     span = max(np.ptp(ref.speed), 1e-9)
-    return {"creep": float(np.max(np.abs(creep - ref.creep[1:])) / np.max(np.abs(ref.creep[1:]))),
-            "force": float(np.max(np.abs(force - ref.tractive_force[1:])) / np.max(np.abs(ref.tractive_force[1:]))),
-            "speed": float(np.max(np.abs(v - ref.speed[1:])) / span)}
+    out = []
+    for settle in settles:
+        k = max(int(round(settle / SAMPLE)) - 1, 0)  # sample k is at t = (k + 1) SAMPLE
+        out.append({"creep": float(np.max(np.abs(creep - ref.creep[1:])[k:]) / np.max(np.abs(ref.creep[1:]))),
+                    "force": float(np.max(np.abs(force - ref.tractive_force[1:])[k:])
+                                   / np.max(np.abs(ref.tractive_force[1:]))),
+                    "speed": float(np.max(np.abs(v - ref.speed[1:])[k:]) / span)})
+    return out
 
 
 def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: bool = True) -> list[dict]:
@@ -74,14 +90,18 @@ def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: boo
             if progress:
                 print(f"{vname} {cond} {kmh:g} km/h notch {notch}: reference {time.perf_counter() - t0:.0f} s", flush=True)
             for integ in integrators:
-                worst_at: dict[float, float] = {}
+                worst_at: dict[float, tuple[float, float]] = {}
                 for h in sorted(substeps, reverse=True):
-                    e = kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref)
-                    worst = worst_at[h] = max(e.values())
+                    e, e_late = kernel_errors_after(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref,
+                                                    (0.0, SETTLE))
+                    worst, late = max(e.values()), max(e_late.values())
+                    worst_at[h] = (worst, late)
                     coarse = worst_at.get(2 * h)  # the order from e(2h) / e(h), where 2h was run
-                    order = math.log2(coarse / worst) if coarse and worst > 0 else float("nan")
+                    order, late_order = ((math.log2(coarse[0] / worst), math.log2(coarse[1] / late)) if coarse
+                                         else (float("nan"), float("nan")))
                     rows.append({"version": vname, "case": f"{cond} {kmh:g} km/h notch {notch}", "integrator": integ,
-                                 "substep_ms": h * 1e3, **e, "max": worst, "order": order})
+                                 "substep_ms": h * 1e3, **e, "max": worst, "order": order, "late_max": late,
+                                 "late_order": late_order})
     return rows
 
 
@@ -97,28 +117,36 @@ def largest_within_bound(rows: list[dict], integrator: str) -> float | None:
     return best
 
 
-def finest_orders(rows: list[dict], integrator: str) -> dict[str, float]:
-    """Per (version, case): the observed order of its smallest substep that has one (the asymptotic order)."""
+def finest_orders(rows: list[dict], integrator: str, key: str = "order") -> dict[str, float]:
+    """Per (version, case): the observed order (``key``: 'order' or 'late_order') of its smallest substep
+    that has one (the asymptotic order)."""
     out: dict[str, float] = {}
-    for r in sorted((r for r in rows if r["integrator"] == integrator and not math.isnan(r["order"])),
+    for r in sorted((r for r in rows if r["integrator"] == integrator and not math.isnan(r[key])),
                     key=lambda r: -r["substep_ms"]):
-        out[f"{r['version']} {r['case']}"] = r["order"]
+        out[f"{r['version']} {r['case']}"] = r[key]
     return out
 
 
+def _ms(h: float | None) -> str:
+    return "none" if h is None else f"{h:.4g}"
+
+
 def markdown(rows: list[dict]) -> str:
-    lines = ["| version | case | integrator | substep (ms) | creep err | force err | speed err | order |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| version | case | integrator | substep (ms) | creep err | force err | speed err | order "
+             f"| late max err (t ≥ {SETTLE:g} s) | late order |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        order = "" if math.isnan(r["order"]) else f"{r['order']:.2f}"
-        lines.append(f"| {r['version']} | {r['case']} | {r['integrator']} | {r['substep_ms']:g} | {r['creep']:.2e} "
-                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} |")
+        order, late = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "late_order"))
+        lines.append(f"| {r['version']} | {r['case']} | {r['integrator']} | {r['substep_ms']:.4g} | {r['creep']:.2e} "
+                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['late_max']:.2e} | {late} |")
     for integ in dict.fromkeys(r["integrator"] for r in rows):
-        fine = finest_orders(rows, integ)
         lines.append("")
-        lines.append(f"{integ}: observed order at the finest halving of each case: median {np.median(list(fine.values())):.2f}, "
-                     f"min {min(fine.values()):.2f} ({min(fine, key=fine.get)}), max {max(fine.values()):.2f}; largest "
-                     f"substep with every error ≤ {BOUND:.0%}: {largest_within_bound(rows, integ)} ms")
+        for key, what in (("order", "whole run"), ("late_order", f"t ≥ {SETTLE:g} s")):
+            fine = finest_orders(rows, integ, key)
+            if fine:
+                lines.append(f"{integ}: observed order at the finest halving of each case ({what}): median "
+                             f"{np.median(list(fine.values())):.2f}, min {min(fine.values()):.2f} ({min(fine, key=fine.get)}), "
+                             f"max {max(fine.values()):.2f}.")
+        lines.append(f"{integ}: largest substep with every error ≤ {BOUND:.0%}: {_ms(largest_within_bound(rows, integ))} ms.")
     return "\n".join(lines) + "\n"
 
 

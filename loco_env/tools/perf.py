@@ -10,17 +10,19 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
    SciPy ``solve_ivp`` reference (LSODA, rtol 1e-8) with the speed ratio at that error;
 2. the single env through ``gymnasium.make`` (default wrappers) with random actions and with
    the ``pi_creep`` baseline's actions: steps per second and real-time factor;
-3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s;
+3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (v0–v3);
 4. where one single-env step's time goes, per part, in µs (kernel, task layer, info, wrappers);
-5. SB3 PPO training with the default ``agents/ppo.yml`` configuration: timesteps per second, and
-   the share of PPO's own work (rollout policy calls and updates) next to the env's.
-Targets (issue 11) are printed next to each figure; they are goals, not assertions.
+5. SB3 PPO training with the default ``agents/ppo.yml`` configuration (on its version, v1, and on
+   LocoTraction-v3): timesteps per second, and the share of PPO's own work (rollout policy calls
+   and updates) next to the env's.
+Targets (issues 11 and 31) are printed next to each figure; they are goals, not assertions.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import platform
+import re
 import sys
 import tempfile
 import time
@@ -31,10 +33,13 @@ import numpy as np
 from ..params import ModelParams
 from ..physics.loco import LocoPhysics
 from ..task import DEFAULTS
+from ..versions import LATEST
 from ..physics.reference.multibody import simulate_reference
 from ..scenarios import thesis_low_speed
 
 TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}
+# issue 31's targets for the second-order step (vector: 256 copies on 2 threads)
+TARGETS_SECOND_ORDER = {"single": 25_000, "vector": 100_000, "train": 25_000}
 
 
 def kernel_run(params: ModelParams, sc, record: bool):
@@ -130,8 +135,9 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
               env_ids: tuple[str, ...] = ("LocoTraction-v0",)) -> list[str]:
     import numba
     dt = DEFAULTS.control_period
-    lines = [f"Env, random scenarios (seed 0), after warm-up (targets: single ≥ {TARGETS['single']:,}, vector ≥ "
-             f"{TARGETS['vector']:,} env-steps/s)", "", "| version | env | actions | numba threads | steps/s | real-time factor |",
+    lines = [f"Env, random scenarios (seed 0), after warm-up (targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
+             f"{TARGETS['vector']:,} env-steps/s; issue 31 single ≥ {TARGETS_SECOND_ORDER['single']:,}, vector ≥ "
+             f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads)", "", "| version | env | actions | numba threads | steps/s | real-time factor |",
              "|---|---|---|---|---|---|"]
     default = numba.get_num_threads()
     for env_id in env_ids:
@@ -236,22 +242,31 @@ def profile_table(n: int = 2000) -> list[str]:
     return lines
 
 
-def train_rate(timesteps: int) -> list[str]:
-    """Timesteps per second of ``train.py`` with the PPO hyperparameters ``agents/ppo.yml`` (no evaluation), and
-    the env's share of it (the same number of vector-env steps with random actions)."""
+def train_rate(timesteps: int, env_id: str | None = None) -> list[str]:
+    """Timesteps per second of ``train.py`` with the PPO hyperparameters ``agents/ppo.yml`` (no evaluation;
+    on ``env_id`` instead of the file's version where given), and the env's share of it (the same number
+    of vector-env steps with random actions)."""
+    import yaml
     root = Path(__file__).resolve().parents[2]
     sys.path.insert(0, str(root))
     import train
     with tempfile.TemporaryDirectory() as tmp:
         import json
-        train.main(["--hyperparams", str(root / "agents" / "ppo.yml"), "-n", str(timesteps), "--eval-freq", "0",
-                    "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", tmp])
-        meta = json.loads((Path(tmp) / "metadata.json").read_text())
-    env_rate = vector_env_rate(meta["n_envs"], env_steps=meta["timesteps"])
+        config = root / "agents" / "ppo.yml"
+        if env_id is not None:
+            config = Path(tmp) / "ppo.yml"
+            text = re.sub(r"(?m)^env_id:.*$", "", (root / "agents" / "ppo.yml").read_text())
+            config.write_text(text + f"\nenv_id: {env_id}\n")
+        train.main(["--hyperparams", str(config), "-n", str(timesteps), "--eval-freq", "0",
+                    "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(Path(tmp) / "run")])
+        meta = json.loads((Path(tmp) / "run" / "metadata.json").read_text())
+    env_id = env_id or yaml.safe_load((root / "agents" / "ppo.yml").read_text()).get("env_id") or LATEST
+    env_rate = vector_env_rate(meta["n_envs"], env_steps=meta["timesteps"], env_id=env_id)
     env_s = meta["timesteps"] / env_rate
     wall = meta["wall_time_s"]
-    return [f"SB3 PPO training, default `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} timesteps: "
-            f"{meta['steps_per_second']:,.0f} timesteps/s (target ≥ {TARGETS['train']:,}; {wall:.1f} s). Of that, "
+    return [f"SB3 PPO training on {env_id}, `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} "
+            f"timesteps: {meta['steps_per_second']:,.0f} timesteps/s (targets ≥ {TARGETS['train']:,} issue 11, "
+            f"≥ {TARGETS_SECOND_ORDER['train']:,} issue 31; {wall:.1f} s). Of that, "
             f"stepping the env alone takes {env_s:.1f} s ({env_rate:,.0f} env-steps/s, {env_s / wall * 100:.0f} %); "
             f"PPO's own work (policy calls during rollouts, VecNormalize, gradient updates) the other "
             f"{wall - env_s:.1f} s ({(wall - env_s) / wall * 100:.0f} %)."]
@@ -277,15 +292,16 @@ def main(argv: list[str] | None = None) -> str:
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
     lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000,
-                              ("LocoTraction-v0",) if quick else ("LocoTraction-v0", "LocoTraction-v1", "LocoTraction-v2"))
+                              ("LocoTraction-v0",) if quick else ("LocoTraction-v0", "LocoTraction-v1", "LocoTraction-v2",
+                                                                  "LocoTraction-v3"))
     lines += [""] + profile_table(200 if quick else 2000)
     if not quick:
         from .kernel_parts import __doc__ as parts_doc, markdown as parts_markdown
         lines += ["", "The kernel's parts, ns per substep (`python -m loco_env.tools.kernel_parts`): "
                   + " ".join(parts_doc.split("\n\n")[2].split()), "", parts_markdown()]
-        lines += [""] + scaling_table("LocoTraction-v2")
+        lines += [""] + scaling_table("LocoTraction-v3")
     if not (quick or args.no_train):
-        lines += [""] + train_rate(16384 * 6)
+        lines += [""] + train_rate(16384 * 6) + [""] + train_rate(16384 * 6, "LocoTraction-v3")
     lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]
     text = "\n".join(lines) + "\n"
     print(text)
