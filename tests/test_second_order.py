@@ -11,7 +11,7 @@ from loco_env.params import DEFAULT_SUBSTEP, INTEGRATORS
 from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.task import TaskConfig
 from loco_env.physics.multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, assemble, contact_speed_rows
-from loco_env.tools.order import BOUND, KMH, SETTLE, kernel_errors, kernel_errors_after, params_for
+from loco_env.tools.order import BOUND, KMH, REFERENCE_TOLERANCES, SETTLE, kernel_errors, params_for
 from loco_env.track import FrictionMap
 
 
@@ -33,20 +33,19 @@ def test_trbdf2_converges_second_order_and_implicit_euler_first(cond, speed_kmh,
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("version, cond, speed_kmh, lo", [("realistic", "fm", 120.0, 1.9), (None, "dry", 10.0, 1.85),
-                                                          ("realistic", "oil", 1.0, 1.3)])
-def test_balanced_split_converges_second_order(version, cond, speed_kmh, lo):
-    """The balanced split at h, h/2, h/4 (1.25, 0.625, 0.3125 ms): the error ratio of the last halving
-    approaches 4 over the whole run at speed, and after the notch's initial layer (t ≥ SETTLE) at
-    10 km/h; in gross slip on oil at 1 km/h it is still 1.4–1.8 at these h (docs/validation/order.md)."""
+@pytest.mark.parametrize("version, cond, speed_kmh", [("realistic", "fm", 120.0), (None, "dry", 10.0),
+                                                      (None, "oil", 1.0), ("realistic", "wet", 5.0)])
+def test_balanced_split_converges_second_order(version, cond, speed_kmh):
+    """The balanced split at h, h/2, h/4 (0.625, 0.3125, 0.156 ms), restarted from the reference's state
+    past the notch's initial layer (t = SETTLE): the error ratio of each halving approaches 4 in
+    creep, axle force and speed together (docs/validation/order.md has the runs from rest too)."""
     fmap = FrictionMap.uniform(cond)
-    ref = simulate_reference(params_for(version, "implicit_euler", 5e-4), fmap, speed_kmh * KMH, 8, 1.0)
-    errs = [kernel_errors_after(params_for(version, "trbdf2_balanced", h), fmap, speed_kmh * KMH, 8, ref, (0.0, SETTLE))
-            for h in (1.25e-3, 0.625e-3, 0.3125e-3)]
-    window = 0 if speed_kmh > 50 else 1
-    worst = [max(e[window].values()) for e in errs]
-    assert lo < math.log2(worst[1] / worst[2]) < 2.5, worst
-    assert worst[0] > worst[1] > worst[2]
+    ref = simulate_reference(params_for(version, "implicit_euler", 5e-4), fmap, speed_kmh * KMH, 8, 1.0,
+                             **REFERENCE_TOLERANCES)
+    worst = [max(kernel_errors(params_for(version, "trbdf2_balanced", h), fmap, speed_kmh * KMH, 8, ref, SETTLE).values())
+             for h in (0.625e-3, 0.3125e-3, 0.15625e-3)]
+    for coarse, fine in zip(worst, worst[1:]):
+        assert 1.9 < math.log2(coarse / fine) < 2.3, worst
 
 
 @pytest.mark.slow

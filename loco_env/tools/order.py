@@ -1,19 +1,21 @@
 """Convergence order of the kernel's split step against the SciPy reference (issue 31).
 
-    python -m loco_env.tools.order                       # every case, both integrators, 4 substeps
+    python -m loco_env.tools.order                       # every case and integrator, DEFAULT_SUBSTEPS
     python -m loco_env.tools.order --integrator trbdf2 --substeps 2e-3 1e-3 5e-4 2.5e-4
     python -m loco_env.tools.order --output docs/validation/order.md
 
 Per accuracy case (friction preset, start speed, notch; on the v0 and v1 locomotives) the SciPy
-``solve_ivp`` reference (``physics.reference.multibody``, LSODA, rtol 1e-8) runs once; the kernel runs
+``solve_ivp`` reference (``physics.reference.multibody``, LSODA, ``REFERENCE_TOLERANCES``) runs once; the kernel runs
 at each substep h with each integrator.  The error is the largest relative deviation over 1 s, sampled
 every control period, of the creep, the axle forces and the body speed (each normalised by the
 reference's largest magnitude; the speed by its change over the run, since the speed itself hides
 small errors), the largest of the three, and the observed order log2(e(2h) / e(h)) of that largest.  A substep is "within the bound" when every
-error is ≤ 1 % (``BOUND``).  The "late" columns take the same errors after ``SETTLE`` only: every case
-switches its notch on at t = 0 from zero slip, an initial layer (the slip relaxes within ~0.2 ms at
-low speed) that a step of h ≫ 0.2 ms cannot resolve and in which the observed order of any fixed-step
-method drops (order reduction; the ratio approaches 4 only once h resolves the layer).
+error is ≤ 1 % (``BOUND``).  Every case switches its notch on at t = 0 from zero slip: an initial
+layer in which the slip crosses the adhesion peak within ~0.2 ms at low speed (≲ 1 µs on oil, whose
+k_A = 1000 makes the micro-slip peak 1000× steeper), which no step of h ≫ that resolves; its impulse
+error then stays in the trajectory and the observed order of any fixed-step method drops (order
+reduction in an initial layer).  The "restart" columns therefore measure the same errors from the
+reference's own state at t = ``SETTLE`` (on the slow manifold, past the layer) to the end.
 """
 from __future__ import annotations
 
@@ -32,7 +34,10 @@ KMH = 1 / 3.6
 BOUND = 0.01  # the accuracy bound on creep, axle force and speed (issue 31)
 SECONDS = 1.0
 SAMPLE = 0.01  # s: the reference's sample interval (simulate_reference's sample_dt) and the control period
-SETTLE = 0.1  # s: the "late" errors start here, after the initial layer of the notch switched on at t = 0
+# the finest substeps' errors reach 1e-6: the reference must sit well below (at rtol 1e-8 it was the
+# floor: v0 oil at 1 km/h restarted, order 0.42 at 0.156 → 0.078 ms against 1.99 at rtol 1e-10)
+REFERENCE_TOLERANCES = {"rtol": 1e-10, "atol": 1e-12}
+SETTLE = 0.1  # s: the "restart" runs start here from the reference's state, past the notch's initial layer
 # (friction preset, speed km/h, notch): the cases the accuracy tests cover (tests/test_kernel.py), the
 # stiffest first (gross slip on oil at 1 km/h, notch 8)
 CASES: tuple[tuple[str, float, int], ...] = (("oil", 1.0, 8), ("wet", 5.0, 8), ("wet_tian", 60.0, 8),
@@ -47,34 +52,32 @@ def params_for(loco: str | None, integrator: str, substep: float) -> ModelParams
     return replace(base, integrator=integrator, substep=substep)
 
 
-def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref) -> dict[str, float]:
-    """Largest relative errors of the kernel against the reference ``ref`` over ``SECONDS``."""
-    return kernel_errors_after(params, fmap, speed, notch, ref, (0.0,))[0]
-
-
-def kernel_errors_after(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref,
-                        settles: tuple[float, ...]) -> list[dict[str, float]]:
-    """``kernel_errors`` from t = each of ``settles`` on (s; one run, the normalisations those of the
-    whole run)."""
+def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref,
+                  restart: float = 0.0) -> dict[str, float]:
+    """Largest relative errors of the kernel against the reference ``ref`` over ``SECONDS``; with
+    ``restart`` (s, a multiple of ``SAMPLE``) the kernel starts there from the reference's state
+    instead of at t = 0 (the normalisations stay those of the whole reference run)."""
     from ..simulator import Simulator
     sim = Simulator(params, fmap, control_period=SAMPLE)  # the reference's samples; h must divide it
     sim.reset(speed, notch)
+    k0 = int(round(restart / SAMPLE))
+    if k0:
+        n = sim.layout.n_dof
+        sim.state[:2 * n] = ref.state[k0]
+        sim.state[sim.layout.time] = ref.t[k0]
+        sim.state[sim.layout.peak_speed] = np.max(ref.speed[:k0 + 1])
     creep, force, v = [], [], []
-    for _ in range(int(round(SECONDS / SAMPLE))):
+    for _ in range(int(round(SECONDS / SAMPLE)) - k0):
         sim.step()
         creep.append(sim.creep.copy())
         force.append(sim.tractive_force.copy())
         v.append(sim.speed)
     creep, force, v = np.array(creep), np.array(force), np.array(v)
     span = max(np.ptp(ref.speed), 1e-9)
-    out = []
-    for settle in settles:
-        k = max(int(round(settle / SAMPLE)) - 1, 0)  # sample k is at t = (k + 1) SAMPLE
-        out.append({"creep": float(np.max(np.abs(creep - ref.creep[1:])[k:]) / np.max(np.abs(ref.creep[1:]))),
-                    "force": float(np.max(np.abs(force - ref.tractive_force[1:])[k:])
-                                   / np.max(np.abs(ref.tractive_force[1:]))),
-                    "speed": float(np.max(np.abs(v - ref.speed[1:])[k:]) / span)})
-    return out
+    def err(run, peak):
+        return float(np.max(np.abs(run - peak[k0 + 1:])) / np.max(np.abs(peak[1:])))
+    return {"creep": err(creep, ref.creep), "force": err(force, ref.tractive_force),
+            "speed": float(np.max(np.abs(v - ref.speed[k0 + 1:])) / span)}
 
 
 def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: bool = True) -> list[dict]:
@@ -86,15 +89,15 @@ def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: boo
             fmap = FrictionMap.uniform(cond)
             t0 = time.perf_counter()
             ref = simulate_reference(params_for(loco, "implicit_euler", DEFAULT_SUBSTEP["implicit_euler"]), fmap,
-                                     kmh * KMH, notch, SECONDS)
+                                     kmh * KMH, notch, SECONDS, **REFERENCE_TOLERANCES)
             if progress:
                 print(f"{vname} {cond} {kmh:g} km/h notch {notch}: reference {time.perf_counter() - t0:.0f} s", flush=True)
             for integ in integrators:
                 worst_at: dict[float, tuple[float, float]] = {}
                 for h in sorted(substeps, reverse=True):
-                    e, e_late = kernel_errors_after(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref,
-                                                    (0.0, SETTLE))
-                    worst, late = max(e.values()), max(e_late.values())
+                    e = kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref)
+                    late = max(kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref, SETTLE).values())
+                    worst = max(e.values())
                     worst_at[h] = (worst, late)
                     coarse = worst_at.get(2 * h)  # the order from e(2h) / e(h), where 2h was run
                     order, late_order = ((math.log2(coarse[0] / worst), math.log2(coarse[1] / late)) if coarse
@@ -133,14 +136,14 @@ def _ms(h: float | None) -> str:
 
 def markdown(rows: list[dict]) -> str:
     lines = ["| version | case | integrator | substep (ms) | creep err | force err | speed err | order "
-             f"| late max err (t ≥ {SETTLE:g} s) | late order |", "|---|---|---|---|---|---|---|---|---|---|"]
+             f"| restart max err (from t = {SETTLE:g} s) | restart order |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         order, late = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "late_order"))
         lines.append(f"| {r['version']} | {r['case']} | {r['integrator']} | {r['substep_ms']:.4g} | {r['creep']:.2e} "
                      f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['late_max']:.2e} | {late} |")
     for integ in dict.fromkeys(r["integrator"] for r in rows):
         lines.append("")
-        for key, what in (("order", "whole run"), ("late_order", f"t ≥ {SETTLE:g} s")):
+        for key, what in (("order", "from rest"), ("late_order", f"restarted at t = {SETTLE:g} s")):
             fine = finest_orders(rows, integ, key)
             if fine:
                 lines.append(f"{integ}: observed order at the finest halving of each case ({what}): median "

@@ -33,6 +33,7 @@ class ReferenceResult:
     energy: dict[str, np.ndarray]  # cumulative works, J
     mechanical_energy: np.ndarray  # (T,) J
     nfev: int
+    state: np.ndarray  # (T, 2 n_dof): positions (m, rad) and velocities (m/s, rad/s), the kernel's order
 
 
 def _coordinate(friction: FrictionMap, t: float, qd, pos: float) -> float:
@@ -155,7 +156,8 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
         mech[i] = 0.5 * np.sum(m.mass * y[n:2 * n] ** 2) + 0.5 * y[:n] @ m.K @ y[:n]
     names = ("motor", "creep", "damper", "resistance", "grade", "lift")
     energy = {nm: Y[:, 2 * n + 6 + i] for i, nm in enumerate(names)}
-    return ReferenceResult(sol.t, Y[:, n + BODY_X], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech, sol.nfev)
+    return ReferenceResult(sol.t, Y[:, n + BODY_X], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech, sol.nfev,
+                           Y[:, :2 * n].copy())
 
 
 def _area(params: ModelParams, wheel_load: float) -> tuple[float, float]:
