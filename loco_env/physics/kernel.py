@@ -222,21 +222,25 @@ def _wheel_lift(x, n, P, h, energy):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn):
-    """Contact stage of bogie k: each axle's normal load, wheel load, patch, friction segment and the
-    slip velocity w0 = ω r − V_b at the start of the step (also Newton's start wn)."""
+def _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, sc, isc):
+    """Contact stage of bogie k into the scratch blocks of ``sc``/``isc``: each axle's normal load
+    (nl), wheel load (qw), patch (st, ar), friction segment (isc, lam) and the slip velocity
+    w0 = ω r − V_b at the start of the step (also Newton's start wn)."""
     rw = P[P_RW]
     ixb = BOGIE_X0 + BOGIE_STRIDE * k
     for i in range(3):
         j = 3 * k + i
-        nl[i] = _normal_load(x, n, j, P)
-        qw[i] = 0.5 * max(nl[i], 0.0)
-        st[i], ar[i] = _patch(qw[i], P)
+        nl = _normal_load(x, n, j, P)
+        sc[S_NL + i] = nl
+        qw = 0.5 * max(nl, 0.0)
+        sc[S_QW + i] = qw
+        sc[S_ST + i], sc[S_AR + i] = _patch(qw, P)
         pos = x[ixb] - P[P_OFFSET + j]
         out[OUT_POSITION, j] = pos
-        ilo[i], ihi[i], lam[i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
-        w0[i] = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
-        wn[i] = w0[i]
+        isc[i], isc[3 + i], sc[S_LAM + i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
+        w0 = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
+        sc[S_W0 + i] = w0
+        sc[S_WN + i] = w0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -267,33 +271,38 @@ def _report_axle(x, n, j, P, out, f, nl, w_new, ve, area, scale, torque, envelop
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _stage_newton(wn, cc, a_spin, beta, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, iterations):
+def _stage_newton(sc, isc, fpar, a_spin, beta, ve, iterations):
     """Solve w = c − a F(w) − β ΣF(w) for one bogie's three slips (a = s r²/I, β = s (1/m_b + L²/I_b),
-    s the stage's step) by at most ``iterations`` Newton steps from ``wn``, in place; leaves F(w),
-    dF/dw in fz, dz.  J = diag(1 + a d_i) + β 1 dᵀ, solved by Sherman–Morrison.  A step that moves no
-    slip has reached the fixed point (every later one would repeat it exactly): stop there."""
+    s the stage's step) by at most ``iterations`` Newton steps, in place on the scratch blocks of
+    ``sc``: from wn, with c in cc, the wheel loads, stiffnesses and segment weights in qw, st, lam
+    (segments in ``isc``); leaves F(w), dF/dw in fz, dz.  J = diag(1 + a d_i) + β 1 dᵀ, solved by
+    Sherman–Morrison.  A step that moves no slip has reached the fixed point (every later one would
+    repeat it exactly): stop there.  Indexed by offset, not handed slices: array arguments of an
+    inlined helper cost reference counting in the hot loop."""
     for it in range(iterations):
         sum_f = 0.0
         for i in range(3):
-            fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-            sum_f += fz[i]
+            sc[S_FZ + i], sc[S_DZ + i] = _axle_force(sc[S_WN + i], ve, sc[S_QW + i], sc[S_ST + i], fpar, isc[i],
+                                                     isc[3 + i], sc[S_LAM + i])
+            sum_f += sc[S_FZ + i]
         d_y = 0.0
         d_z = 0.0
         for i in range(3):
-            dd = max(1.0 + a_spin * dz[i], 1e-6)
-            yy[i] = -(wn[i] - (cc[i] - a_spin * fz[i] - beta * sum_f)) / dd
-            d_y += dz[i] * yy[i]
-            d_z += dz[i] * beta / dd
+            dd = max(1.0 + a_spin * sc[S_DZ + i], 1e-6)
+            sc[S_YY + i] = -(sc[S_WN + i] - (sc[S_CC + i] - a_spin * sc[S_FZ + i] - beta * sum_f)) / dd
+            d_y += sc[S_DZ + i] * sc[S_YY + i]
+            d_z += sc[S_DZ + i] * beta / dd
         corr = d_y / (1.0 + d_z)
         moved = False
         for i in range(3):
-            w_next = wn[i] + (yy[i] - beta / max(1.0 + a_spin * dz[i], 1e-6) * corr)
-            moved |= w_next != wn[i]
-            wn[i] = w_next
+            w_next = sc[S_WN + i] + (sc[S_YY + i] - beta / max(1.0 + a_spin * sc[S_DZ + i], 1e-6) * corr)
+            moved |= w_next != sc[S_WN + i]
+            sc[S_WN + i] = w_next
         if not moved:
             return
     for i in range(3):
-        fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
+        sc[S_FZ + i], sc[S_DZ + i] = _axle_force(sc[S_WN + i], ve, sc[S_QW + i], sc[S_ST + i], fpar, isc[i], isc[3 + i],
+                                                 sc[S_LAM + i])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -309,35 +318,36 @@ def _contact_speed(x, n, k, P):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, fa, qw, st, fpar, ilo, ihi, lam, ar, w0, wn, fz,
-                  dz, yy, cc, wg, f0, fg, fb, rt):
-    """TR-BDF2 slip stage of bogie k over h (module docstring): end slips in wn, end forces F(w⁺) in fz,
-    the mean force F̄ in fb and the mean wear rate in rt; with ``midpoint_torque`` (the envelope drive
-    without lag) the axle torques of the substep in tq (and their envelopes in tenv).  The creep's speed V_b moves with the bogie's
+def _trbdf2_slips(x, n, k, comp, notch, P, fpar, sc, isc, midpoint_torque):
+    """TR-BDF2 slip stage of bogie k over h (module docstring), on the scratch blocks of ``sc``: end
+    slips in wn, end forces F(w⁺) in fz, the mean force F̄ in fb and the mean wear rate in rt; with
+    ``midpoint_torque`` (the envelope drive without lag) the axle torques of the substep in the
+    state's torque block (and their envelopes in tenv).  The creep's speed V_b moves with the bogie's
     impulse, dV_b/dt = b ΣF + ρ L ΣT / I_b (b = 1/m_b + L²/I_b); each stage takes it at its own time
-    from the forces already known (an O(h²) predictor, enough for second order).  ``fa`` (scratch
-    blocks acc, dacc): acc[k] (m/s²), the linear flow's acceleration a of V_b at the step's start,
-    which the slips take as a forcing in the balanced split (else 0); within the step it moves with
-    the bogie's own impulse through its damper terms, a = acc + dacc_x Δẋ_b + dacc_t Δθ̇_b (the same
-    predictor).  Returns the stage-weighted mean of that forcing over h (m/s²), which the spin
-    impulse applies."""
+    from the forces already known (an O(h²) predictor, enough for second order).  Blocks acc, dacc:
+    acc[k] (m/s²), the linear flow's acceleration a of V_b at the step's start, which the slips take
+    as a forcing in the balanced split (else 0); within the step it moves with the bogie's own
+    impulse through its damper terms, a = acc + dacc_x Δẋ_b + dacc_t Δθ̇_b (the same predictor).
+    Returns the stage-weighted mean of that forcing over h (m/s²), which the spin impulse applies."""
     h = P[P_H]
     rw = P[P_RW]
     g = TRBDF2_GAMMA
+    it0 = 2 * n + AFTER_TORQUE
     vb = _contact_speed(x, n, k, P)
-    acc = fa[k]
-    dacc_x = fa[2 + 2 * k]
-    dacc_t = fa[3 + 2 * k]
+    acc = sc[S_ACC + k]
+    dacc_x = sc[S_DACC + 2 * k]
+    dacc_t = sc[S_DACC + 2 * k + 1]
     a1 = rw * rw / P[P_IW]
     b1 = 1.0 / P[P_MBX] + P[P_LBH] * P[P_LBH] / P[P_IB]
-    sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
+    sum_t = x[it0 + 3 * k] + x[it0 + 3 * k + 1] + x[it0 + 3 * k + 2]
     reaction = P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
     vmin = P[P_VMIN]
     ve = max(abs(vb), vmin)
     sum_f0 = 0.0
     for i in range(3):
-        f0[i], dz[i] = _axle_force(w0[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-        sum_f0 += f0[i]
+        sc[S_F0 + i], sc[S_DZ + i] = _axle_force(sc[S_W0 + i], ve, sc[S_QW + i], sc[S_ST + i], fpar, isc[i],
+                                                 isc[3 + i], sc[S_LAM + i])
+        sum_f0 += sc[S_F0 + i]
     if midpoint_torque:
         # the envelope drive at the substep's mid spin ω + (h/2)(T − r F)/I (an O(h²) predictor): the
         # envelope falls with the wheel's speed (constant power), so a start-of-step torque is first order
@@ -345,47 +355,53 @@ def _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, fa, qw, st
         for i in range(3):
             j = 3 * k + i
             om = x[n + SPIN0 + AXLE_STRIDE * j]
-            om_mid = om + 0.5 * h * (tq[j] - rw * f0[i]) / P[P_IW] - 0.5 * h * acc / rw
-            tenv[j], tq[j] = _envelope_command(om_mid, comp[j], notch, P, P[P_PHI:P_PHI + 9])
-            sum_t += tq[j]
+            om_mid = om + 0.5 * h * (x[it0 + j] - rw * sc[S_F0 + i]) / P[P_IW] - 0.5 * h * acc / rw
+            sc[S_TENV + j], x[it0 + j] = _envelope_command(om_mid, comp[j], notch, P, P[P_PHI:P_PHI + 9])
+            sum_t += x[it0 + j]
         reaction = P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
     ve = max(abs(vb + g * h * (b1 * sum_f0 + reaction)), vmin)
     s1 = 0.5 * g * h
     acc_g = acc + g * h * (dacc_x * sum_f0 / P[P_MBX] + dacc_t * (P[P_LBH] * sum_f0 + P[P_RHO] * sum_t) / P[P_IB])
     for i in range(3):
-        drive = rw * tq[3 * k + i] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]  # r T/I − ρ L ΣT/I_b
-        cc[i] = w0[i] + g * h * drive - s1 * (a1 * f0[i] + b1 * sum_f0) - s1 * (acc + acc_g)
-        wn[i] = w0[i]
-    _stage_newton(wn, cc, s1 * a1, s1 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
+        drive = rw * x[it0 + 3 * k + i] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]  # r T/I − ρ L ΣT/I_b
+        sc[S_CC + i] = (sc[S_W0 + i] + g * h * drive - s1 * (a1 * sc[S_F0 + i] + b1 * sum_f0)
+                        - s1 * (acc + acc_g))
+        sc[S_WN + i] = sc[S_W0 + i]
+    _stage_newton(sc, isc, fpar, s1 * a1, s1 * b1, ve, TRBDF2_NEWTON_ITERATIONS)
     d = (1.0 - g) / (2.0 - g)
     s2 = d * h
-    sum_fg = fz[0] + fz[1] + fz[2]
+    sum_fg = sc[S_FZ] + sc[S_FZ + 1] + sc[S_FZ + 2]
     ve = max(abs(vb + h * (b1 * sum_fg + reaction)), vmin)
     acc_1 = acc + h * (dacc_x * sum_fg / P[P_MBX] + dacc_t * (P[P_LBH] * sum_fg + P[P_RHO] * sum_t) / P[P_IB])
     for i in range(3):
         j = 3 * k + i
-        drive = rw * tq[j] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
-        wg[i] = wn[i]
-        fg[i] = fz[i]
-        cc[i] = (wg[i] - (1.0 - g) * (1.0 - g) * w0[i]) / (g * (2.0 - g)) + s2 * drive - s2 * acc_1
-        wn[i] = w0[i] + (wg[i] - w0[i]) / g  # linear extrapolation of the first stage
-    _stage_newton(wn, cc, s2 * a1, s2 * b1, ve, qw, st, fpar, ilo, ihi, lam, fz, dz, yy, TRBDF2_NEWTON_ITERATIONS)
+        drive = rw * x[it0 + j] / P[P_IW] - P[P_RHO] * P[P_LBH] * sum_t / P[P_IB]
+        w0 = sc[S_W0 + i]
+        wg = sc[S_WG + i] = sc[S_WN + i]
+        sc[S_FG + i] = sc[S_FZ + i]
+        sc[S_CC + i] = (wg - (1.0 - g) * (1.0 - g) * w0) / (g * (2.0 - g)) + s2 * drive - s2 * acc_1
+        sc[S_WN + i] = w0 + (wg - w0) / g  # linear extrapolation of the first stage
+    _stage_newton(sc, isc, fpar, s2 * a1, s2 * b1, ve, TRBDF2_NEWTON_ITERATIONS)
     bw = 0.5 / (2.0 - g)
     for i in range(3):
-        fb[i] = bw * (f0[i] + fg[i]) + d * fz[i]
-        scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
-        rt[i] = (bw * (_wheel_wear_rate(f0[i], w0[i], ar[i], P, scale) + _wheel_wear_rate(fg[i], wg[i], ar[i], P, scale))
-                 + d * _wheel_wear_rate(fz[i], wn[i], ar[i], P, scale))
+        sc[S_FB + i] = bw * (sc[S_F0 + i] + sc[S_FG + i]) + d * sc[S_FZ + i]
+        lam = sc[S_LAM + i]
+        scale = (1.0 - lam) * fpar[isc[i], 5] + lam * fpar[isc[3 + i], 5]
+        ar = sc[S_AR + i]
+        sc[S_RT + i] = (bw * (_wheel_wear_rate(sc[S_F0 + i], sc[S_W0 + i], ar, P, scale)
+                              + _wheel_wear_rate(sc[S_FG + i], sc[S_WG + i], ar, P, scale))
+                        + d * _wheel_wear_rate(sc[S_FZ + i], sc[S_WN + i], ar, P, scale))
     return bw * (acc + acc_g) + d * acc_1
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, acc, w0, rt, mean_rate, energy, mass_loss, out, report, nl, ve, ar,
-                    fend, tenv, fpar, ilo, ihi, lam):
-    """Bogie k's impulses over h from the axle forces ``fi`` (N): bogie surge and pitch, wheelset spins;
-    motor and creep work at mid-step velocities; wear from ``rt`` (``mean_rate``) or from |F w_mid|;
-    ``acc`` (m/s²) the balanced split's forcing of the slips, applied to the spins as −acc/r;
-    with ``report`` the end-of-step quantities (force ``fend``) to ``out``."""
+def _apply_impulses(x, n, k, P, h, sc, isc, fpar, out, fi0, sum_t, acc, mean_rate, report, ve):
+    """Bogie k's impulses over h from the axle forces sc[fi0:fi0 + 3] (N): bogie surge and pitch,
+    wheelset spins; motor and creep work at mid-step velocities; wear from the scratch block rt
+    (``mean_rate``) or from |F w_mid|; ``acc`` (m/s²) the balanced split's forcing of the slips,
+    applied to the spins as −acc/r; with ``report`` the end-of-step quantities (force: block fz) to
+    ``out``.  Reads its vectors from the scratch ``sc``/``isc`` and the state ``x`` by offset: array
+    arguments of an inlined helper cost reference counting in the hot loop."""
     rw = P[P_RW]
     iw = P[P_IW]
     ib = P[P_IB]
@@ -393,7 +409,8 @@ def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, acc, w0, rt, mean_rate, energy
     rho = P[P_RHO]
     ixb = BOGIE_X0 + BOGIE_STRIDE * k
     itb = BOGIE_THETA0 + BOGIE_STRIDE * k
-    sum_f = fi[0] + fi[1] + fi[2]
+    ie = 2 * n + AFTER_ENERGY
+    sum_f = sc[fi0] + sc[fi0 + 1] + sc[fi0 + 2]
     td_old = x[n + itb]
     x[n + ixb] += h * sum_f / P[P_MBX]
     x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
@@ -401,19 +418,23 @@ def _apply_impulses(x, n, k, P, h, tq, sum_t, fi, acc, w0, rt, mean_rate, energy
     for i in range(3):
         j = 3 * k + i
         isp = n + SPIN0 + AXLE_STRIDE * j
+        tqj = x[2 * n + AFTER_TORQUE + j]
+        fi = sc[fi0 + i]
         om_old = x[isp]
-        x[isp] += h * (tq[j] - rw * fi[i]) / iw - h * acc / rw
+        x[isp] += h * (tqj - rw * fi) / iw - h * acc / rw
         w_new = x[isp] * rw - vb_new
-        w_mid = 0.5 * (w0[i] + w_new)
-        energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
-        energy[E_CREEP] += fi[i] * h * w_mid
+        w_mid = 0.5 * (sc[S_W0 + i] + w_new)
+        x[ie + E_MOTOR] += tqj * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
+        x[ie + E_CREEP] += fi * h * w_mid
         # Wear per wheel: frictional power |F w|, density over pi a b.
-        scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
-        rate = rt[i] if mean_rate else _wheel_wear_rate(fi[i], w_mid, ar[i], P, scale)
-        mass_loss[j] += rate * h
+        lam = sc[S_LAM + i]
+        scale = (1.0 - lam) * fpar[isc[i], 5] + lam * fpar[isc[3 + i], 5]
+        rate = sc[S_RT + i] if mean_rate else _wheel_wear_rate(fi, w_mid, sc[S_AR + i], P, scale)
+        x[2 * n + AFTER_MASS_LOSS + j] += rate * h
         if report:  # the creep at the step's end speed where the step is second order (mean_rate)
-            _report_axle(x, n, j, P, out, fend[i], nl[i], w_new, max(abs(vb_new), P[P_VMIN]) if mean_rate else ve,
-                         ar[i], scale, tq[j], tenv[j], fpar, ilo[i], ihi[i], lam[i])
+            _report_axle(x, n, j, P, out, sc[S_FZ + i], sc[S_NL + i], w_new,
+                         max(abs(vb_new), P[P_VMIN]) if mean_rate else ve, sc[S_AR + i], scale, tqj,
+                         sc[S_TENV + j], fpar, isc[i], isc[3 + i], lam)
 
 
 @njit(cache=True, error_model="numpy")
@@ -435,92 +456,26 @@ def _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, 
     beta = h * (1.0 / mbx + lbh * lbh / ib)
     a_spin = h * rw * rw / iw
     tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
-    mass_loss = x[2 * n + AFTER_MASS_LOSS:2 * n + AFTER_MASS_LOSS + 6]
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
-    tenv = sc[S_TENV:S_TENV + 6]
-    _drive_torques(x, n, comp, notch, P, tq, tenv)
-    w0 = sc[S_W0:S_W0 + 3]
-    wn = sc[S_WN:S_WN + 3]
-    fz = sc[S_FZ:S_FZ + 3]
-    dz = sc[S_DZ:S_DZ + 3]
-    yy = sc[S_YY:S_YY + 3]
-    qw = sc[S_QW:S_QW + 3]
-    nl = sc[S_NL:S_NL + 3]
-    st = sc[S_ST:S_ST + 3]
-    ar = sc[S_AR:S_AR + 3]
-    lam = sc[S_LAM:S_LAM + 3]
-    ilo = isc[0:3]
-    ihi = isc[3:6]
+    _drive_torques(x, n, comp, notch, P, tq, sc[S_TENV:S_TENV + 6])
     for k in range(2):
-        ixb = BOGIE_X0 + BOGIE_STRIDE * k
-        itb = BOGIE_THETA0 + BOGIE_STRIDE * k
-        vb = x[n + ixb] + lbh * x[n + itb]
+        vb = _contact_speed(x, n, k, P)
         ve = max(abs(vb), P[P_VMIN])
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
-        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        # Newton on the three new slip velocities of this bogie:
-        # J = diag(1 + a d_i) + beta 1 d^T, solved by Sherman-Morrison.  An iteration that
-        # moves no slip has reached the fixed point: every later one would repeat it exactly.
-        settled = False
-        for it in range(NEWTON_ITERATIONS):
-            sum_f = 0.0
-            for i in range(3):
-                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-                sum_f += fz[i]
-            d_y = 0.0
-            d_z = 0.0
-            for i in range(3):
-                j = 3 * k + i
-                wstar = w0[i] + h * rw * tq[j] / iw - h * rho * lbh * sum_t / ib
-                res = wn[i] - (wstar - a_spin * fz[i] - beta * sum_f)
-                dd = max(1.0 + a_spin * dz[i], 1e-6)
-                yy[i] = -res / dd
-                d_y += dz[i] * yy[i]
-                d_z += dz[i] * beta / dd
-            corr = d_y / (1.0 + d_z)
-            settled = True
-            for i in range(3):
-                dd = max(1.0 + a_spin * dz[i], 1e-6)
-                w_next = wn[i] + (yy[i] - beta / dd * corr)
-                if w_next != wn[i]:
-                    settled = False
-                wn[i] = w_next
-            if settled:
-                break
-        # Forces at the converged slips (already known if Newton settled), then the impulses.
-        if not settled:
-            sum_f = 0.0
-            for i in range(3):
-                fz[i], dz[i] = _axle_force(wn[i], ve, qw[i], st[i], fpar, ilo[i], ihi[i], lam[i])
-                sum_f += fz[i]
-        td_old = x[n + itb]
-        x[n + ixb] += h * sum_f / mbx
-        x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
-        vb_new = x[n + ixb] + lbh * x[n + itb]
+        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, sc, isc)
+        # implicit Euler: w⁺ = w + h r T/I − h ρ L ΣT/I_b − h (r²/I) F(w⁺) − h β ΣF(w⁺)
         for i in range(3):
-            j = 3 * k + i
-            isp = n + SPIN0 + AXLE_STRIDE * j
-            om_old = x[isp]
-            x[isp] += h * (tq[j] - rw * fz[i]) / iw
-            w_new = x[isp] * rw - vb_new
-            w_mid = 0.5 * (w0[i] + w_new)
-            energy[E_MOTOR] += tq[j] * h * 0.5 * (om_old + x[isp] + rho * (td_old + x[n + itb]))
-            energy[E_CREEP] += fz[i] * h * w_mid
-            # Wear per wheel: frictional power |F w|, density over pi a b.
-            pw = abs(0.5 * fz[i] * w_mid)
-            scale = (1.0 - lam[i]) * fpar[ilo[i], 5] + lam[i] * fpar[ihi[i], 5]
-            rate = 2.0 * mass_loss_rate(pw, ar[i], P[P_QC], P[P_KMILD], P[P_KSEV], scale)
-            mass_loss[j] += rate * h
-            if report:
-                _report_axle(x, n, j, P, out, fz[i], nl[i], w_new, ve, ar[i], scale, tq[j], tenv[j], fpar,
-                             ilo[i], ihi[i], lam[i])
+            sc[S_CC + i] = sc[S_W0 + i] + h * rw * tq[3 * k + i] / iw - h * rho * lbh * sum_t / ib
+        _stage_newton(sc, isc, fpar, a_spin, beta, ve, NEWTON_ITERATIONS)
+        _apply_impulses(x, n, k, P, h, sc, isc, fpar, out, S_FZ, sum_t, 0.0, False, report, ve)
     _resistance_and_grade(x, n, P, mdiag, h, energy)
     _wheel_lift(x, n, P, h, energy)
 
 @njit(cache=True, error_model="numpy")
 def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
-    """Impulse step B(h) with the TR-BDF2 slip stage (``integrator`` 'trbdf2'; ``_impulse`` is the
-    implicit-Euler one, kept apart so that its compiled loop stays as fast as before the split).
+    """Impulse step B(h) with the TR-BDF2 slip stage (``integrator`` 'trbdf2' and 'trbdf2_balanced';
+    ``_impulse`` is the implicit-Euler one): the same contact, Newton and impulse helpers around
+    the two-stage slip solve ``_trbdf2_slips``.
 
     The friction segment under axle j is looked up at its track position when ``ftrig`` is 0
     (``track.TRIGGERS``), else at ``coord`` for all axles at once (time, s, or peak body speed, m/s).
@@ -528,45 +483,18 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
     quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).
     """
     h = P[P_H]
-    lbh = P[P_LBH]
     tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
-    mass_loss = x[2 * n + AFTER_MASS_LOSS:2 * n + AFTER_MASS_LOSS + 6]
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
-    tenv = sc[S_TENV:S_TENV + 6]
-    _drive_torques(x, n, comp, notch, P, tq, tenv)
-    w0 = sc[S_W0:S_W0 + 3]
-    wn = sc[S_WN:S_WN + 3]
-    fz = sc[S_FZ:S_FZ + 3]
-    dz = sc[S_DZ:S_DZ + 3]
-    yy = sc[S_YY:S_YY + 3]
-    qw = sc[S_QW:S_QW + 3]
-    nl = sc[S_NL:S_NL + 3]
-    st = sc[S_ST:S_ST + 3]
-    ar = sc[S_AR:S_AR + 3]
-    lam = sc[S_LAM:S_LAM + 3]
-    ilo = isc[0:3]
-    ihi = isc[3:6]
+    _drive_torques(x, n, comp, notch, P, tq, sc[S_TENV:S_TENV + 6])
     midpoint_torque = int(P[P_DRIVE]) == DRIVE_ENVELOPE and P[P_TAU] <= 0.0
-    cc = sc[S_CC:S_CC + 3]
-    wg = sc[S_WG:S_WG + 3]
-    f0 = sc[S_F0:S_F0 + 3]
-    fg = sc[S_FG:S_FG + 3]
-    fb = sc[S_FB:S_FB + 3]
-    rt = sc[S_RT:S_RT + 3]
-    fa = sc[S_ACC:S_ACC + 6]
     for k in range(2):
-        ixb = BOGIE_X0 + BOGIE_STRIDE * k
-        itb = BOGIE_THETA0 + BOGIE_STRIDE * k
-        vb = x[n + ixb] + lbh * x[n + itb]
+        vb = _contact_speed(x, n, k, P)
         ve = max(abs(vb), P[P_VMIN])
-        sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
-        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, nl, qw, st, ar, ilo, ihi, lam, w0, wn)
-        acc = _trbdf2_slips(x, n, k, comp, notch, P, tq, tenv, midpoint_torque, fa, qw, st, fpar, ilo, ihi, lam, ar, w0,
-                            wn, fz, dz, yy, cc, wg, f0, fg, fb, rt)
+        _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, sc, isc)
+        acc = _trbdf2_slips(x, n, k, comp, notch, P, fpar, sc, isc, midpoint_torque)
         sum_t = tq[3 * k] + tq[3 * k + 1] + tq[3 * k + 2]
         # the impulses of the stages' mean force F̄; wear from the stages' mean rate
-        _apply_impulses(x, n, k, P, h, tq, sum_t, fb, acc, w0, rt, True, energy, mass_loss, out, report, nl, ve, ar,
-                        fz, tenv, fpar, ilo, ihi, lam)
+        _apply_impulses(x, n, k, P, h, sc, isc, fpar, out, S_FB, sum_t, acc, True, report, ve)
     _resistance_and_grade(x, n, P, mdiag, h, energy)
     _wheel_lift(x, n, P, h, energy)
 

@@ -40,9 +40,7 @@ def _loop_contacts(x, n, P, fpos, ftrans, ftrig, out, sc, isc, reps):
     for _ in range(reps):
         for k in range(2):
             vb = x[n + K.BOGIE_X0 + K.BOGIE_STRIDE * k]
-            K._bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, 0.0, vb, out, sc[K.S_NL:K.S_NL + 3],
-                              sc[K.S_QW:K.S_QW + 3], sc[K.S_ST:K.S_ST + 3], sc[K.S_AR:K.S_AR + 3], isc[0:3],
-                              isc[3:6], sc[K.S_LAM:K.S_LAM + 3], sc[K.S_W0:K.S_W0 + 3], sc[K.S_WN:K.S_WN + 3])
+            K._bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, 0.0, vb, out, sc, isc)
 
 
 @njit(cache=True)
