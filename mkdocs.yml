@@ -25,7 +25,9 @@ nav:
       - Attempt-15 agents: benchmark/attempts15/benchmark.md
       - Sweep, wear weight: sweeps/wear_weight.md
   - Results: results.md
-  - Validation: validation.md
+  - Validation:
+      - Against the thesis: validation.md
+      - Integrator order: validation/order.md
   - Model: model.md
   - Drives: drives.md
   - Performance: performance.md
