@@ -22,6 +22,8 @@ VERSIONS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
 
 LATEST = "LocoTraction-v1"
 """The version the README, the benchmark, the shipped agents and the figures use."""
+NEWEST = list(VERSIONS)[-1]
+"""The last registered version (the performance harness's scaling and second training rows)."""
 FIRST = "LocoTraction-v0"
 """The first published version (the goldens in tests/golden/ are recorded on it)."""
 

@@ -25,7 +25,8 @@ Method (docs/model.md §6): Strang splitting with substep h,
     i.e. w⁺ = w + h f̄ with the mean force F̄ = (F(w) + F(w_γ))/(2(2−γ)) + (1−γ)/(2−γ) F(w⁺), which
     the bogie and spin impulses then apply (so they reproduce w⁺ exactly); wear integrates with
     the same weights.  Second order and L-stable: with the exact flow Φ around it, the whole
-    Strang step is second order.  Those two run B outside, B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2).
+    Strang step is second order.  The second-order steps run B outside instead,
+    B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2) (``_advance_b_outside``).
     'trbdf2_balanced' splits the same field differently: Φ moves each wheelset's spin with its
     bogie's contact speed (ω += ΔV_b/r, so the flow leaves every slip w = ωr − V_b unchanged) and
     B's slip equation takes the flow's acceleration a_k of V_b as a known forcing (ω̇ −= a_k/r;
@@ -33,7 +34,8 @@ Method (docs/model.md §6): Strang splitting with substep h,
     terms).  The two fields still sum to the model's, but the stiff slip is no longer pulled off
     its slow manifold by every flow — the O(1)-stiff term of the splitting error (its commutator)
     is gone (balanced splitting: Speth, Green, MacNamara & Strang, SIAM J. Numer. Anal. 51, 2013).
-Work accumulators use mid-step velocities, so the discrete energy balance closes.
+Work accumulators use mid-step velocities, so the discrete energy balance closes (to O(h²) in
+the balanced split, whose spin transport and slip forcing are booked as no work).
 """
 from __future__ import annotations
 

@@ -11,10 +11,10 @@ every control period, of the creep, the axle forces and the body speed (each nor
 reference's largest magnitude; the speed by its change over the run, since the speed itself hides
 small errors), the largest of the three, and the observed order log2(e(2h) / e(h)) of that largest.  A substep is "within the bound" when every
 error is ≤ 1 % (``BOUND``).  Every case switches its notch on at t = 0 from zero slip: an initial
-layer in which the slip crosses the adhesion peak within ~0.2 ms at low speed (≲ 1 µs on oil, whose
-k_A = 1000 makes the micro-slip peak 1000× steeper), which no step of h ≫ that resolves; its impulse
-error then stays in the trajectory and the observed order of any fixed-step method drops (order
-reduction in an initial layer).  The "restart" columns therefore measure the same errors from the
+layer in which the creep relaxes at the rate 2 (r²/I)(∂F/∂s)/V of the micro-slip slope (at 1 km/h:
+0.2 ms on wet rail, 58 µs on dry, 0.08 µs on oil, whose k_A = 1000 makes the slope 1000× steeper),
+which no step of h ≫ that resolves; its impulse error then stays in the trajectory and the
+observed order of any fixed-step method drops (order reduction in an initial layer).  The "restart" columns therefore measure the same errors from the
 reference's own state at t = ``SETTLE`` (on the slow manifold, past the layer) to the end.
 """
 from __future__ import annotations
@@ -96,15 +96,15 @@ def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: boo
                 worst_at: dict[float, tuple[float, float]] = {}
                 for h in sorted(substeps, reverse=True):
                     e = kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref)
-                    late = max(kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref, SETTLE).values())
+                    restart = max(kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref, SETTLE).values())
                     worst = max(e.values())
-                    worst_at[h] = (worst, late)
+                    worst_at[h] = (worst, restart)
                     coarse = worst_at.get(2 * h)  # the order from e(2h) / e(h), where 2h was run
-                    order, late_order = ((math.log2(coarse[0] / worst), math.log2(coarse[1] / late)) if coarse
+                    order, restart_order = ((math.log2(coarse[0] / worst), math.log2(coarse[1] / restart)) if coarse
                                          else (float("nan"), float("nan")))
                     rows.append({"version": vname, "case": f"{cond} {kmh:g} km/h notch {notch}", "integrator": integ,
-                                 "substep_ms": h * 1e3, **e, "max": worst, "order": order, "late_max": late,
-                                 "late_order": late_order})
+                                 "substep_ms": h * 1e3, **e, "max": worst, "order": order, "restart_max": restart,
+                                 "restart_order": restart_order})
     return rows
 
 
@@ -121,7 +121,7 @@ def largest_within_bound(rows: list[dict], integrator: str) -> float | None:
 
 
 def finest_orders(rows: list[dict], integrator: str, key: str = "order") -> dict[str, float]:
-    """Per (version, case): the observed order (``key``: 'order' or 'late_order') of its smallest substep
+    """Per (version, case): the observed order (``key``: 'order' or 'restart_order') of its smallest substep
     that has one (the asymptotic order)."""
     out: dict[str, float] = {}
     for r in sorted((r for r in rows if r["integrator"] == integrator and not math.isnan(r[key])),
@@ -138,12 +138,12 @@ def markdown(rows: list[dict]) -> str:
     lines = ["| version | case | integrator | substep (ms) | creep err | force err | speed err | order "
              f"| restart max err (from t = {SETTLE:g} s) | restart order |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        order, late = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "late_order"))
+        order, rs = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "restart_order"))
         lines.append(f"| {r['version']} | {r['case']} | {r['integrator']} | {r['substep_ms']:.4g} | {r['creep']:.2e} "
-                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['late_max']:.2e} | {late} |")
+                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['restart_max']:.2e} | {rs} |")
     for integ in dict.fromkeys(r["integrator"] for r in rows):
         lines.append("")
-        for key, what in (("order", "from rest"), ("late_order", f"restarted at t = {SETTLE:g} s")):
+        for key, what in (("order", "from rest"), ("restart_order", f"restarted at t = {SETTLE:g} s")):
             fine = finest_orders(rows, integ, key)
             if fine:
                 lines.append(f"{integ}: observed order at the finest halving of each case ({what}): median "

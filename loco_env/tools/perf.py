@@ -13,7 +13,7 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
 3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (v0–v3);
 4. where one single-env step's time goes, per part, in µs (kernel, task layer, info, wrappers);
 5. SB3 PPO training with the default ``agents/ppo.yml`` configuration (on its version, v1, and on
-   LocoTraction-v3): timesteps per second, and the share of PPO's own work (rollout policy calls
+   the newest version, ``versions.NEWEST``): timesteps per second, and the share of PPO's own work (rollout policy calls
    and updates) next to the env's.
 Targets (issues 11 and 31) are printed next to each figure; they are goals, not assertions.
 """
@@ -33,7 +33,7 @@ import numpy as np
 from ..params import ModelParams
 from ..physics.loco import LocoPhysics
 from ..task import DEFAULTS
-from ..versions import LATEST
+from ..versions import LATEST, NEWEST, VERSIONS
 from ..physics.reference.multibody import simulate_reference
 from ..scenarios import thesis_low_speed
 
@@ -292,16 +292,15 @@ def main(argv: list[str] | None = None) -> str:
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
     lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000,
-                              ("LocoTraction-v0",) if quick else ("LocoTraction-v0", "LocoTraction-v1", "LocoTraction-v2",
-                                                                  "LocoTraction-v3"))
+                              ("LocoTraction-v0",) if quick else tuple(VERSIONS))
     lines += [""] + profile_table(200 if quick else 2000)
     if not quick:
         from .kernel_parts import __doc__ as parts_doc, markdown as parts_markdown
         lines += ["", "The kernel's parts, ns per substep (`python -m loco_env.tools.kernel_parts`): "
                   + " ".join(parts_doc.split("\n\n")[2].split()), "", parts_markdown()]
-        lines += [""] + scaling_table("LocoTraction-v3")
+        lines += [""] + scaling_table(NEWEST)
     if not (quick or args.no_train):
-        lines += [""] + train_rate(16384 * 6) + [""] + train_rate(16384 * 6, "LocoTraction-v3")
+        lines += [""] + train_rate(16384 * 6) + [""] + train_rate(16384 * 6, NEWEST)
     lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]
     text = "\n".join(lines) + "\n"
     print(text)
