@@ -10,7 +10,7 @@ import loco_env as le
 from loco_env.params import DEFAULT_SUBSTEP, INTEGRATORS
 from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.task import TaskConfig
-from loco_env.physics.multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, assemble, contact_speed_rows
+from loco_env.physics.multibody import BOGIE_THETA_DOFS, BOGIE_X_DOFS, WHEEL_Z0, assemble, contact_speed_rows
 from loco_env.tools.order import BOUND, KMH, REFERENCE_TOLERANCES, SETTLE, kernel_errors, params_for
 from loco_env.track import FrictionMap
 
@@ -92,6 +92,24 @@ def test_trbdf2_is_stable_at_its_largest_substep_in_gross_slip_on_oil():
         assert np.all(np.isfinite(sim.state))
         assert np.all(np.abs(sim.vertical_displacement["wheelsets"]) < 0.01)
         assert np.all(sim.creep > 0.5)  # the wheels spin (gross slip), as in the reference
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_wheel_lift_is_stable_at_the_largest_substep(integrator):
+    """The other stiff case of issue 31: the leading wheelset thrown off the rail (3× its static
+    compression up, moving up at 0.5 m/s) in gross slip on oil at notch 8, 5 ms substeps.  The wheel
+    lifts (the lift correction does work), lands, and the axle loads sum to the weight again."""
+    sim = le.Simulator(params_for("realistic", integrator, 5e-3), FrictionMap.uniform("oil"), track_energy=True)
+    sim.reset(1 * KMH, 8)
+    n = sim.layout.n_dof
+    sim.state[WHEEL_Z0] = 3 * sim.model.static_loads[0] / sim.params.loco.contact_stiffness
+    sim.state[n + WHEEL_Z0] = 0.5
+    for _ in range(100):
+        sim.step()
+    assert np.all(np.isfinite(sim.state))
+    assert sim.energy["lift"] != 0.0
+    assert np.all(np.abs(sim.vertical_displacement["wheelsets"]) < 1e-3)
+    assert sim.normal_load.sum() == pytest.approx(sim.params.loco.weight, rel=1e-3)
 
 
 def _energy_residual(integrator: str, substep: float) -> float:
