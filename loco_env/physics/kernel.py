@@ -416,7 +416,7 @@ def _apply_impulses(x, n, k, P, h, sc, isc, fpar, out, fi0, sum_t, acc, mean_rat
     td_old = x[n + itb]
     x[n + ixb] += h * sum_f / P[P_MBX]
     x[n + itb] += h * (lbh * sum_f + rho * sum_t) / ib
-    vb_new = x[n + ixb] + lbh * x[n + itb]
+    vb_new = _contact_speed(x, n, k, P)
     for i in range(3):
         j = 3 * k + i
         isp = n + SPIN0 + AXLE_STRIDE * j
