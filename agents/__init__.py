@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from loco_env.task import observation_names
+from loco_env.versions import BENCHMARK_ENV_ID
 
 from .wrappers import check_action_mode, mode_columns, to_env_action
 
@@ -78,6 +79,15 @@ def available() -> list[str]:
 class PPOAgent:
     """A trained SB3 policy (PPO by default; the run's ``algo``) with frozen observation
     normalisation (predictor protocol)."""
+
+    def trained_env_kwargs(self) -> dict:
+        """The env arguments it was trained with: its config's version (``env_id``; runs recorded before the
+        versions named themselves in their arguments) under the recorded ``env_kwargs``."""
+        import yaml
+        cfg_path = self.directory / "config.yaml"
+        cfg = yaml.safe_load(cfg_path.read_text()) if cfg_path.exists() else {}
+        env_id = (cfg or {}).get("env_id") or BENCHMARK_ENV_ID
+        return {"version": env_id, **self.metadata.get("env_kwargs", {})}
 
     def __init__(self, directory: Path) -> None:
         from stable_baselines3.common.vec_env import VecNormalize
@@ -156,7 +166,7 @@ class PPOAgent:
         if residual:
             if self._residual is None:  # not bound: the env it was trained on
                 from loco_env.env import LocoTractionEnv
-                self.bind(LocoTractionEnv(**self.metadata.get("env_kwargs", {})))
+                self.bind(LocoTractionEnv(**self.trained_env_kwargs()))
             single = full.ndim == 1
             aug = self._residual.observe(full, episode_start, policy_obs=obs)
             if shared:  # one row per axle, then back to (B, 6)

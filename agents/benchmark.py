@@ -38,138 +38,26 @@ standard deviation over training seeds (suite v1: their runs are pooled in the s
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import platform
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from loco_env.params import DRIVE_KINDS, PARAMETER_SETS, WearParams
-from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
-from loco_env.rollout import control_period_of, rollout, steps_for
+from loco_env.params import DRIVE_KINDS, PARAMETER_SETS
+from loco_env.rollout import steps_for
 from loco_env.scenarios import THESIS_CASES
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, FAMILY_NAMES, RANDOM, suite
 from loco_env.task import DEFAULTS
 from loco_env.versions import FIRST, add_env_id_argument, version_kwargs
 
-SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
-STALL_SPEED = 0.01           # m/s: a train whose speed falls to this (stopped or rolling back) has stalled
-PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
-
-# metric name -> (column header, format)
-METRICS: dict[str, tuple[str, str]] = {
-    "mean_force_kN": ("mean force (kN)", ".1f"),
-    "work_MJ": ("∫F dx (MJ)", ".2f"),
-    "utilisation": ("force / oracle", ".3f"),
-    "mass_loss_g": ("mass loss (g)", ".3f"),
-    "mean_pd": ("mean P/A (W/mm²)", ".1f"),
-    "peak_pd": ("peak P/A (W/mm²)", ".0f"),
-    "time_above_s": (f"time P/A>{PD_THRESHOLD:g} (s)", ".2f"),
-    "peak_creep": ("peak creep", ".3f"),
-    "slip_events": ("slips (creep>15 %)", ".1f"),
-    "stalled": ("stalls", ".2f"),
-    "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
-    "mean_reward": ("mean reward", ".4f"),
-}
-HISTORY = ("time", "speed", "creep1", "force1", "pd1", "total_force")
-
-
-@dataclass
-class SuiteResult:
-    """Per-episode metrics (one dict per policy, scenario, episode) and the first episode's
-    histories per scenario and policy."""
-
-    episodes: list[dict[str, Any]] = field(default_factory=list)
-    histories: dict[str, dict[str, dict[str, np.ndarray]]] = field(default_factory=dict)
-    wall_s: float = 0.0
-
-
-def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
-    """``NAME`` or ``NAME:KEY=VALUE,KEY=VALUE`` (numeric parameters of ``baselines.make``) →
-    (name, parameters); ``None`` when NAME is not a baseline (an agent).  ``ValueError`` names a
-    malformed or non-numeric parameter."""
-    import baselines
-    name, _, rest = spec.partition(":")
-    if name not in baselines.NAMES and name not in baselines.PLANNERS:
-        return None
-    params: dict[str, float] = {}
-    for item in filter(None, rest.split(",")):
-        key, eq, value = (part.strip() for part in item.partition("="))
-        try:
-            if not (eq and key):
-                raise ValueError
-            params[key] = float(value)
-        except ValueError:
-            raise ValueError(f"baseline spec {spec!r}: parameter {item!r} is not KEY=NUMBER") from None
-    return name, params
-
-
-def build_policy(spec: str, venv, tuning: str | None = None):
-    """A baseline (``NAME`` or ``NAME:KEY=VALUE,...``, see ``parse_baseline_spec``; its tuned set
-    ``tuning``, ``baselines.make``) or an agent (shipped name or train.py directory), bound to
-    ``venv`` (any env)."""
-    import baselines
-    parsed = parse_baseline_spec(spec)
-    if parsed is not None:
-        return baselines.make(parsed[0], venv, tuning=tuning, **parsed[1])
-    import agents
-    return agents.load(spec).bind(venv)
-
-
-def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarray]:
-    """Metrics of each copy from recorded histories (steps, copies[, 6])."""
-    force, speed = rec["total_force"], rec["speed"]
-    creep, pd, torque = rec["creep"], rec["power_density"], rec["axle_torque"]
-    above = creep > SLIP_CREEP
-    onsets = (above[1:] & ~above[:-1]).sum(axis=(0, 2)) + above[0].sum(axis=1)
-    rate = np.diff(torque, axis=0) / dt
-    return {
-        "mean_force_kN": force.mean(axis=0) / 1e3,
-        "work_MJ": (force * speed).sum(axis=0) * dt / 1e6,
-        "mass_loss_g": rec["mass_loss_end"] * 1e3,
-        "mean_pd": pd.mean(axis=(0, 2)),
-        "peak_pd": pd.max(axis=(0, 2)),
-        "time_above_s": (pd > PD_THRESHOLD).mean(axis=2).sum(axis=0) * dt,
-        "peak_creep": creep.max(axis=(0, 2)),
-        "slip_events": onsets.astype(float),
-        "stalled": (speed.min(axis=0) <= STALL_SPEED).astype(float),
-        "torque_rate_rms": np.sqrt((rate ** 2).mean(axis=(0, 2))) / 1e3,
-        "mean_reward": rec["reward"].mean(axis=0),
-    }
-
-
-BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "axle_torque", "tractive_force",
-                    "time", "total_mass_loss")
-
-
-def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
-                 env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None):
-    """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
-    (metrics per policy: dict of arrays over episodes, first-episode history per policy).
-    ``tuning``: the baselines' tuned sets (``baselines.make``)."""
-    kw = {**(env_kwargs or {}), "privileged": True}
-    dt = control_period_of(kw)
-    n_ep = len(seeds)
-    out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
-                  options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
-                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)))
-    rec = {k: v.reshape(v.shape[0], -1, *v.shape[3:]) for k, v in out.items()}  # (steps, policies × episodes, ...)
-    rec["force"], rec["total_force"] = rec.pop("tractive_force"), rec.pop("total_tractive_force")
-    rec["mass_loss_end"] = rec.pop("total_mass_loss")[-1]
-    m = episode_metrics(rec, dt)
-    metrics = {p: {k: v[i * n_ep:(i + 1) * n_ep] for k, v in m.items()} for i, p in enumerate(policies)}
-    hist = {p: {"time": rec["time"][:, i * n_ep], "speed": rec["speed"][:, i * n_ep],
-                "creep1": rec["creep"][:, i * n_ep, 0], "force1": rec["force"][:, i * n_ep, 0],
-                "pd1": rec["power_density"][:, i * n_ep, 0], "total_force": rec["total_force"][:, i * n_ep]}
-            for i, p in enumerate(policies)}
-    return metrics, hist
-
+# the building blocks both suites share (build_policy and parse_baseline_spec stay importable from here)
+from .benchmark_core import (GRINDING_REFERENCE, METRICS, PD_THRESHOLD, SuiteResult, add_grinding_columns,  # noqa: F401
+                             build_policy, parse_baseline_spec, run_scenario, summarise, write_csv)
 
 # git-ignored (runs/): the main job leaves the tree clean; --output docs/benchmark publishes
 DEFAULT_OUTPUT, QUICK_OUTPUT = "runs/benchmark", "runs/benchmark_quick"
@@ -195,23 +83,6 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
                                          **{k: float(m[k][e]) for k in METRICS}})
     res.wall_s = time.perf_counter() - t0
     return res
-
-
-def summarise(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Mean and standard deviation over episodes per (scenario, policy), in suite order."""
-    keys: list[tuple[str, str]] = []
-    for r in episodes:
-        if (r["scenario"], r["policy"]) not in keys:
-            keys.append((r["scenario"], r["policy"]))
-    rows = []
-    for sc, pol in keys:
-        sel = [r for r in episodes if r["scenario"] == sc and r["policy"] == pol]
-        row: dict[str, Any] = {"scenario": sc, "policy": pol, "episodes": len(sel)}
-        for k in METRICS:
-            v = np.array([r[k] for r in sel])
-            row[k], row[k + "_std"] = float(v.mean()), float(v.std())
-        rows.append(row)
-    return rows
 
 
 def seed_groups(specs: list[str]) -> dict[str, list[str]]:
@@ -264,7 +135,6 @@ def reward_matrix(rows: list[dict[str, Any]]) -> list[str]:
 
 
 UPPER_BOUND = "planner"  # baselines.planner: the "share of upper bound" column when it ran
-GRINDING_REFERENCE = "pi_creep"  # the regrinding columns are relative to the thesis' creep controller
 
 
 def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -285,16 +155,6 @@ def overall(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
         r["share_of_bound"] = r["mean_reward"] / bound if bound else float("nan")
     add_grinding_columns(out)
     return sorted(out, key=lambda r: -r["mean_reward"])
-
-
-def add_grinding_columns(rows: list[dict[str, Any]]) -> None:
-    """Set ``grinding_interval`` and ``regrinding_cost`` of each row (a policy's ``mass_loss_g``)
-    relative to ``GRINDING_REFERENCE``'s row (thesis Ch. VI; NaN without it)."""
-    ref = next((r["mass_loss_g"] for r in rows if r["policy"] == GRINDING_REFERENCE), None)
-    for r in rows:
-        ok = ref is not None and ref > 0 and r["mass_loss_g"] > 0
-        r["grinding_interval"] = float(grinding_interval_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
-        r["regrinding_cost"] = float(regrinding_cost_ratio(r["mass_loss_g"], ref)) if ok else float("nan")
 
 
 def families(rows: list[dict[str, Any]]) -> dict[str, list[str]]:
@@ -353,13 +213,6 @@ def markdown(rows: list[dict[str, Any]], header: str) -> str:
                      for k, (_, f) in METRICS.items()]
             lines.append(f"| {r['policy']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
-
-
-def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
 
 
 def main(argv: list[str] | None = None) -> SuiteResult:

@@ -122,6 +122,13 @@ class ThresholdLoop:
         self.log_s: np.ndarray | None = None
         self.record: list[tuple[np.ndarray, np.ndarray]] | None = None  # (features, teacher ln s*) when labelling
         self.calls = 0
+        self.copies: np.ndarray | None = None  # the env copies it drives (None: all)
+
+    def use_copies(self, rows) -> None:
+        """Drive env copies ``rows`` of a shared batched env (``loco_env.rollout``); the teacher reads their rail."""
+        self.copies = np.asarray(rows, dtype=np.int64)
+        if self.teacher is not None:
+            self.teacher.use_copies(rows)
 
     def teacher_log_s(self, obs: np.ndarray) -> np.ndarray:
         """ln of the oracle's s*, in the frame of the measured creep the loop regulates: with radar bias b
@@ -132,8 +139,9 @@ class ThresholdLoop:
         sensors = getattr(getattr(self.env, "task", None), "sensors", None)
         if sensors is not None:
             b = obs.shape[0]
-            bias = np.repeat(sensors.bias[:b], 3, axis=1)  # radar of each axle's bogie
-            s = (1.0 + s) * (1.0 + sensors.diam[:b]) / (1.0 + bias) - 1.0
+            rows = slice(b) if self.copies is None else self.copies
+            bias = np.repeat(sensors.bias[rows], 3, axis=1)  # radar of each axle's bogie
+            s = (1.0 + s) * (1.0 + sensors.diam[rows]) / (1.0 + bias) - 1.0
         return np.log(np.clip(s, MIN_CREEP, MAX_CREEP)).reshape(-1)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
@@ -329,7 +337,7 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override DEFAULTS entries")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
-    from .training import parse_kv
+    from .kv import parse_kv
     cfg = {**parse_kv(args.params, "--params"), "seed": args.seed}
     out = train(cfg, args.output, not args.no_progress)
     print(f"-> {out}")

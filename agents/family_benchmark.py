@@ -3,7 +3,7 @@
 ``python -m agents.benchmark`` runs this on LocoTraction-v1 (``--suite v0`` runs the earlier
 thesis + random suite).  Per family, every policy meets the same episodes (the family's
 benchmark seeds, or its tuning seeds with ``--eval-seeds``) side by side in one batched env
-(``agents.benchmark.run_scenario``), the baselines with their parameters tuned on the suite's
+(``agents.benchmark_core.run_scenario``), the baselines with their parameters tuned on the suite's
 tuning seeds (``python -m baselines.tune NAME --suite v1``); the scores, the reference and the
 aggregates are ``agents/scores.py``'s, the stored reference ``agents/reference.py``'s.
 """
@@ -20,7 +20,7 @@ from loco_env.rollout import steps_for
 from loco_env.suite import Family
 
 from . import scores as sc
-from .benchmark import GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, run_scenario, summarise, write_csv
+from .benchmark_core import GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, run_scenario, summarise, write_csv
 
 PROFILE_TAUS = np.linspace(-0.5, 1.0, 61)
 TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tuning seeds (baselines/tuned/v1/)
@@ -51,7 +51,7 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
 
 
 def family_rows(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """``benchmark.summarise`` per (family, policy) (the family in the "scenario" column)."""
+    """``benchmark_core.summarise`` per (family, policy) (the family in the "scenario" column)."""
     return summarise([{**r, "scenario": r["family"]} for r in episodes])
 
 

@@ -20,9 +20,10 @@ import numpy as np
 from tqdm import tqdm
 
 import loco_env  # noqa: F401  (registers the envs)
-from loco_env.versions import LATEST, add_env_id_argument
+from loco_env.versions import BENCHMARK_ENV_ID, add_env_id_argument
 
-from .benchmark import build_policy
+from .benchmark_core import build_policy
+from .kv import parse_kv
 
 
 def label(frame: np.ndarray, text: str, scale: float) -> np.ndarray:
@@ -35,19 +36,31 @@ def label(frame: np.ndarray, text: str, scale: float) -> np.ndarray:
     return np.asarray(img)
 
 
+def record_env(env_id: str = BENCHMARK_ENV_ID, env_kwargs: dict | None = None) -> gym.Env:
+    """The env a recording runs on: ``env_id`` with ``env_kwargs``, ``rgb_array`` frames, privileged
+    (so that the oracle can run)."""
+    return gym.make(env_id, render_mode="rgb_array", privileged=True, **(env_kwargs or {}))
+
+
+def frame_schedule(seconds: float, fps: float, control_period: float) -> range:
+    """The steps (0-based, of an env stepping every ``control_period`` s) after which a frame is taken:
+    ``seconds`` of simulated time, a frame every 1/fps s of it (at least every step)."""
+    return range(0, int(round(seconds / control_period)), max(1, int(round(1.0 / (fps * control_period)))))
+
+
 def episode_frames(spec: str, scenario: str, seconds: float, seed: int, fps: float, scale: float,
-                   bar: tqdm | None = None, env_id: str = LATEST) -> list[np.ndarray]:
-    """Frames of one episode of ``spec`` on ``scenario`` of ``env_id``, one every 1/fps s of simulated time."""
-    env = gym.make(env_id, render_mode="rgb_array", privileged=True)
-    dt = env.unwrapped.config.control_period
+                   bar: tqdm | None = None, env_id: str = BENCHMARK_ENV_ID, env_kwargs: dict | None = None) -> list[np.ndarray]:
+    """Frames of one episode of ``spec`` on ``scenario`` of ``env_id`` (with ``env_kwargs``), one every
+    1/fps s of simulated time at the env's own control period."""
+    env = record_env(env_id, env_kwargs)
+    schedule = frame_schedule(seconds, fps, env.unwrapped.config.control_period)
     policy = build_policy(spec, env)
-    every = max(1, int(round(1.0 / (fps * dt))))
     obs, _ = env.reset(seed=seed, options={"scenario": scenario})
     frames = []
-    for k in range(int(round(seconds / dt))):
+    for k in range(schedule.stop):
         action, _ = policy.predict(obs, episode_start=np.array([k == 0]), deterministic=True)
         obs, _, terminated, truncated, _ = env.step(action)
-        if k % every == 0:
+        if k % schedule.step == 0:
             frames.append(label(env.render(), spec, scale))
             if bar is not None:
                 bar.update(1)
@@ -67,19 +80,21 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--fps", type=float, default=10.0, help="frames per second of simulated time (and of playback)")
     ap.add_argument("--scale", type=float, default=1.0, help="frame size relative to the 960×600 render")
+    ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="env arguments (e.g. control_period=0.005)")
     ap.add_argument("-o", "--output", type=Path, required=True, help=".mp4 or .gif")
     args = ap.parse_args(argv)
     if args.output.suffix not in (".mp4", ".gif"):
         raise ValueError(f"--output must end in .mp4 or .gif, got {args.output}")
     if not (args.fps > 0 and args.scale > 0 and args.seconds > 0):
         raise ValueError(f"--fps, --scale and --seconds must be > 0, got {args.fps}, {args.scale}, {args.seconds}")
-    from loco_env.task import DEFAULTS
+    env_kwargs = parse_kv(args.env_kwargs, "--env-kwargs")
     specs = [args.policy] + ([args.compare] if args.compare else [])
-    every = max(1, int(round(1.0 / (args.fps * DEFAULTS.control_period))))
-    n = len(range(0, int(round(args.seconds / DEFAULTS.control_period)), every))
+    env = record_env(args.env_id, env_kwargs)  # the control period the episodes step with
+    n = len(frame_schedule(args.seconds, args.fps, env.unwrapped.config.control_period))
+    env.close()
     with tqdm(total=n * len(specs), desc="record", unit="frame") as bar:
-        runs = [episode_frames(s, args.scenario, args.seconds, args.seed, args.fps, args.scale, bar, args.env_id)
-                for s in specs]
+        runs = [episode_frames(s, args.scenario, args.seconds, args.seed, args.fps, args.scale, bar, args.env_id,
+                               env_kwargs) for s in specs]
     frames = [np.concatenate(fs, axis=1) for fs in zip(*runs)]
     import imageio.v2 as imageio
     args.output.parent.mkdir(parents=True, exist_ok=True)

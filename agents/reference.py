@@ -3,6 +3,7 @@
     python -m agents.reference                          # every family of suite v1, its benchmark seeds
     python -m agents.reference --families crawling --episodes 4 --output runs/reference.csv
     python -m agents.reference --summary                # per-family summary of the stored file
+    python -m agents.reference --oracle-check           # rerun the oracle alone: how far its stored returns moved
 
 Per family and benchmark episode (``loco_env.suite.FAMILIES``, the benchmark's seeds and length):
 
@@ -59,6 +60,35 @@ def load_reference(path: Path | str | None = None, env_id: str = SUITE_ENV_ID) -
             for r in rows}
 
 
+def oracle_returns(scenario: str, seeds: list[int], seconds: float, env_kwargs: dict,
+                   record: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+    """The oracle's rollout on ``seeds`` (``rollout``'s record; ``reward`` (steps, 1, episodes))."""
+    import baselines
+    return rollout([lambda env: baselines.make("oracle", env)], seeds, steps_for(seconds, env_kwargs),
+                   options={"scenario": scenario}, env_kwargs=env_kwargs, record=record)
+
+
+def oracle_check(rows: list[dict], env_id: str) -> str:
+    """Markdown table: per family, the stored oracle returns against a rerun of today's oracle on the
+    same episodes (mean and largest change of the mean reward per step)."""
+    lines = ["| family | episodes | stored oracle | today's oracle | mean change | largest change |",
+             "|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["family"] for r in rows):
+        fam = family(name)
+        kw = fam.env_kwargs({**version_kwargs(env_id), "privileged": True})
+        mine = [r for r in rows if r["family"] == name]
+        stored, now = [], []
+        for scenario in dict.fromkeys(r["scenario"] for r in mine):
+            sel = [r for r in mine if r["scenario"] == scenario]
+            rec = oracle_returns(scenario, [int(r["seed"]) for r in sel], float(sel[0]["seconds"]), kw)
+            stored += [float(r["oracle"]) for r in sel]
+            now += list(rec["reward"][:, 0].mean(axis=0))
+        d = np.array(now) - np.array(stored)
+        lines.append(f"| {name} | {len(d)} | {np.mean(stored):.6f} | {np.mean(now):.6f} | {d.mean():+.6f} "
+                     f"| {d[np.argmax(np.abs(d))]:+.6f} |")
+    return "\n".join(lines)
+
+
 def planner_returns(scenario: str, seeds: list[int], seconds: float, env_kwargs: dict, samples: int,
                     iterations: int, prior: np.ndarray) -> np.ndarray:
     """Mean reward per step of the planner warm-started from ``prior`` (episodes, steps, 6)."""
@@ -71,15 +101,13 @@ def planner_returns(scenario: str, seeds: list[int], seconds: float, env_kwargs:
 def family_reference(name: str, episodes: int, env_id: str, samples: int, iterations: int,
                      convergence_episodes: int) -> list[dict]:
     """Reference rows of the first ``episodes`` benchmark episodes of family ``name``."""
-    import baselines
     fam = family(name)
     kw = fam.env_kwargs({**version_kwargs(env_id), "privileged": True})
     rows = []
     checked = {s for _, s in fam.episodes("benchmark", convergence_episodes)}
     for scenario, seeds in fam.by_scenario("benchmark", episodes):
         t0 = time.perf_counter()
-        rec = rollout([lambda env: baselines.make("oracle", env)], seeds, steps_for(fam.seconds, kw),
-                      options={"scenario": scenario}, env_kwargs=kw, record=(ACTION,))
+        rec = oracle_returns(scenario, seeds, fam.seconds, kw, record=(ACTION,))
         oracle = rec["reward"][:, 0].mean(axis=0)
         prior = np.moveaxis(rec[ACTION][:, 0], 0, 1)  # (episodes, steps, 6)
         plan1 = planner_returns(scenario, seeds, fam.seconds, kw, samples, iterations, prior)
@@ -141,11 +169,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--output", type=Path, default=None, help="CSV (default agents/references/<env id>.csv); "
                     "rows of the families run replace the file's rows of the same families")
     ap.add_argument("--summary", action="store_true", help="print the stored file's per-family summary and exit")
+    ap.add_argument("--oracle-check", action="store_true", help="rerun the oracle alone on the stored episodes "
+                    "of --families and print how far its returns moved, then exit")
     args = ap.parse_args(argv)
     out = args.output or reference_path(args.env_id)
-    if args.summary:
+    if args.summary or args.oracle_check:
         with out.open() as fh:
-            print(summary([r for r in csv.DictReader(fh) if r["env_id"] == args.env_id]))
+            stored = [r for r in csv.DictReader(fh) if r["env_id"] == args.env_id]
+        print(oracle_check([r for r in stored if r["family"] in args.families], args.env_id) if args.oracle_check
+              else summary(stored))
         return
     kept: list[dict] = []
     if out.exists():

@@ -16,6 +16,8 @@ from typing import Any
 
 import yaml
 
+from agents.kv import parse_kv
+
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # train.py's default: the shipped learned controller
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
@@ -23,23 +25,6 @@ OUTPUT_DEFAULT = "runs/train"
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
                 "hyperparams_file", "algo", "frame_stack", "bc", "suite")
-
-
-def parse_kv(items: list[str] | None, what: str) -> dict[str, Any]:
-    """``["a=1", "b=[64, 64]"]`` -> ``{"a": 1, "b": [64, 64]}`` (values parsed as YAML)."""
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"{what}: expected key=value, got {item!r}")
-        parsed = yaml.safe_load(value)
-        if isinstance(parsed, str):  # YAML 1.1 reads "1e-4" (no dot) as a string: take it as the number
-            try:
-                parsed = float(parsed)
-            except ValueError:
-                pass
-        out[key.strip()] = parsed
-    return out
 
 
 def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
@@ -92,8 +77,8 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
 def resolve_env(cfg: dict[str, Any]) -> dict[str, Any]:
     """Set ``cfg["env_id"]`` (default: the latest version — the shipped zoo configs name none) and put that
     version's arguments (``loco_env.versions``) under ``cfg["env_kwargs"]``; returns ``cfg``."""
-    from loco_env.versions import LATEST, version_kwargs
-    cfg["env_id"] = cfg.get("env_id") or LATEST
+    from loco_env.versions import BENCHMARK_ENV_ID, version_kwargs
+    cfg["env_id"] = cfg.get("env_id") or BENCHMARK_ENV_ID
     cfg["env_kwargs"] = {**version_kwargs(cfg["env_id"]), **(cfg.get("env_kwargs") or {})}
     return cfg
 

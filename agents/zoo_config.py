@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from loco_env.versions import LATEST
+from loco_env.versions import BENCHMARK_ENV_ID
 
 
 def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict:
@@ -47,5 +47,5 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
     return cfg
 
 
-ENV_ID = LATEST
+ENV_ID = BENCHMARK_ENV_ID
 hyperparams = {ENV_ID: zoo_hyperparams()}

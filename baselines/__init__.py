@@ -59,7 +59,7 @@ def make(name: str, env, tuning: str | None = None, **params) -> Controller:
     evaluation suite (``baselines/tuned/NAME.json``), ``tuning="v1"`` the set tuned on suite v1's
     tuning seeds (``baselines/tuned/v1/``; a variant's own file there overrides its fixed
     parameters).  With ``gains="thesis"`` the code defaults (the thesis' printed gains) apply."""
-    from .tune import load_tuned
+    from .tuned_params import load_tuned
     variant = name if name in VARIANTS else None
     fixed: dict = {}
     if variant:

@@ -1,14 +1,18 @@
-"""``oracle``: privileged upper bound.  It reads the true μ0 under each axle (the env's
-``privileged=True`` observation), identifies the contact condition from it, and holds
-each axle at the creep that maximises the env's reward on the quasi-static Polach curve
-within the drive envelope:
+"""``oracle``: privileged upper bound.  It reads the true rail under each axle from the
+simulator (``LocoPhysics.rail_under_axle``: the condition with all its Polach parameters, or the two
+conditions and the weight of a blend within a transition — never guessed from μ0) and holds each axle
+at the creep that maximises the env's reward on the quasi-static Polach curve within the drive
+envelope:
 
     s*_j = argmax_{s: F(s) ≤ F_env/6}  F(s)/F_env − (wear_weight/6) · g(P/A(s))
 
 (g as in ``loco_env/reward.py``, ``quasi_static_optimum``; speed = measured speed; axle load N_j = the quasi-static
 weight transfer ``quasi_static_axle_loads`` at the observer's force estimates μ̂ Q_static,
 which unloads each bogie's leading axle by up to ≈ 78 kN at 600 kN), tracked by
-``CreepTracker`` with the model force r F(s*) as feed-forward.
+``CreepTracker`` with the model force r F(s*) as feed-forward.  The optimum is tabulated per
+condition and notch over LOAD_GRID × SPEED_GRID and interpolated bilinearly; on a blend it is
+computed on the blended curve at the four grid nodes around the axle's (load, speed) and
+interpolated the same way (what that blend's own table would give).
 """
 from __future__ import annotations
 
@@ -16,32 +20,21 @@ from functools import lru_cache
 
 import numpy as np
 
-from loco_env.params import CONDITIONS, ContactCondition
+from loco_env.params import ContactCondition
 from loco_env.physics.multibody import quasi_static_axle_loads
 from loco_env.reward import quasi_static_optimum
+from loco_env.track import RailUnderAxle
 
 from .base import Controller, CreepTracker
 
 SPEED_GRID = np.linspace(0.0, 36.0, 145)  # m/s
 CREEP_GRID = np.concatenate([np.linspace(0.0, 0.05, 251)[1:], np.linspace(0.05, 0.3, 126)[1:]])
 LOAD_GRID = np.linspace(0.5, 1.5, 21)  # axle load / static axle load
-KNOWN = [c for c in CONDITIONS.values()]
-
-
-def identify(mu0: float) -> ContactCondition:
-    """The contact condition with this μ0: a preset, a scaled dry rail (random scenarios vary
-    the dry μ0 by ±20 %), or the μ0 family (leaf-like rail)."""
-    for c in KNOWN:
-        if abs(c.mu0 - mu0) < 1e-6:
-            return c
-    if mu0 >= 0.8 * CONDITIONS["dry"].mu0 - 1e-9:
-        dry = CONDITIONS["dry"]
-        return ContactCondition(dry.k_A, dry.k_S, float(mu0), dry.A, dry.B, "dry")
-    return ContactCondition.from_mu0(float(mu0))
+Targets = tuple[np.ndarray, np.ndarray, np.ndarray]  # reward-optimal creep, its force N, envelope binds 1/0
 
 
 class Oracle(Controller):
-    """``oracle``: reward-optimal quasi-static creep per axle, from the true friction (privileged)."""
+    """``oracle``: reward-optimal quasi-static creep per axle, from the true rail (privileged)."""
 
     name = "oracle"
 
@@ -50,12 +43,18 @@ class Oracle(Controller):
         if not self.ctx.privileged:
             raise ValueError("oracle needs the privileged observation: make the env with privileged=True")
         task = getattr(getattr(env, "venv", env), "unwrapped", env).task
+        self.physics = task.physics  # the privileged source: the rail under each axle
         self.wear_weight = task.cfg.wear_weight
         # the earlier, period-unaware tracking rule: the oracle is not one of the period-designed
         # baselines (issue 16); with the designed tracker at its untuned τ it scored 1.3 % lower
         # (a development benchmark run: 0.8151 against 0.8262)
         self.tracker = CreepTracker(self.ctx, tau, designed=False)
-        self._tables: dict[tuple[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._tables: dict[tuple[ContactCondition, int], Targets] = {}
+        self.copies: np.ndarray | None = None  # the env copies its observations come from (None: all)
+
+    def use_copies(self, rows) -> None:
+        """Drive env copies ``rows`` (the benchmark gives each policy a slice of one batched env)."""
+        self.copies = np.asarray(rows, dtype=np.int64)
 
     def _allocate(self, b):
         self.tracker.allocate((b, 6))
@@ -63,7 +62,15 @@ class Oracle(Controller):
     def _reset(self, mask):
         self.tracker.reset(mask)
 
-    def creep_targets(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def rails(self, b: int) -> list[list[RailUnderAxle]]:
+        """The true rail under each axle of the ``b`` copies the observations come from."""
+        rows = np.arange(self.physics.n) if self.copies is None else self.copies
+        if b != rows.size:
+            raise ValueError(f"oracle: {b} observations for {rows.size} env copies; it reads the rail under each "
+                             "axle from the simulator, so it must drive the env it was made on (a slice: use_copies)")
+        return [self.physics.rail_under_axle(int(i)) for i in rows]
+
+    def creep_targets(self, x) -> Targets:
         """(s* (B, 6), its force N, whether the envelope binds) for decoded privileged observations ``x``."""
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
@@ -73,10 +80,14 @@ class Oracle(Controller):
         s_star = np.zeros_like(x["creep"])
         force = np.zeros_like(s_star)
         bound = np.zeros(s_star.shape, bool)
-        for i in range(s_star.shape[0]):
-            for j in range(6):
-                s_tab, f_tab, b_tab = self._table(round(float(x["true_mu0"][i, j]), 6), int(notch[i]))
-                s_star[i, j], force[i, j], b = (_bilinear(t, load[i, j], v[i]) for t in (s_tab, f_tab, b_tab))
+        for i, rails in enumerate(self.rails(s_star.shape[0])):
+            for j, rail in enumerate(rails):
+                if rail.blended:
+                    s_star[i, j], force[i, j], b = _blend_targets(p, self.wear_weight, rail, int(notch[i]),
+                                                                  load[i, j], v[i])
+                else:
+                    tables = self._table(rail.condition, int(notch[i]))
+                    s_star[i, j], force[i, j], b = (_bilinear(t, load[i, j], v[i]) for t in tables)
                 bound[i, j] = b > 0.5
         return s_star, force, bound
 
@@ -87,26 +98,49 @@ class Oracle(Controller):
         self.tracker.reset(bound)
         return np.where(bound, 0.0, comp)
 
-    def _table(self, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _table(self, condition: ContactCondition, notch: int) -> Targets:
         """Reward-optimal creep, its force (N, per axle) and whether the envelope binds (1/0),
         over LOAD_GRID × SPEED_GRID (``loco_env.reward.quasi_static_optimum``)."""
-        key = (mu0, notch)
+        key = (condition, notch)
         if key not in self._tables:  # the instance's dict in front of the shared cache (hashing params is slow)
-            self._tables[key] = _optimum_table(self.ctx.params, self.wear_weight, mu0, notch)
+            self._tables[key] = _optimum_table(self.ctx.params, self.wear_weight, condition, notch)
         return self._tables[key]
 
 
 @lru_cache(maxsize=1024)
-def _optimum_table(params, wear_weight: float, mu0: float, notch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _optimum_table(params, wear_weight: float, condition: ContactCondition, notch: int) -> Targets:
     """``Oracle._table`` for ``params``, shared by every oracle (one table costs ≈ 0.3 s)."""
-    opt = quasi_static_optimum(CREEP_GRID, SPEED_GRID[None, :, None], params.loco.weight / 6 * LOAD_GRID[:, None, None],
-                               identify(mu0), notch, wear_weight, params)
+    return _optimum(params, wear_weight, condition, notch, LOAD_GRID, SPEED_GRID)
+
+
+def _optimum(params, wear_weight: float, rail, notch: int, loads: np.ndarray, speeds: np.ndarray) -> Targets:
+    """The optimum on ``rail``'s curve over loads (fractions of the static axle load) × speeds (m/s)."""
+    opt = quasi_static_optimum(CREEP_GRID, speeds[None, :, None], params.loco.weight / 6 * loads[:, None, None],
+                               rail, notch, wear_weight, params)
     return opt.creep, opt.force, opt.binds
 
 
-def _bilinear(table: np.ndarray, load: float, speed: float) -> float:
-    """``table`` (LOAD_GRID × SPEED_GRID) at (load fraction, speed m/s), clamped to the grids."""
+def _load_cell(load: float) -> tuple[int, float]:
+    """(row below, weight of the row above) of a load fraction on LOAD_GRID, clamped."""
     k = float(np.clip(np.interp(load, LOAD_GRID, np.arange(LOAD_GRID.size)), 0, LOAD_GRID.size - 1))
     lo = min(int(k), LOAD_GRID.size - 2)
-    w = k - lo
-    return ((1 - w) * np.interp(speed, SPEED_GRID, table[lo]) + w * np.interp(speed, SPEED_GRID, table[lo + 1]))
+    return lo, k - lo
+
+
+def _bilinear(table: np.ndarray, load: float, speed: float, speeds: np.ndarray = SPEED_GRID) -> float:
+    """``table`` (two or all LOAD_GRID rows × ``speeds``) at (load fraction, speed m/s), clamped to the grids."""
+    lo, w = _load_cell(load)
+    r = 0 if table.shape[0] == 2 else lo
+    return ((1 - w) * np.interp(speed, speeds, table[r]) + w * np.interp(speed, speeds, table[r + 1]))
+
+
+def _blend_targets(params, wear_weight: float, rail: RailUnderAxle, notch: int, load: float,
+                   speed: float) -> tuple[float, float, float]:
+    """The optimum on a blend's own curve at (load, speed): computed at the four grid nodes around it
+    and interpolated as ``_bilinear`` interpolates a table."""
+    lo, _ = _load_cell(load)
+    k = int(np.clip(np.searchsorted(SPEED_GRID, speed, side="right") - 1, 0, SPEED_GRID.size - 2))
+    speeds = SPEED_GRID[k:k + 2]
+    corners = _optimum(params, wear_weight, rail, notch, LOAD_GRID[lo:lo + 2], speeds)
+    s, f, b = (_bilinear(t, load, speed, speeds) for t in corners)
+    return s, f, b

@@ -19,8 +19,8 @@ a_t = clip(prior_t + δ_t, −1, 1); δ = 0 — the prior replayed — is always
 sampled change earns more over the horizon the planner reproduces the prior's trajectory exactly
 (the dynamics are deterministic given the actions).
 
-with r_j = F_j / F_env − (wear_weight / 6) · (p_j + κ max(0, p_j − 1)), p_j = (P/A)_j / 34 W/mm²
-(``loco_env/reward.py``; Σ_j r_j is the env's reward).  The plan is piecewise constant over
+with r_j axle j's share of the env's reward (``loco_env.reward.axle_rewards``, from the reward's
+named terms; Σ_j r_j is the env's reward).  The plan is piecewise constant over
 ``knots`` segments; the next plan starts from this one shifted by ``replan`` periods.  The
 reward of an axle depends on the others only through the car body and the weight transfer,
 so selecting per axle uses one rollout batch for six small searches.  The dynamics are

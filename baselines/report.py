@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from loco_env.params import CONDITIONS
 from loco_env.scenarios import THESIS_SUITE
-from loco_env.task import DEFAULTS
+from loco_env.config import DEFAULTS, resolve
 from loco_env.versions import add_env_id_argument, version_kwargs
 
 from .rollout import side_by_side
@@ -32,12 +33,13 @@ GAIN_SETS = {"thesis": {"gains": "thesis"}, "designed": {}}
 HEADER = ("| controller | gains | suite reward | scenario | force (kN) | torque rate RMS | limit cycle | chatter |\n"
           "|---|---|---|---|---|---|---|---|")
 SETTLE = 1.0  # s after the first crossing of 4 % on the low-adhesion window
+LOW_ADHESION_MU0 = CONDITIONS["wet"].mu0  # the window: every axle on rail no better than wet (true μ0 in info)
 
 
 def tracking_metrics(h: dict[str, np.ndarray], dt: float, max_torque: float) -> dict[str, float]:
     """Torque-rate RMS (kN·m/s), chatter fraction, limit-cycle amplitude (creep, -) of one run."""
     step = np.abs(np.diff(h["axle_torque"], axis=0))
-    low = np.isin(h["condition"], ("wet", "fm", "oil", "wet_tian")).all(axis=1)
+    low = (h["mu0"] <= LOW_ADHESION_MU0).all(axis=1)
     over = low & (h["creep"].max(axis=1) > 0.04)
     amp = np.nan
     if over.any():
@@ -68,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
     env_kwargs = version_kwargs(args.env_id)
     args.output.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    dt = DEFAULTS.control_period
+    dt = resolve(**env_kwargs).control_period
     episodes = suite(2, 8)
     lines = ["# Baselines before and after the control-period design\n",
              f"`python -m baselines.report --output {args.output}` — {platform.machine()}, Python "

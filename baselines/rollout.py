@@ -17,7 +17,7 @@ from loco_env.rollout import rollout, steps_for
 
 RECORD = ("time", "speed", "creep", "tractive_force", "normal_force", "power_density", "wear_index",
           "mass_loss", "axle_torque", "total_tractive_force", "total_mass_loss", "reward_traction",
-          "reward_wear", "cost", "condition")
+          "reward_wear", "cost", "condition", "mu0")
 
 
 def builder(spec: Any) -> Callable[[Any], Any]:

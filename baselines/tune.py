@@ -27,7 +27,6 @@ import json
 import platform
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
@@ -36,6 +35,8 @@ from loco_env.suite import EVAL_SEED  # the evaluation range; the benchmark's se
 from loco_env.scenarios import THESIS_SUITE
 from loco_env.rollout import rollout, steps_for
 from loco_env.task import DEFAULTS
+
+from .tuned_params import TUNED_DIR, TUNINGS, load_tuned, tuned_path  # noqa: F401  (their old home)
 
 # Parameters searched per baseline: name -> (low, high, log scale).  Time constants in s.
 SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
@@ -51,7 +52,6 @@ SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
     "mat_sg": {"period": (0.05, 0.5, True), "rate": (0.001, 0.1, True), "tau": (0.01, 0.3, True)},
 }
 SPACES["wear_pi_retuned"] = {**SPACES["wear_pi"], "threshold_scale": (0.3, 1.2, False)}
-TUNED_DIR = Path(__file__).with_name("tuned")
 BASELINES_TUNED_ON_V0 = ("pi_creep", "pi_creep_bogie", "wear_pi", "fuzzy", "fuzzy_smc", "mat_pno", "mat_sg")
 
 
@@ -77,14 +77,6 @@ def evaluate(name: str, param_sets: list[dict], episodes: list[tuple[str | None,
     return scores / len(episodes)
 
 
-TUNINGS = (None, "v1")  # None: tuned on the v0 evaluation suite (tuned/NAME.json); "v1": on suite v1 (tuned/v1/)
-
-
-def tuned_path(name: str, tuning: str | None = None) -> Path:
-    """Where the parameters of ``name`` tuned on ``tuning``'s suite live."""
-    if tuning not in TUNINGS:
-        raise ValueError(f"unknown tuning {tuning!r}; valid: {list(TUNINGS)}")
-    return (TUNED_DIR if tuning is None else TUNED_DIR / tuning) / f"{name}.json"
 
 
 def evaluate_v1(name: str, param_sets: list[dict], family_episodes: int, tuning: str | None = "v1") -> np.ndarray:
@@ -105,12 +97,6 @@ def evaluate_v1(name: str, param_sets: list[dict], family_episodes: int, tuning:
             rewards.append(rec["reward"].mean(axis=0))  # (policies, episodes)
         scores += np.concatenate(rewards, axis=1).mean(axis=1)
     return scores / len(fams)
-
-
-def load_tuned(name: str, tuning: str | None = None) -> dict:
-    """The tuned parameters of ``name`` (empty when none are shipped)."""
-    path = tuned_path(name, tuning)
-    return json.loads(path.read_text())["params"] if path.exists() else {}
 
 
 def main(argv: list[str] | None = None) -> None:

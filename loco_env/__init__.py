@@ -19,7 +19,7 @@ from .simulator import Simulator
 from .task import DEFAULTS as _DEFAULTS
 from .track import FrictionMap
 
-from .versions import LATEST as ENV_ID  # noqa: E402
+from .versions import BENCHMARK_ENV_ID as ENV_ID  # noqa: E402
 from .versions import VERSIONS  # noqa: E402
 
 for _id, _kwargs in VERSIONS.items():

@@ -7,7 +7,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .task import DEFAULTS, TaskConfig, TractionTask
+from .config import DEFAULTS, resolve
+from .task import TractionTask
 
 def reward_space(mode: str) -> spaces.Box | None:
     if mode != "vector":
@@ -62,9 +63,18 @@ class LocoTractionEnv(gym.Env):
     ## Rewards
     ``reward = traction − wear_weight · wear`` (``loco_env/reward.py``): traction = total
     creep force / notch envelope at the current speed; wear = mean over axles of
-    p + 3 max(0, p − 1), p = (P/A)/34 W/mm² (Type II/III boundary, §3.4).  ``info`` holds
-    ``reward_traction``, ``reward_wear`` (their sum is the reward), ``wear``, and ``cost``
-    (fraction of axles above 34 W/mm², for constrained RL).  ``reward_mode="vector"``
+    p + 3 max(0, p − 1), p = (P/A)/34 W/mm² (Type II/III boundary, §3.4).  As named terms
+    (``loco_env.reward.REWARD_TERMS``; reward = Σ weight · term to rounding), each in ``info``:
+
+    | term | ``info`` key | weight | value |
+    |---|---|---|---|
+    | traction | ``reward_traction`` | 1 | Σ_j F_j / F_env |
+    | wear | ``wear_base`` | −wear_weight | mean_j p_j |
+    | excess | ``wear_excess`` | −3 · wear_weight | mean_j max(0, p_j − 1) |
+    | cost | ``cost`` | 0 | fraction of axles above 34 W/mm² (constrained RL) |
+
+    ``info`` also holds ``wear`` (= wear_base + 3 wear_excess) and ``reward_wear``
+    (= −wear_weight · wear; reward = reward_traction + reward_wear).  ``reward_mode="vector"``
     returns ``[traction, −wear]`` with ``env.unwrapped.reward_space`` (MO-Gymnasium).
 
     ## Starting State
@@ -95,11 +105,15 @@ class LocoTractionEnv(gym.Env):
     ``gymnasium.make("LocoTraction-v1", control_period=0.01, wear_weight=0.2,
     reward_mode="scalar", scenario="random", sensors=None, privileged=False,
     power_density_estimate=True, params=None, episode_duration=20.0, drive=None,
-    parameter_set="realistic", integrator=None, render_mode=None)`` (``LocoTraction-v0``: the same
-    with ``parameter_set=None``, i.e. Table 1's locomotive; ``LocoTraction-v2``: with
-    ``integrator="trbdf2"``; ``LocoTraction-v3``: with ``integrator="trbdf2_balanced"``)
-    — the fields of ``loco_env.task.TaskConfig``, which holds the defaults (the vector env
-    takes the same); ``scenario``: default when reset gives none; ``params``: a
+    parameter_set="realistic", integrator=None, substep=None, render_mode=None)``
+    (``LocoTraction-v0``: the same with ``parameter_set=None``, i.e. Table 1's locomotive;
+    ``LocoTraction-v2``: with ``integrator="trbdf2"``; ``LocoTraction-v3``: with
+    ``integrator="trbdf2_balanced"``) — the fields of ``loco_env.config.TaskConfig``, which holds the
+    defaults (the vector env takes the same); ``loco_env.config.resolve(env_id, **kwargs)`` gives the
+    full config an id and arguments make.  **Built directly** (``LocoTractionEnv()``,
+    ``LocoTractionVectorEnv(n)``, ``SB3VecEnv(n)``) the env is the newest registered version
+    (``loco_env.versions.LATEST``), and ``env.config.version`` names it; pass ``version=...`` or
+    ``**loco_env.VERSIONS[id]`` for another; ``scenario``: default when reset gives none; ``params``: a
     ``ModelParams``; ``episode_duration``: seconds over which random patches are placed (the
     registered TimeLimit is the default episode's 2000 periods, whatever the period); ``drive``: the
     traction drive model, one of ``params.DRIVE_KINDS`` — ``"envelope"`` (the thesis' simplified
@@ -110,8 +124,11 @@ class LocoTractionEnv(gym.Env):
     (docs/parameter_sets.md); with a ``params`` whose locomotive is customised, pass ``parameter_set=None``;
     ``integrator``: the kernel's slip stage, ``"implicit_euler"`` (first order, 0.5 ms substeps),
     ``"trbdf2"`` (second order, 1 ms substeps) or ``"trbdf2_balanced"`` (second order, the flow
-    leaving the slips to the stage, 10/3 ms substeps: the control period must then be a multiple
-    of 10/3 ms unless ``params.substep`` says otherwise; ``params.INTEGRATORS``, docs/model.md §6).
+    leaving the slips to the stage, 10/3 ms substeps; ``loco_env/physics/integrators.py``,
+    docs/model.md §6); ``substep``: the kernel's substep, s — by default the integrator's, or where that
+    does not divide the control period the largest below it that does (``config.substep_for``: any
+    period works); an explicit one must divide the period.  The config reports what runs:
+    ``config.integrator``, ``config.substep``, ``config.drive``.
     The detailed drives add per-axle ``motor_current`` (A), ``motor_flux`` (V·s),
     ``electrical_power`` (W, mean over the period) and ``motor_efficiency`` to ``info``; the
     observations are the same for every drive.  ``env.unwrapped.physics`` is the
@@ -148,7 +165,7 @@ class LocoTractionEnv(gym.Env):
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self.config = TaskConfig.from_kwargs(**kwargs)
+        self.config = resolve(**kwargs)
         self.task = TractionTask(1, self.config)
         self.physics = self.task.physics
         self.observation_space = self.task.observation_space

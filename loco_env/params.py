@@ -16,6 +16,8 @@ import warnings
 from dataclasses import InitVar, dataclass, field, fields, replace
 from typing import Any
 
+from .physics.integrators import REGISTRY, integrator as integrator_row
+
 GRAVITY = 9.81
 """Gravitational acceleration, m/s²."""
 
@@ -199,7 +201,11 @@ def parameter_set(name: str) -> ParameterSet:
 
 @dataclass(frozen=True)
 class ContactCondition:
-    """One set of Polach parameters (eq. 3.6–3.10) for a rail condition."""
+    """One rail condition: its Polach parameters (eq. 3.6–3.10) and every property code reads of it.
+
+    A condition describes itself: the simulator, the wear model, the oracle and the tables read its
+    fields, never look it up by ``name`` or ``mu0`` (adding a condition is one row of ``CONDITIONS``).
+    """
 
     k_A: float
     """Reduction factor in the area of adhesion, -."""
@@ -212,14 +218,30 @@ class ContactCondition:
     B: float
     """Coefficient of exponential friction decrease, s/m (may be negative: oil)."""
     name: str = "custom"
+    """Its id (info's ``condition``, the goldens' friction names); not a key to its properties."""
+    lubricated: bool = False
+    """A third-body layer (friction modifier, oil) on the rail: wear coefficients divided by
+    ``WearParams.fm_ratio`` (Paper E §2.3; docs/model.md, "Oil wear")."""
+    label: str = ""
+    """Where the parameters come from, for tables and plots (``describe``)."""
 
     def __post_init__(self) -> None:
         _check_positive(self, allow_negative=("B",))
         if self.A > 1.5:
             raise ValueError(f"ContactCondition.A must be a ratio μ∞/μ0 ≤ 1.5, got {self.A!r}")
+        if not isinstance(self.lubricated, bool):
+            raise ValueError(f"ContactCondition.lubricated must be a bool, got {self.lubricated!r}")
 
     def as_tuple(self) -> tuple[float, float, float, float, float]:
         return (self.k_A, self.k_S, self.mu0, self.A, self.B)
+
+    def wear_scale(self, wear: "WearParams") -> float:
+        """Factor on the dry wear coefficients k0 under this condition, - (1/fm_ratio when lubricated)."""
+        return 1.0 / wear.fm_ratio if self.lubricated else 1.0
+
+    def describe(self) -> str:
+        """``name`` with its label (tables, plots)."""
+        return f"{self.name} ({self.label})" if self.label else self.name
 
     @classmethod
     def preset(cls, name: str) -> "ContactCondition":
@@ -240,21 +262,24 @@ class ContactCondition:
         if not (math.isfinite(mu0) and 0.005 <= mu0 <= 1.0):
             raise ValueError(f"mu0 must lie in [0.005, 1.0], got {mu0!r}")
         return cls(k_A=max(0.3, 2.8 * mu0 - 0.54), k_S=max(0.1, 1.2 * mu0 - 0.26), mu0=mu0,
-                   A=0.4, B=max(0.2, 1.6 * mu0 - 0.28), name=f"mu0={mu0:g}")
+                   A=0.4, B=max(0.2, 1.6 * mu0 - 0.28), name=f"mu0={mu0:g}",
+                   label="μ0 family through Polach 2005's dry and wet sets (RD §2)")
 
 
 CONDITIONS: dict[str, ContactCondition] = {
     # Polach 2005 Table 2, as printed in Paper C Table 2 / Paper D Table 3 / Paper E Table 1.
-    "dry": ContactCondition(1.00, 0.40, 0.55, 0.40, 0.60, "dry"),
-    "wet": ContactCondition(0.30, 0.10, 0.30, 0.40, 0.20, "wet"),
+    "dry": ContactCondition(1.00, 0.40, 0.55, 0.40, 0.60, "dry", label="Polach 2005 Table 2"),
+    "wet": ContactCondition(0.30, 0.10, 0.30, 0.40, 0.20, "wet", label="Polach 2005 Table 2"),
     # Thesis Table 2 (and Paper F Table 2).
-    "dry_tian": ContactCondition(1.00, 0.30, 0.55, 0.40, 0.25, "dry_tian"),
-    "wet_tian": ContactCondition(0.30, 0.75, 0.30, 0.40, 0.09, "wet_tian"),
+    "dry_tian": ContactCondition(1.00, 0.30, 0.55, 0.40, 0.25, "dry_tian", label="thesis Table 2"),
+    "wet_tian": ContactCondition(0.30, 0.75, 0.30, 0.40, 0.09, "wet_tian", label="thesis Table 2"),
     # Friction modifier, Paper E Table 1.
-    "fm": ContactCondition(0.60, 0.20, 0.23, 0.50, 0.30, "fm"),
+    "fm": ContactCondition(0.60, 0.20, 0.23, 0.50, 0.30, "fm", lubricated=True, label="Paper E Table 1"),
     # Oil, thesis §4.1.2 (fitted to 0–10 % creep).
-    "oil": ContactCondition(1000.0, 0.025, 0.22, 0.505, -0.003, "oil"),
+    "oil": ContactCondition(1000.0, 0.025, 0.22, 0.505, -0.003, "oil", lubricated=True,
+                            label="thesis §4.1.2, fitted to 0–10 % creep"),
 }
+"""The named rail conditions (``ContactCondition.preset``); a new one is a new row here."""
 
 
 @dataclass(frozen=True)
@@ -531,14 +556,10 @@ THESIS_CONTROL_PERIOD = 1e-3
 models sample at 1 ms; §4.1.3), s: the ``--thesis-timing`` runs and the thesis-claim tests."""
 
 
-INTEGRATORS = ("implicit_euler", "trbdf2", "trbdf2_balanced")
-"""Slip stage of the kernel's split step (docs/model.md §6): 'implicit_euler' (first order; v0, v1),
-'trbdf2' (TR-BDF2, second order and L-stable; v2) or 'trbdf2_balanced' (the same stage in a split
-that leaves the slips to it: the linear flow carries the wheel spins with their bogie, the slip stage
-takes the flow's acceleration of the bogie as a known forcing)."""
-DEFAULT_SUBSTEP = {"implicit_euler": 0.5e-3, "trbdf2": 1e-3, "trbdf2_balanced": DEFAULT_CONTROL_PERIOD / 3}
-"""Each integrator's default substep, s: the largest that keeps the creep, axle-force and speed error
-within 1 % of the SciPy reference on every accuracy case (docs/model.md §6,
+INTEGRATORS = tuple(row.name for row in REGISTRY)
+"""The kernel's integrators (docs/model.md §6), from their one home ``physics.integrators.REGISTRY``."""
+DEFAULT_SUBSTEP = {row.name: row.default_substep for row in REGISTRY}
+"""Each integrator's default substep, s (the registry's ``Integrator.default_substep``; docs/model.md §6,
 ``python -m loco_env.tools.order``)."""
 
 
@@ -557,8 +578,7 @@ class ModelParams:
     """Slip stage of the split step (``INTEGRATORS``)."""
 
     def __post_init__(self) -> None:
-        if self.integrator not in INTEGRATORS:
-            raise ValueError(f"ModelParams.integrator {self.integrator!r}: must be one of {list(INTEGRATORS)}")
+        integrator_row(self.integrator)  # ValueError naming the registered integrators
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")
 

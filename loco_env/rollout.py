@@ -20,7 +20,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .task import DEFAULTS
+from .config import resolve
 from .vector import LocoTractionVectorEnv
 
 ACTION = "action"  # a record key beside the info keys: the actions the policies sent, (steps, P, E, 6)
@@ -29,7 +29,7 @@ PolicyBuilder = Callable[[Any], Any]  # env -> object with predict(obs, episode_
 
 def control_period_of(env_kwargs: dict | None = None) -> float:
     """The control period (s) of an env built with ``env_kwargs``."""
-    return float((env_kwargs or {}).get("control_period", DEFAULTS.control_period))
+    return resolve(**(env_kwargs or {})).control_period
 
 
 def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:

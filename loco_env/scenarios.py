@@ -65,9 +65,8 @@ def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
                                  f"{target * 3.6:.2f} km/h within {max_time} s")
             fmap = FrictionMap.from_list(items, before=first)
             share = float(tractive_envelope_numpy(v, notch, params.drive)) / 6
-            peak = {c.name: float(np.max(2 * polach_force_numpy(creep, v, q / 2, c, params.contact)))
-                    for c in conds}
-            force = sum(min(share, peak[fmap.condition_at(x - off).name]) for off in offsets)
+            peak = {c: float(np.max(2 * polach_force_numpy(creep, v, q / 2, c, params.contact))) for c in conds}
+            force = sum(min(share, peak[fmap.condition_at(x - off)]) for off in offsets)
             v += force / m_eff * dt
             x += v * dt
             t += dt

@@ -8,13 +8,10 @@ to a single env seeded s + i.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields, replace
-
 import numpy as np
 from gymnasium import spaces
 
-from .params import DEFAULT_CONTROL_PERIOD, DEFAULT_SUBSTEP, DRIVE_KINDS, INTEGRATORS, LocomotiveParams, ModelParams
+from .config import DEFAULTS, TaskConfig  # noqa: F401  (re-exported: the config's old home)
 from .physics.layout import (N_OUT, OUT_CREEP, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL, OUT_POSITION,
                              OUT_MOTOR_CURRENT, OUT_MOTOR_EFFICIENCY, OUT_MOTOR_FLUX, OUT_MOTOR_POWER,
                              OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_TORQUE, OUT_WEAR_INDEX, P_AREA)
@@ -56,88 +53,6 @@ SCALAR_INFO: tuple[str, ...] = (*(k for k, _ in SCALAR_INFO_COLUMNS), "notch", "
                                 *(k for k, _ in TERM_COLUMNS))
 
 
-@dataclass(frozen=True)
-class TaskConfig:
-    """Arguments shared by the single and the vector env: the one list of their defaults."""
-
-    params: ModelParams = field(default_factory=ModelParams)
-    control_period: float = DEFAULT_CONTROL_PERIOD
-    """Control period, s (a multiple of ``params.substep``)."""
-    wear_weight: float = DEFAULT_WEAR_WEIGHT
-    reward_mode: str = "scalar"
-    scenario: str = "random"
-    sensors: SensorParams = field(default_factory=SensorParams)
-    privileged: bool = False
-    power_density_estimate: bool = True
-    episode_duration: float = 20.0
-    """Episode length, s, over which random patches are placed; at the default period it is also
-    the registered TimeLimit (``DEFAULTS.episode_steps`` = 2000 periods)."""
-    drive: str | None = None
-    """Traction drive model (``params.DRIVE_KINDS``); sets ``params.drive.kind`` (None: keep it)."""
-    parameter_set: str | None = None
-    """Locomotive parameter set (``params.PARAMETER_SETS``: 'table1', 'modal', 'realistic', ...); sets
-    ``params.loco`` (None: keep it).  ``LocoTraction-v1`` registers 'realistic'.  With a ``params``
-    whose locomotive is neither Table 1's nor the named set's, pass ``parameter_set=None``."""
-
-    integrator: str | None = None
-    """Slip stage of the kernel's split step (``params.INTEGRATORS``); sets ``params.integrator`` and,
-    where ``params.substep`` is the old integrator's default, that integrator's default substep
-    (``params.DEFAULT_SUBSTEP``; None: keep both).  ``LocoTraction-v2`` registers 'trbdf2'."""
-
-    def __post_init__(self) -> None:
-        if self.integrator is not None:
-            if self.integrator not in INTEGRATORS:
-                raise ValueError(f"integrator={self.integrator!r} is not an integrator; choose one of {INTEGRATORS}")
-            p = self.params
-            h = DEFAULT_SUBSTEP[self.integrator] if p.substep == DEFAULT_SUBSTEP[p.integrator] else p.substep
-            object.__setattr__(self, "params", replace(p, integrator=self.integrator, substep=h))
-            object.__setattr__(self, "integrator", None)  # one home: params.integrator
-        if self.parameter_set is not None:
-            loco = LocomotiveParams.preset(self.parameter_set)  # ValueError for an unknown name
-            if self.params.loco not in (LocomotiveParams(), loco):
-                raise ValueError(f"parameter_set={self.parameter_set!r} would replace the locomotive of the given "
-                                 "params; pass parameter_set=None to keep params.loco as given")
-            object.__setattr__(self, "params", replace(self.params, loco=loco))
-        if self.drive is not None:
-            if self.drive not in DRIVE_KINDS:
-                raise ValueError(f"drive={self.drive!r} is not a drive; choose one of {DRIVE_KINDS}")
-            object.__setattr__(self, "params", self.params.with_drive(self.drive))
-            object.__setattr__(self, "drive", None)  # one home: params.drive.kind
-        if not (math.isfinite(self.wear_weight) and self.wear_weight >= 0):
-            raise ValueError(f"wear_weight must be finite and >= 0, got {self.wear_weight!r}")
-        if not (math.isfinite(self.episode_duration) and self.episode_duration > 0):
-            raise ValueError(f"episode_duration must be finite and > 0 s, got {self.episode_duration!r}")
-        if self.reward_mode not in ("scalar", "vector"):
-            raise ValueError(f"reward_mode must be 'scalar' or 'vector', got {self.reward_mode!r}")
-        check_scenario_name(self.scenario)
-        if not (math.isfinite(self.control_period) and self.control_period > 0):
-            raise ValueError(f"control_period must be > 0 s, got {self.control_period!r}")
-
-    @classmethod
-    def from_kwargs(cls, **kwargs) -> "TaskConfig":
-        """From env keyword arguments (``None`` means the default; ``sensors`` as ``SensorParams.coerce``)."""
-        names = {f.name for f in fields(cls)}
-        unknown = set(kwargs) - names
-        if unknown:
-            raise TypeError(f"unknown LocoTraction argument(s) {sorted(unknown)}; valid: {sorted(names)}")
-        kw = {k: v for k, v in kwargs.items() if v is not None or k == "sensors"}
-        if "sensors" in kw:
-            kw["sensors"] = SensorParams.coerce(kw["sensors"])
-        for k in ("control_period", "wear_weight", "episode_duration"):
-            if k in kw:
-                kw[k] = float(kw[k])
-        for k in ("privileged", "power_density_estimate"):
-            if k in kw:
-                kw[k] = bool(kw[k])
-        return cls(**kw)
-
-    @property
-    def episode_steps(self) -> int:
-        """Control periods in one episode (the default TimeLimit)."""
-        return int(round(self.episode_duration / self.control_period))
-
-
-DEFAULTS = TaskConfig()
 
 
 def observation_names(privileged: bool, power_density_estimate: bool = True) -> list[str]:

@@ -1,7 +1,7 @@
 """The task's compiled step: kernel, sensors, observation, reward terms and info for B copies.
 
 One numba call per env step (``task_step`` serial, ``task_step_parallel`` over copies) composes,
-for every copy: advance (``physics/kernel.advance_row``) → measure (``loco_env.sensors.measure``)
+for every copy: advance (``physics/step.advance_row``) → measure (``loco_env.sensors.measure``)
 → observe (features, latency buffer, scaling) → reward (``loco_env.reward.reward_terms``) → one
 row of the info block.  ``task_reset_copy`` starts copy i's sensors, buffer, observation and
 info after a physics reset.  The golden trajectories (tests/golden, recorded from the NumPy
@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from .physics.drive import tractive_envelope
-from .physics.kernel import advance_row
+from .physics.step import advance_row
 from .physics.blocks import Blocks
 from .physics.layout import (AFTER_MASS_LOSS, AFTER_TIME, AFTER_TORQUE, N_OUT, OUT_ENVELOPE, OUT_FORCE, OUT_MU0,
                              OUT_POWER_DENSITY, P_F0, P_FADE, P_FB, P_N0, P_N_DOF, P_PB, P_PHI, P_PMAX, P_VFLOOR,
@@ -33,15 +33,18 @@ from .sensors import SP_AREA, SP_CONTROL_PERIOD, measure
  F_TRUE_MU0) = range(8)
 # Info block of one copy: the kernel's output rows, per-axle bookkeeping, then the per-copy scalars
 # (kind "state": the env's info key of that name; "term": a reward term, kept from the final step
-# at an autoreset).  task.py, env.py and sb3.py take their info keys from this table.
+# at an autoreset: reward.REWARD_OUTPUTS, which hold every term of reward.REWARD_TERMS, and the
+# envelope force).  task.py, env.py and sb3.py take their info keys from this table.
 INFO = Blocks(
     ("axle_outputs", 6 * N_OUT, "layout.OUTPUTS rows × 6 axles"), ("mass_loss", 6, "kg"), ("bogie_pitch", 2, "rad"),
     ("total_mass_loss", 1, "kg", "state"), ("total_tractive_force", 1, "N", "state"), ("speed", 1, "m/s", "state"),
     ("position", 1, "m", "state"), ("time", 1, "s", "state"), ("notch", 1, "-"), ("body_pitch", 1, "rad", "state"),
     ("reward_traction", 1, "-", "term"), ("reward_wear", 1, "-", "term"), ("wear", 1, "-", "term"),
-    ("cost", 1, "-", "term"), ("envelope_force", 1, "N", "term"))
+    ("cost", 1, "-", "term"), ("envelope_force", 1, "N", "term"), ("wear_base", 1, "-", "term"),
+    ("wear_excess", 1, "-", "term"))
 (I_OUT, I_MASS_LOSS, I_BOGIE_PITCH, I_TOTAL_MASS_LOSS, I_TOTAL_FORCE, I_SPEED, I_POSITION, I_TIME, I_NOTCH,
- I_BODY_PITCH, I_REWARD_TRACTION, I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE) = INFO.offsets()
+ I_BODY_PITCH, I_REWARD_TRACTION, I_REWARD_WEAR, I_WEAR, I_COST, I_ENVELOPE_FORCE, I_WEAR_BASE,
+ I_WEAR_EXCESS) = INFO.offsets()
 N_INFO = INFO.size
 
 
@@ -114,12 +117,15 @@ def _reward_info(x, n, out, notch, P, rp, info):
     info[I_BODY_PITCH] = x[BODY_THETA]
     f_env = tractive_envelope(speed, notch, P[P_F0], P[P_PMAX], P[P_VMAX], P[P_FADE], P[P_FB], P[P_PB],
                               P[P_VRAMP], P[P_VFLOOR], P[P_PHI:P_PHI + 9])
-    traction, wear, reward_wear, cost = reward_terms(out[OUT_FORCE], out[OUT_POWER_DENSITY], f_env, rp)
+    traction, wear, reward_wear, cost, wear_base, wear_excess = reward_terms(out[OUT_FORCE], out[OUT_POWER_DENSITY],
+                                                                             f_env, rp)
     info[I_REWARD_TRACTION] = traction
     info[I_REWARD_WEAR] = reward_wear
     info[I_WEAR] = wear
     info[I_COST] = cost
     info[I_ENVELOPE_FORCE] = f_env
+    info[I_WEAR_BASE] = wear_base
+    info[I_WEAR_EXCESS] = wear_excess
     return traction + reward_wear
 
 

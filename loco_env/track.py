@@ -17,15 +17,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from .params import ContactCondition, WearParams
+from .params import ContactCondition, ContactParams, WearParams
+from .physics.contact import polach_force_numpy
 
 # Columns of the packed parameter table.
 K_A, K_S, MU0, A_P, B_P, WEAR_SCALE = range(6)
-LUBRICATED = ("fm", "oil")
 TRIGGERS = ("position", "time", "speed")  # index = the kernel's trigger code (layout.Track.trigger)
 TRIGGER_UNITS = {"position": "m", "time": "s", "speed": "m/s"}
 
@@ -36,6 +36,37 @@ def _as_condition(c: str | ContactCondition) -> ContactCondition:
     if not isinstance(c, str):
         raise ValueError(f"a friction condition must be a name or ContactCondition, got {c!r}")
     return ContactCondition.preset(c)
+
+
+class RailUnderAxle(NamedTuple):
+    """The true rail under one axle as the simulator holds it: the force is
+    (1 − ``weight``) F(``leaving``) + ``weight`` F(``entering``) (a mixed patch within a transition;
+    outside one both are the same condition and ``weight`` is 0)."""
+
+    leaving: ContactCondition
+    entering: ContactCondition
+    weight: float
+
+    @property
+    def blended(self) -> bool:
+        """Whether two different conditions share the patch."""
+        return 0.0 < self.weight < 1.0 and self.leaving != self.entering
+
+    @property
+    def condition(self) -> ContactCondition:
+        """The one condition under the axle (outside a blend; the nearer one inside)."""
+        return self.entering if self.weight >= 0.5 else self.leaving
+
+
+def wheel_force_numpy(s, V, Q, rail: "ContactCondition | RailUnderAxle", contact: ContactParams | None = None):
+    """Creep force of one wheel, N (``physics.contact.polach_force_numpy``) on a condition or on the
+    blend ``rail`` (the kernel's linear blend of the two forces at the same creep and load)."""
+    if isinstance(rail, ContactCondition):
+        return polach_force_numpy(s, V, Q, rail, contact)
+    if not rail.blended:
+        return polach_force_numpy(s, V, Q, rail.condition, contact)
+    return ((1.0 - rail.weight) * polach_force_numpy(s, V, Q, rail.leaving, contact)
+            + rail.weight * polach_force_numpy(s, V, Q, rail.entering, contact))
 
 
 @dataclass(frozen=True)
@@ -98,7 +129,7 @@ class FrictionMap:
         table = np.empty((len(self.conditions), 6))
         for i, c in enumerate(self.conditions):
             table[i, :5] = c.as_tuple()
-            table[i, WEAR_SCALE] = 1.0 / wear.fm_ratio if c.name in LUBRICATED else 1.0
+            table[i, WEAR_SCALE] = c.wear_scale(wear)
         return pos, table
 
     def names(self) -> Sequence[str]:

@@ -17,7 +17,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .env import reward_space
-from .task import DEFAULTS, TERM_COLUMNS, TaskConfig, TractionTask
+from .config import DEFAULTS, resolve
+from .task import TERM_COLUMNS, TractionTask
 
 
 class LocoTractionVectorEnv(VectorEnv):
@@ -35,7 +36,7 @@ class LocoTractionVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode={render_mode!r}: LocoTractionVectorEnv does not render; render a single LocoTractionEnv")
-        self.config = TaskConfig.from_kwargs(**kwargs)
+        self.config = resolve(**kwargs)
         # default: the registered TimeLimit of the single env (DEFAULTS' episode, whatever the period)
         max_episode_steps = DEFAULTS.episode_steps if max_episode_steps is None else max_episode_steps
         if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):

@@ -103,9 +103,9 @@ def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
         assert (tmp_path / name).is_file(), name
     row = next(r for r in res.episodes if r["policy"] == "notch" and r["scenario"] == "thesis_low_speed")
     # the same episode in a plain single env of the benchmark's default version, zero compensation, read from info
-    from loco_env.versions import LATEST
+    from loco_env.versions import BENCHMARK_ENV_ID
     assert "LocoTraction-v1 defaults" in (tmp_path / "benchmark.md").read_text()
-    env = gym.make(LATEST, privileged=True, max_episode_steps=10_000)
+    env = gym.make(BENCHMARK_ENV_ID, privileged=True, max_episode_steps=10_000)
     env.reset(seed=BENCHMARK_SEED, options={"scenario": "thesis_low_speed"})
     forces, mass = [], 0.0
     for _ in range(500):
@@ -174,18 +174,19 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     of train.py's default config (agents/distill.yml), three seeds each."""
     import yaml
     from agents.distill import DistilledAgent
-    from loco_env.versions import LATEST, version_kwargs
+    from loco_env.versions import BENCHMARK_ENV_ID, version_kwargs
     assert {"ppo", "ppo_seed1000", "ppo_seed2000"} <= set(agents.available())  # >= 3 seeds of the PPO config
     assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(agents.available())  # and of the default
-    env = gym.make(LATEST)
+    env = gym.make(BENCHMARK_ENV_ID)
     obs, _ = env.reset(seed=5, options={"scenario": "thesis_low_speed"})
     for name in agents.available():
         a = agents.load(name)
         cfg = yaml.safe_load((a.directory / "config.yaml").read_text())
-        assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] == LATEST, name  # trained on v1
+        assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] == BENCHMARK_ENV_ID, name  # trained on v1
         if not isinstance(a, DistilledAgent):
             assert a.metadata["timesteps"] >= cfg["n_timesteps"]
-            assert a.metadata["env_kwargs"] == version_kwargs(LATEST), name
+            # recorded before each version's arguments named it: the config's env_id completes them
+            assert a.trained_env_kwargs() == version_kwargs(BENCHMARK_ENV_ID), name
         act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
@@ -194,6 +195,8 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
         default = training.resolve_env(default) if default.get("algo") != "distill" else default
         for name in names:  # the config, trained as shipped
             cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
+            if "env_kwargs" in cfg:  # shipped before each version's arguments named it
+                cfg["env_kwargs"] = {"version": cfg["env_id"], **cfg["env_kwargs"]}
             assert {k: cfg[k] for k in default} == default, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
@@ -342,14 +345,15 @@ def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
 
 
 def test_training_config_names_its_env_version():
-    """A config trains on its env_id (default the latest); --env-kwargs and --params add to it."""
-    from loco_env.versions import LATEST
+    """A config trains on its env_id (default the benchmark's); --env-kwargs and --params add to it."""
+    from loco_env.versions import BENCHMARK_ENV_ID
     args = train.make_parser().parse_args([*PPO, "--seed", "0"])
     cfg = training.resolve_config(args)
-    assert cfg["env_id"] == LATEST and cfg["env_kwargs"] == {"parameter_set": "realistic"}
+    assert cfg["env_id"] == BENCHMARK_ENV_ID
+    assert cfg["env_kwargs"] == {"version": BENCHMARK_ENV_ID, "parameter_set": "realistic"}
     args = train.make_parser().parse_args([*PPO, "--seed", "0", "--env-kwargs", "parameter_set=modal"])
-    assert training.resolve_config(args)["env_kwargs"] == {"parameter_set": "modal"}
+    assert training.resolve_config(args)["env_kwargs"] == {"version": BENCHMARK_ENV_ID, "parameter_set": "modal"}
     args = train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v0"])
-    assert training.resolve_config(args)["env_kwargs"] == {}
+    assert training.resolve_config(args)["env_kwargs"] == {"version": "LocoTraction-v0"}
     with pytest.raises(ValueError, match="unknown env version"):
         training.resolve_config(train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v7"]))

@@ -62,6 +62,9 @@ def test_every_baseline_runs_on_every_scenario(scenario):
     names = list(baselines.NAMES)
     venv = LocoTractionVectorEnv(num_envs=len(names), privileged=True, max_episode_steps=SMOKE_STEPS + 1)
     policies = [baselines.make(name, venv) for name in names]
+    for k, p in enumerate(policies):
+        if hasattr(p, "use_copies"):  # a policy that reads the simulator (the oracle): its slice
+            p.use_copies([k])
     obs, _ = venv.reset(seed=[11] * len(names), options={"scenario": scenario})
     start = np.ones(1, bool)
     for t in range(SMOKE_STEPS):

@@ -4,7 +4,8 @@ class of bad input, in one place.
 Matrix: every scenario × {single env, vector env of 3 copies (serial path), of 9 (parallel
 path)} × reward mode: spaces, finiteness, determinism, vector ≡ single across autoresets,
 reward = sum of its terms.  Then bad inputs: a clear exception naming the bad value, the state
-untouched.  Then: the library never imports the scripts, baselines, agents or train.py.
+untouched.  Then: the library never imports the scripts, baselines, agents or train.py, the project's
+modules import one another without circles, and no function or file outgrows its limit.
 """
 import ast
 import subprocess
@@ -120,7 +121,7 @@ def test_next_step_and_same_step_autoreset_give_the_same_trajectories_bit_for_bi
 # -- bad inputs: a clear exception naming the value, nothing moved ------------------------------
 BAD_ENV_KWARGS = [
     ({"control_period": -0.01}, "control_period"), ({"control_period": float("nan")}, "control_period"),
-    ({"control_period": 0.0107}, "control_period"), ({"wear_weight": -1.0}, "wear_weight"),
+    ({"control_period": 0.0107, "substep": 0.5e-3}, "control_period"), ({"wear_weight": -1.0}, "wear_weight"),
     ({"wear_weight": float("nan")}, "wear_weight"), ({"episode_duration": -1.0}, "episode_duration"),
     ({"reward_mode": "both"}, "reward_mode"), ({"scenario": "nope"}, "unknown scenario 'nope'"),
     ({"sensors": {"radar_noise_rel": -1.0}}, "radar_noise_rel"), ({"sensors": {"colour": 1}}, "colour"),
@@ -215,41 +216,121 @@ def test_step_before_reset_and_unknown_names_raise():
         baselines.make("nope", gym.make("LocoTraction-v0"))
 
 
-# -- the import direction: library <- baselines <- agents <- train.py ------------------------------------
+# -- the import direction: library <- baselines <- agents <- train.py, tools/ --------------------------
 ROOT = Path(le.__file__).resolve().parent.parent
-FORBIDDEN = ("baselines", "agents", "train", "loco_env.tools")
-# package -> top-level modules it must never import (the tools and scripts are exempt in the library)
-NEVER_IMPORTS = {"loco_env": FORBIDDEN, "baselines": ("agents", "train"), "agents": ("train",)}
+PACKAGES = ("loco_env", "baselines", "agents", "tools")  # and the script train.py
+# package -> top-level modules it must never import (loco_env/tools/ included: it is the library's)
+NEVER_IMPORTS = {"loco_env": ("baselines", "agents", "train", "tools"), "baselines": ("agents", "train", "tools"),
+                 "agents": ("train", "tools")}
 
 
-def _absolute_imports(path: Path) -> list[str]:
-    names = []
+def _module_files() -> dict[str, Path]:
+    """The project's modules (dotted name -> file): the packages' and train.py."""
+    files = {"train": ROOT / "train.py"}
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            files[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return files
+
+
+def _imports(name: str, path: Path) -> list[tuple[str, int]]:
+    """Every import in module ``name``'s file, module-level and function-local alike, as absolute dotted
+    names with their line (``from P import n`` gives ``P.n``: ``n`` may be a module)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = []
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
-            names += [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.level == 0:
-            names.append(node.module or "")
-    return names
+            out += [(a.name, node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parent = package.split(".")[:len(package.split(".")) - node.level + 1]
+                base = ".".join(parent + ([node.module] if node.module else []))
+            out += [(f"{base}.{a.name}", node.lineno) for a in node.names]
+    return out
 
 
 @pytest.mark.parametrize("package", sorted(NEVER_IMPORTS))
 def test_import_direction(package):
-    root = ROOT / package
-    for path in root.rglob("*.py"):
-        if package == "loco_env" and "tools" in path.relative_to(root).parts:
+    """Module-level and function-local imports alike; in the library only ``loco_env/tools/`` may import
+    ``loco_env.tools``."""
+    wrong = []
+    for name, path in _module_files().items():
+        if name.split(".")[0] != package:
             continue
-        for n in _absolute_imports(path):
-            assert not any(n == f or n.startswith(f + ".") for f in NEVER_IMPORTS[package]), f"{path}: imports {n}"
-        if package == "loco_env":
-            for node in ast.walk(ast.parse(path.read_text())):
-                if isinstance(node, ast.ImportFrom) and node.level > 0:
-                    assert not (node.module or "").startswith("tools"), f"{path}: imports .{node.module}"
+        in_lib_tools = name == "loco_env.tools" or name.startswith("loco_env.tools.")
+        forbidden = NEVER_IMPORTS[package] + (("loco_env.tools",) if package == "loco_env" and not in_lib_tools else ())
+        wrong += [f"{path.relative_to(ROOT)}:{line}: imports {imported}" for imported, line in _imports(name, path)
+                  if any(imported == f or imported.startswith(f + ".") for f in forbidden)]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_import_cycles():
+    """No circle among the project's modules.  An edge is any import of another project module, at module
+    level or inside a function (a function-local import only defers a circle), to the most specific module
+    it names (``from loco_env.physics import kernel`` -> ``loco_env.physics.kernel``; importing a submodule
+    also runs its package's ``__init__``, which is not counted: it never runs the importer again)."""
+    files = _module_files()
+
+    def target(imported: str) -> str | None:
+        while imported and imported not in files:
+            imported = imported.rpartition(".")[0]
+        return imported or None
+
+    edges = {m: {} for m in files}
+    for name, path in files.items():
+        for imported, line in _imports(name, path):
+            to = target(imported)
+            if to is not None and to != name:
+                edges[name].setdefault(to, line)
+    # Tarjan's strongly connected components: a component of two or more modules is a circle
+    index, low, stack, circles = {}, {}, [], []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in edges[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = stack[stack.index(v):]
+            del stack[stack.index(v):]
+            if len(comp) > 1:
+                circles.append(sorted(f"{a} -> {b} ({files[a].relative_to(ROOT)}:{line})"
+                                      for a in comp for b, line in edges[a].items() if b in comp))
+
+    for v in sorted(files):
+        if v not in index:
+            visit(v)
+    assert not circles, "import circles:\n" + "\n".join("  " + "; ".join(c) for c in circles)
+
+
+MAX_FUNCTION_LINES, MAX_FILE_LINES = 100, 600
+
+
+def test_no_function_over_100_lines_and_no_file_over_600():
+    too_long = []
+    for path in _module_files().values():
+        text = path.read_text()
+        rel = path.relative_to(ROOT)
+        if len(text.splitlines()) > MAX_FILE_LINES:
+            too_long.append(f"{rel}: {len(text.splitlines())} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES:
+                    too_long.append(f"{rel}:{node.lineno}: {node.name}, {n} lines")
+    assert not too_long, f"over {MAX_FUNCTION_LINES} lines a function or {MAX_FILE_LINES} a file:\n" + "\n".join(too_long)
 
 
 def test_library_never_imports_scripts_baselines_or_agents():
     code = ("import sys, numpy as np, gymnasium as gym, loco_env, loco_env.sb3, loco_env.render\n"
             "e = gym.make('LocoTraction-v0'); e.reset(seed=0); e.step(np.zeros(6, np.float32))\n"
-            "bad = [m for m in sys.modules if m.split('.')[0] in ('baselines', 'agents', 'train') "
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('baselines', 'agents', 'train', 'tools') "
             "or m.startswith('loco_env.tools')]\nassert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
 

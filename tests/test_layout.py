@@ -34,7 +34,8 @@ def test_info_keys_come_from_the_info_table():
     _, info = env.reset(seed=0)
     assert set(SCALAR_INFO) <= set(info)
     assert all(np.isscalar(info[k]) or isinstance(info[k], str) for k in SCALAR_INFO)
-    assert [k for k, _ in TERM_COLUMNS] == ["reward_traction", "reward_wear", "wear", "cost", "envelope_force"]
+    assert [k for k, _ in TERM_COLUMNS] == ["reward_traction", "reward_wear", "wear", "cost", "envelope_force",
+                                            "wear_base", "wear_excess"]
     assert set(SB3_INFO_KEYS) == (set(SCALAR_INFO) - {"scenario"}) | {"creep", "power_density"}
 
 

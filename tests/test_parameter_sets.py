@@ -10,7 +10,7 @@ from loco_env.params import PARAMETER_SETS, LocomotiveParams, ModelParams
 from loco_env.physics.multibody import modal_analysis
 from loco_env.task import TaskConfig
 from loco_env.tools import suspension_fit
-from loco_env.versions import FIRST, LATEST, VERSIONS, version_kwargs
+from loco_env.versions import BENCHMARK_ENV_ID, FIRST, VERSIONS, version_kwargs
 
 
 @pytest.mark.parametrize("name", sorted(suspension_fit.FITS))
@@ -30,17 +30,18 @@ def test_stored_sets_are_the_fit_rounded(name):
 def test_table1_is_the_default_and_v0():
     assert LocomotiveParams.preset("table1") == LocomotiveParams()
     assert TaskConfig().params == ModelParams()
-    assert VERSIONS[FIRST] == {}
+    assert VERSIONS[FIRST] == {"version": FIRST}
     env = gym.make(FIRST)
     assert env.unwrapped.config.params.loco == LocomotiveParams()
 
 
 def test_v1_is_registered_with_the_realistic_set_and_the_bogie_pitch_of_papers_c_d():
-    assert LATEST == le.ENV_ID == "LocoTraction-v1" and version_kwargs(LATEST) == {"parameter_set": "realistic"}
-    env = gym.make(LATEST)
+    assert BENCHMARK_ENV_ID == le.ENV_ID == "LocoTraction-v1"
+    assert version_kwargs(BENCHMARK_ENV_ID) == {"version": BENCHMARK_ENV_ID, "parameter_set": "realistic"}
+    env = gym.make(BENCHMARK_ENV_ID)
     loco = env.unwrapped.config.params.loco
     assert loco == LocomotiveParams.preset("realistic") and loco != LocomotiveParams()
-    venv = gym.make_vec(LATEST, num_envs=2)
+    venv = gym.make_vec(BENCHMARK_ENV_ID, num_envs=2)
     assert venv.unwrapped.config.params.loco == loco
     lam = modal_analysis(ModelParams(loco=loco)).families()["bogie pitch"][0]
     assert lam.imag / (2 * np.pi) == pytest.approx(3.31, abs=0.01)  # Papers C/D: 3.3 Hz, −1.7 ± 20.8i
@@ -58,7 +59,7 @@ def test_parameter_set_argument_and_its_errors():
     custom = replace(ModelParams(), loco=replace(LocomotiveParams(), primary_damping=5e4))
     with pytest.raises(ValueError, match="parameter_set='realistic' would replace the locomotive"):
         TaskConfig(params=custom, parameter_set="realistic")
-    env = gym.make(LATEST, params=custom, parameter_set=None)  # the way out the error names
+    env = gym.make(BENCHMARK_ENV_ID, params=custom, parameter_set=None)  # the way out the error names
     assert env.unwrapped.config.params.loco.primary_damping == 5e4
     with pytest.raises(ValueError, match="unknown parameter set 'tabel1'"):
         gym.make(FIRST, parameter_set="tabel1")

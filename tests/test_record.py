@@ -26,3 +26,17 @@ def test_bad_output_and_unknown_policy(tmp_path):
         record.main(["--policy", "notch", "-o", str(tmp_path / "a.avi")])
     with pytest.raises((ValueError, FileNotFoundError), match="nosuch"):
         record.main(["--policy", "nosuch", "--seconds", "0.1", "-o", str(tmp_path / "a.gif")])
+
+
+def test_frames_follow_the_envs_own_control_period(tmp_path):
+    """0.1 s at 30 frames/s: a frame every 3rd step of 10 ms (4 frames), every 7th of 5 ms (3 frames);
+    the recording takes the period from the env it steps (here ``--env-kwargs control_period=0.005``)."""
+    assert list(record.frame_schedule(0.1, 30.0, 0.01)) == [0, 3, 6, 9]
+    assert list(record.frame_schedule(0.1, 30.0, 0.005)) == [0, 7, 14]
+    assert list(record.frame_schedule(0.1, 1000.0, 0.01)) == list(range(10))  # at most one frame per step
+    env = record.record_env(env_kwargs={"control_period": 0.005})
+    assert env.unwrapped.config.control_period == 0.005
+    env.close()
+    gif = record.main(["--policy", "notch", "--seconds", "0.1", "--fps", "30", "--scale", "0.25",
+                       "--env-kwargs", "control_period=0.005", "-o", str(tmp_path / "a.gif")])
+    assert len(imageio.mimread(gif)) == 3

@@ -37,7 +37,7 @@ def test_zero_residual_is_the_baseline_exactly():
 def test_thresholds_target_scales_the_base_thresholds():
     """u = 0 leaves wear_pi as it is; a positive residual raises each axle's creep and P/A
     thresholds (m = 1 + scale r), so the base cuts no more torque than at its own thresholds."""
-    venv = LocoTractionVectorEnv(num_envs=2)
+    venv = LocoTractionVectorEnv(num_envs=2, version="LocoTraction-v0")
     res, ref = Residual(venv, "wear_pi", 0.5, "thresholds"), baselines.make("wear_pi", venv)
     obs, _ = venv.reset(seed=[5, 6], options={"scenario": "thesis_low_speed"})
     for t in range(80):
@@ -54,7 +54,7 @@ def test_thresholds_target_scales_the_base_thresholds():
 
 def test_log_thresholds_target_reaches_a_wide_range_and_uses_the_chosen_tuning():
     """target log_thresholds: thresholds × exp(scale r); u = 0 is the base with the asked tuning."""
-    venv = LocoTractionVectorEnv(num_envs=2)
+    venv = LocoTractionVectorEnv(num_envs=2, version="LocoTraction-v0")
     res = Residual(venv, "wear_pi_retuned", 2.5, "log_thresholds", alpha=1.0, tuning="v1")
     ref = baselines.make("wear_pi_retuned", venv, tuning="v1")
     assert ref.threshold != baselines.make("wear_pi_retuned", venv).threshold  # the two tunings differ
@@ -103,7 +103,7 @@ def test_bad_residual_settings_raise(cfg, match):
 def test_vec_and_single_wrappers_agree():
     """The SB3 wrapper (train.py) and the gym wrapper (rl_zoo3) give the same observations and
     actions for the same outputs; terminal observations carry the 12 extra entries."""
-    sv = ResidualVecWrapper(SB3VecEnv(1, max_episode_steps=30), "wear_pi", 0.25)
+    sv = ResidualVecWrapper(SB3VecEnv(1, max_episode_steps=30, version="LocoTraction-v0"), "wear_pi", 0.25)
     sv.seed(3)
     single = ResidualEnvWrapper(gym.make("LocoTraction-v0", max_episode_steps=30), "wear_pi", 0.25)
     o_v = sv.reset()

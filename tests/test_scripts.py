@@ -25,7 +25,7 @@ def test_accessors_units():
 
 @pytest.mark.slow
 def test_validation_quick_writes_every_case(tmp_path):
-    from loco_env.tools import validation
+    from tools import validation
     runs = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
     assert list(runs) == ["LocoTraction-v1", "LocoTraction-v0"]  # every claim under both versions
     text = (tmp_path / "validation.md").read_text()
@@ -46,7 +46,7 @@ def test_validation_quick_writes_every_case(tmp_path):
 
 def test_validation_agreement_is_computed_not_asserted(tmp_path):
     """Claims carry what the case computed, and the report prints that verdict."""
-    from loco_env.tools import validation
+    from tools import validation
     case = validation.case_polach(tmp_path, quick=True)
     assert case.claims[0].agrees  # our curves: the peak moves to lower creep with speed
     ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False, "because")
@@ -67,7 +67,7 @@ def test_validation_agreement_is_computed_not_asserted(tmp_path):
 
 
 def test_perf_quick_prints_every_section():
-    from loco_env.tools import perf
+    from tools import perf
     text = perf.main(["--quick", "--output", "-"])
     for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor"):
         assert key in text, key
@@ -96,7 +96,7 @@ def test_cache_guard_clears_numba_caches_when_any_source_changes(tmp_path):
 
 def test_response_peak_is_a_local_maximum_not_a_band_edge():
     """Case 12's frequency measure: a strong 1.5-Hz mode leaking above 2 Hz must not hide a weaker 3.4-Hz one."""
-    from loco_env.tools.validation.response import _peak
+    from tools.validation.response import _peak
     t = np.arange(0.0, 3.0, 1e-3)
     y = 10 * np.sin(2 * np.pi * 1.5 * t) + np.sin(2 * np.pi * 3.4 * t) + 0.3 * t
     assert _peak(t, y, 2.0, 30.0) == pytest.approx(3.4, abs=0.06)

@@ -20,8 +20,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..params import DRIVE_KINDS, GRAVITY, INTEGRATORS, ModelParams
+from ..params import DRIVE_KINDS, GRAVITY, ModelParams
 from .blocks import Blocks
+from .integrators import integrator
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
 from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
@@ -42,10 +43,13 @@ OUTPUTS = Blocks(
     ("creep", 1, "-"), ("force", 1, "N"), ("normal", 1, "N"), ("power_density", 1, "W/mm²"), ("wear_index", 1, "N"),
     ("mass_loss_rate", 1, "kg/s"), ("slip", 1, "m/s"), ("torque", 1, "N·m"), ("mu0", 1, "-"), ("position", 1, "m"),
     ("segment", 1, "friction segment index"), ("envelope", 1, "N·m"), ("motor_current", 1, "A"),
-    ("motor_flux", 1, "Wb"), ("motor_power", 1, "W"), ("motor_efficiency", 1, "-"))
+    ("motor_flux", 1, "Wb"), ("motor_power", 1, "W"), ("motor_efficiency", 1, "-"),
+    ("segment_lo", 1, "friction segment a blend leaves (= segment_hi outside a transition)"),
+    ("segment_hi", 1, "friction segment a blend enters"), ("blend", 1, "-: weight of segment_hi in the blend"))
 (OUT_CREEP, OUT_FORCE, OUT_NORMAL, OUT_POWER_DENSITY, OUT_WEAR_INDEX, OUT_MASS_LOSS_RATE,
  OUT_SLIP, OUT_TORQUE, OUT_MU0, OUT_POSITION, OUT_SEGMENT, OUT_ENVELOPE,
- OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX, OUT_MOTOR_POWER, OUT_MOTOR_EFFICIENCY) = OUTPUTS.offsets()
+ OUT_MOTOR_CURRENT, OUT_MOTOR_FLUX, OUT_MOTOR_POWER, OUT_MOTOR_EFFICIENCY,
+ OUT_SEGMENT_LO, OUT_SEGMENT_HI, OUT_BLEND) = OUTPUTS.offsets()
 N_OUT = OUTPUTS.size
 
 # The packed parameter vector (``pack``): scalars, then the per-axle and per-notch blocks.
@@ -57,7 +61,7 @@ PARAMS = Blocks(
     ("ixres_loco", 1, "DOF index"), ("ixres_train", 1, "DOF index"), ("rl0", 1, "N"), ("rl1", 1, "N·s/m"),
     ("rl2", 1, "N·s²/m²"), ("rt0", 1, "N"), ("rt1", 1, "N·s/m"), ("rt2", 1, "N·s²/m²"), ("grade_loco", 1, "N"),
     ("grade_train", 1, "N"), ("qc", 1, "W/mm²"), ("kmild", 1, "wear"), ("ksev", 1, "wear"), ("h", 1, "s"),
-    ("integrator", 1, "params.INTEGRATORS index"), ("energy", 1, "0/1"), ("n_dof", 1, "-"),
+    ("integrator", 1, "physics.integrators code"), ("energy", 1, "0/1"), ("n_dof", 1, "-"),
     ("n0", 6, "N: static axle loads"), ("offset", 6, "m: axle distances behind the leading axle"),
     ("phi", 9, "-: notch power fractions"), ("drive", 1, "motors.DRIVE_*"), ("gear", 1, "axle-to-rotor ratio"),
     ("motor", N_MOTOR_PARAMS, "motors.pack_motor"))
@@ -194,7 +198,7 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_GRADE_TRAIN] = tr.mass * GRAVITY * sin_g
     P[P_QC], P[P_KMILD], P[P_KSEV] = we.type3_power_density, we.k0_mild, we.k0_severe
     P[P_H] = p.substep
-    P[P_INTEGRATOR] = INTEGRATORS.index(p.integrator)
+    P[P_INTEGRATOR] = integrator(p.integrator).code
     P[P_N_DOF] = n
     P[P_N0:P_N0 + 6] = n0
     P[P_OFFSET:P_OFFSET + 6] = lo.axle_offsets()

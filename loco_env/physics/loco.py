@@ -19,11 +19,12 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from ..params import DEFAULT_CONTROL_PERIOD, ModelParams
-from ..track import FrictionMap
+from ..track import FrictionMap, RailUnderAxle
 from . import kernel
 from .drive import check_notch
 from .layout import (N_OUT, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RATE, OUT_MU0, OUT_NORMAL,
-                     OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SLIP, OUT_WEAR_INDEX, PackedModel, Track,
+                     OUT_BLEND, OUT_POSITION, OUT_POWER_DENSITY, OUT_SEGMENT, OUT_SEGMENT_HI, OUT_SEGMENT_LO, OUT_SLIP,
+                     OUT_WEAR_INDEX, PackedModel, Track,
                      initial_state, pack_model)
 from .multibody import (BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, SPIN_DOFS,
                         WHEEL_Z_DOFS)
@@ -38,8 +39,10 @@ def substeps_per_period(params: ModelParams, control_period: float) -> int:
     """Number of kernel substeps in one control period (which must be a multiple of the substep)."""
     n_sub = control_period / params.substep
     if not (math.isfinite(n_sub) and abs(n_sub - round(n_sub)) <= 1e-9 and round(n_sub) >= 1):
+        fits = control_period / math.ceil(n_sub) if math.isfinite(n_sub) and n_sub > 0 else None
         raise ValueError(f"control_period={control_period!r} must be a positive multiple of the substep "
-                         f"{params.substep} s")
+                         f"{params.substep} s; substep={fits!r} s would divide it (or leave the substep at "
+                         "its integrator's default: the config then picks one)")
     return int(round(n_sub))
 
 
@@ -252,6 +255,14 @@ class LocoPhysics:
     def segment_under_axle(self) -> np.ndarray:
         """Index of the friction-map segment under each axle (n, 6) int."""
         return self.out[:, OUT_SEGMENT].astype(np.int64)
+
+    def rail_under_axle(self, i: int) -> list[RailUnderAxle]:
+        """Copy i's true rail under each axle at the last substep (privileged: the oracle's input):
+        the conditions of the segments the kernel blended and the weight of the one entered."""
+        conds = self.maps[i].conditions
+        lo = self.out[i, OUT_SEGMENT_LO].astype(np.int64)
+        hi = self.out[i, OUT_SEGMENT_HI].astype(np.int64)
+        return [RailUnderAxle(conds[a], conds[b], float(w)) for a, b, w in zip(lo, hi, self.out[i, OUT_BLEND])]
 
     @property
     def condition_under_axle(self) -> list[list[str]]:

@@ -26,7 +26,8 @@ import numpy as np
 
 import loco_env  # noqa: F401  (registers the env)
 from loco_env.versions import FIRST
-from loco_env.params import DEFAULT_CONTROL_PERIOD, DriveParams, ModelParams
+from loco_env.config import resolve
+from loco_env.params import DriveParams, ModelParams
 from loco_env.physics.loco import PAD_POSITION
 from loco_env.scenarios import THESIS_CASES, THESIS_SUITE
 
@@ -118,7 +119,7 @@ def actions_for(case: Case) -> np.ndarray:
     restores that move the creep across the adhesion peak) plus seeded noise."""
     rng = np.random.default_rng(case.seed + 7)
     n = max(case.copies, 1)
-    t = np.arange(case.steps)[:, None, None] * case.env_kwargs.get("control_period", DEFAULT_CONTROL_PERIOD)
+    t = np.arange(case.steps)[:, None, None] * resolve(case.env_id, **case.env_kwargs).control_period
     phase = rng.uniform(0, 2 * np.pi, (1, n, 6))
     a = -0.25 + 0.6 * np.sin(2 * np.pi * t / 1.7 + phase) + 0.25 * rng.standard_normal((case.steps, n, 6))
     return np.clip(a, -1.0, 1.0).astype(np.float32)
@@ -215,15 +216,18 @@ def split_columns(data: dict[str, np.ndarray], key: str, columns: dict[str, int]
 
 
 def compare(stored: dict[str, np.ndarray], fresh: dict[str, np.ndarray]) -> dict[str, float]:
-    """Largest deviation per key relative to the key's peak |value| (0 = bit-identical; inf =
-    shape, key or string mismatch).  Pad markers (|value| ≥ ``PAD_POSITION``: the friction map's
+    """Largest deviation per key of the recording ``stored`` relative to the key's peak |value|
+    (0 = bit-identical; inf = shape, missing key or string mismatch).  Keys that only ``fresh``
+    has (info entries added after the recording, e.g. the reward terms ``wear_base`` and
+    ``wear_excess``) are not compared: adding an entry never changes a recorded one, and the
+    recording pins what it holds.  Pad markers (|value| ≥ ``PAD_POSITION``: the friction map's
     "from −∞" start, packed as −1e30) must match exactly and stay out of the peak, which they
     would otherwise swamp (a patch moved by 14 m read as 1e-29)."""
     dev = {}
-    for k in sorted(set(stored) | set(fresh)):
+    for k in sorted(stored):
         if k == "__meta__":
             continue
-        if k not in stored or k not in fresh or stored[k].shape != fresh[k].shape:
+        if k not in fresh or stored[k].shape != fresh[k].shape:
             dev[k] = float("inf")
             continue
         a, b = stored[k], fresh[k]

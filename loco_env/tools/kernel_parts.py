@@ -21,8 +21,12 @@ import numpy as np
 from numba import njit
 
 from ..params import DEFAULT_SUBSTEP, ModelParams
-from ..physics import kernel as K
-from ..physics.layout import P_N_DOF
+from ..physics.integrators import IMPLICIT_EULER
+from ..physics.layout import P_AREA, P_INTEGRATOR, P_N_DOF, P_STIFF
+from ..physics.multibody import BOGIE_STRIDE, BOGIE_X0
+from ..physics.step import toolkit as K
+from ..physics.step.implicit_euler import _impulse
+from ..physics.step.trbdf2 import _impulse_trbdf2
 from ..physics.loco import LocoPhysics
 from ..scenarios import thesis_low_speed
 
@@ -39,7 +43,7 @@ def _loop_flow(x, n, phi, iflex, buf, reps):
 def _loop_contacts(x, n, P, fpos, ftrans, ftrig, out, sc, isc, reps):
     for _ in range(reps):
         for k in range(2):
-            vb = x[n + K.BOGIE_X0 + K.BOGIE_STRIDE * k]
+            vb = x[n + BOGIE_X0 + BOGIE_STRIDE * k]
             K._bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, 0.0, vb, out, sc, isc)
 
 
@@ -72,10 +76,10 @@ def _loop_wear(f, w, area, P, reps):
 def _loop_impulse(x0, x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, sc, isc, out, reps):
     for _ in range(reps):
         x[:] = x0
-        if P[K.P_INTEGRATOR] > 0.0:
-            K._impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
-        else:
-            K._impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
+        if int(P[P_INTEGRATOR]) == IMPLICIT_EULER:
+            _impulse(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
+        else:  # the TR-BDF2 impulse of 'trbdf2' and 'trbdf2_balanced'
+            _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, 0.0, sc, isc, out, False)
 
 
 def _best_ns(f, reps: int, repeats: int = 5, per: int = 1) -> float:
@@ -111,8 +115,8 @@ def measure(integrator: str) -> dict[str, float]:
     w = phys.slip_velocity[0].copy() if hasattr(phys, "slip_velocity") else np.full(6, 0.01)
     ve = max(float(phys.speed[0]), 0.1)
     qw = 0.5 * phys.normal_load[0].copy()
-    st = np.full(6, m.P[K.P_STIFF])
-    area = np.full(6, m.P[K.P_AREA])
+    st = np.full(6, m.P[P_STIFF])
+    area = np.full(6, m.P[P_AREA])
     f = phys.tractive_force[0].copy()
     x = x0.copy()
     out_ns = {

@@ -55,12 +55,14 @@ MUTATIONS: tuple[Mutation, ...] = (
              "sensors: tachometer resolution 1 → 2 mm/s"),
     Mutation("drive_fade", "loco_env/physics/drive.py", "f *= max(0.0, (vmax - va) / fade)",
              "f *= max(0.0, (vmax - va) / (2.0 * fade))", "drive: top-speed fade twice as wide (kernel)"),
-    Mutation("drive_lag", "loco_env/physics/kernel.py", "1.0 - math.exp(-h / P[P_TAU])", "h / P[P_TAU]",
+    Mutation("drive_lag", "loco_env/physics/step/toolkit.py", "1.0 - math.exp(-h / P[P_TAU])", "h / P[P_TAU]",
              "drive: first-order torque lag discretised by Euler instead of exactly"),
     Mutation("wear_severe", "loco_env/physics/wear.py", "return scale * (k_mild * p_c + k_severe * (power - p_c))",
              "return scale * (k_mild * p_c + k_mild * (power - p_c))", "wear: severe-regime coefficient → mild"),
-    Mutation("wear_end_slip", "loco_env/physics/kernel.py", "pw_end = abs(0.5 * fz[i] * w_new)",
-             "pw_end = abs(0.5 * fz[i] * w_mid)", "wear: reported P/A from mid-step instead of end-of-step slip"),
+    Mutation("wear_end_slip", "loco_env/physics/step/toolkit.py",
+             "_report_axle(x, n, j, P, out, sc[S_FZ + i], sc[S_NL + i], w_new,",
+             "_report_axle(x, n, j, P, out, sc[S_FZ + i], sc[S_NL + i], w_mid,",
+             "wear: reported P/A (and creep, slip) from mid-step instead of end-of-step slip"),
     Mutation("thesis_switch", "loco_env/scenarios.py", '_LOW, _MEDIUM, _HIGH = ((11.0, "wet")',
              '_LOW, _MEDIUM, _HIGH = ((11.05, "wet")', "scenario: thesis_low_speed wet at 11.05 km/h"),
     Mutation("thesis_trigger", "loco_env/scenarios.py", '"thesis_medium_speed": (50.0, 8, _MEDIUM, "speed")',
@@ -77,8 +79,8 @@ MUTATIONS: tuple[Mutation, ...] = (
              "if power_density[j] >= 0.9 * thr:", "reward (compiled): cost counts axles above 0.9 × threshold"),
     Mutation("latency_off_by_one", "loco_env/task_kernel.py", "oldest = (head + 1) % hist.shape[0]",
              "oldest = head", "observation (compiled): latency buffer read at the newest slot"),
-    Mutation("fm_ratio", "loco_env/track.py", "1.0 / wear.fm_ratio if c.name in LUBRICATED",
-             "1.0 / wear.fm_ratio if c.name == 'oil'", "wear: FM no longer lubricated for the wear scale"),
+    Mutation("fm_ratio", "loco_env/params.py", '"fm", lubricated=True,', '"fm", lubricated=False,',
+             "wear: FM no longer lubricated for the wear scale"),
 )
 
 

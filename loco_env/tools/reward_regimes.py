@@ -16,7 +16,7 @@ import numpy as np
 from ..params import CONDITIONS, ContactCondition, ModelParams
 from ..physics.contact import polach_force_numpy
 from ..physics.drive import tractive_envelope_numpy
-from ..reward import DEFAULT_WEAR_WEIGHT, axle_wear, quasi_static_optimum
+from ..reward import DEFAULT_WEAR_WEIGHT, axle_rewards, quasi_static_optimum, quasi_static_power_density
 
 CONDITION_ROWS: tuple[tuple[str, ContactCondition], ...] = (
     ("dry", CONDITIONS["dry"]), ("wet", CONDITIONS["wet"]), ("fm", CONDITIONS["fm"]), ("oil", CONDITIONS["oil"]),
@@ -35,7 +35,8 @@ def regimes(wear_weight: float = DEFAULT_WEAR_WEIGHT, params: ModelParams | None
     for name, cond in CONDITION_ROWS:
         for kmh in SPEEDS_KMH:
             v = kmh / 3.6
-            share = float(tractive_envelope_numpy(np.array([v]), notch, params.drive)[0]) / 6
+            f_env = float(tractive_envelope_numpy(np.array([v]), notch, params.drive)[0])
+            share = f_env / 6
             opt = quasi_static_optimum(CREEP_GRID, np.array([[v]]), np.array([[q]]), cond, notch, wear_weight, params)
             f = 2 * polach_force_numpy(CREEP_GRID, np.array([v]), np.array([q / 2]), cond, c)
             inside = f <= share
@@ -43,18 +44,19 @@ def regimes(wear_weight: float = DEFAULT_WEAR_WEIGHT, params: ModelParams | None
             f_force = min(float(f.max()), share)
 
             def reward(s: float) -> float:
+                """The env's reward (``reward.axle_rewards``) with six axles at creep s, force capped at the share."""
                 fs = min(float(2 * polach_force_numpy(np.array([s]), np.array([v]), np.array([q / 2]), cond, c)[0]),
                          share)
-                pd = abs(0.5 * fs * s * max(v, c.min_speed)) / c.nominal_area_mm2
-                return 6 * (fs / (6 * share) - wear_weight / 6 * float(axle_wear(np.array([pd]),
-                                                                             params.wear.type3_power_density)[0]))
+                pd = quasi_static_power_density(fs, s, v, c)
+                return float(axle_rewards(np.full((1, 6), fs), np.full((1, 6), pd), np.array([f_env]), wear_weight,
+                                          params.wear.type3_power_density).sum())
             s_r = float(opt.creep.flat[0])
             f_r = float(opt.force.flat[0])
             rows.append({"condition": name, "kmh": kmh, "reward_creep": s_r, "reward_force_kN": f_r / 1e3,
                          "force_creep": float(CREEP_GRID[k_force]) if f.max() <= share else float("nan"),
                          "force_kN": f_force / 1e3, "given_up": 1.0 - f_r / f_force if f_force > 0 else 0.0,
                          "binds": bool(opt.binds.flat[0]),
-                         "pd": abs(0.5 * f_r * s_r * max(v, c.min_speed)) / c.nominal_area_mm2,
+                         "pd": float(quasi_static_power_density(f_r, s_r, v, c)),
                          "reward_opt": reward(s_r), **{f"reward_{s:g}": reward(s) for s in FIXED_CREEPS}})
     return rows
 

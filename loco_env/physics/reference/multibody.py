@@ -13,7 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ...params import ContactCondition, ModelParams
-from ...track import LUBRICATED, FrictionMap
+from ...track import FrictionMap
 from ..contact import polach_force_numpy
 from ..drive import tractive_envelope_numpy
 from ..layout import (P_GRADE_LOCO, P_GRADE_TRAIN, P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, PackedModel,
@@ -118,8 +118,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
                 e_creep += fk[i] * ax[j, 1]
                 # k0 scale blended like the force (as the kernel does in transitions)
                 conds, weights = _blend(friction, _coordinate(friction, t, qd, q[xb] - lo.axle_offsets()[j]))
-                scale = sum(wt * (1.0 / params.wear.fm_ratio if c.name in LUBRICATED else 1.0)
-                            for c, wt in zip(conds, weights))
+                scale = sum(wt * c.wear_scale(params.wear) for c, wt in zip(conds, weights))
                 pw = abs(0.5 * fk[i] * ax[j, 1])
                 _, area = _area(params, 0.5 * max(ax[j, 3], 0.0))
                 dml[j] = 2.0 * float(mass_loss_rate_numpy(pw, area, params.wear, scale))

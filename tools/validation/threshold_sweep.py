@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...params import ContactParams
+from loco_env.params import ContactParams
 from .common import NOT_PRINTED, QUICK_SECONDS, WHEEL_LOAD, Case, Claim, _fig, controlled, window
 
 AREA_MM2 = ContactParams().nominal_area_mm2  # at the static wheel load, mm² (§3.2.2)

@@ -5,7 +5,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ...track import FrictionMap
+from baselines import make
+from loco_env.tools.drive_report import ripple, step_metrics
+from loco_env.track import FrictionMap
 from .common import (KMH, NOT_PRINTED, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A, Case, Claim, _fig, _mode_of,
                      _oscillation, _save, controlled, model_params, parameter_set_name)
 from .oscillations import PAPER_F_CASE, PAPER_F_SWITCH_S
@@ -15,6 +17,7 @@ PAPER_F = {"rise_s": {"envelope": 0.02, "induction": 0.13}, "delay_s": 0.3, "for
 
 
 SETTLE_BAND = 0.002  # creep: "settled" once every axle stays within 0.2 points of its final value
+LONG_RUN_S = 50.0  # Paper F: settled after ≈ 30 s; the run must be well longer for the measure to mean anything
 
 
 DRIVE_DIFFERENCE = ("Paper F prints neither the motor parameters (it cites [17]) nor the DTC tuning; ours tracks its "
@@ -50,17 +53,18 @@ def _settling_time(h: dict) -> float:
     return float(t[late[-1]] - t0) if late.size else 0.0
 
 
-def case_drives(out: Path, quick: bool) -> Case:
-    from baselines import make
+def _bogie_pi() -> dict:
+    """The designed-gain bogie PI: with the thesis' gains at 1 ms it chatters between zero and full torque
+    on this model (a limit cycle, case 9), which leaves no transient to time."""
+    return {"pi_creep_bogie": lambda env: make("pi_creep_bogie", env)}
 
-    from ..drive_report import ripple
-    sec = 6.0 if quick else 10.0
-    # the designed gains: with the thesis' gains at 1 ms the bogie PI chatters between zero and full torque
-    # on this model (a limit cycle, case 9), which leaves no transient to time
-    bogie_pi = {"pi_creep_bogie": lambda env: make("pi_creep_bogie", env)}
+
+def _paper_f_transient(quick: bool) -> tuple[dict[str, dict], list[Claim]]:
+    """Paper F's dry → wet change on each drive (case 9's run): the creep rise, the drive's lag, the torque
+    ripple and the force variation 1–3 s after the change; returns (the runs by drive, the claims)."""
     # Paper F switches all axles dry → wet 5 s into the run (line 2648): case 9's scenario
-    sec += PAPER_F_SWITCH_S
-    runs = {k: controlled(bogie_pi, PAPER_F_CASE, sec, model_params().with_drive(k))["pi_creep_bogie"]
+    sec = (6.0 if quick else 10.0) + PAPER_F_SWITCH_S
+    runs = {k: controlled(_bogie_pi(), PAPER_F_CASE, sec, model_params().with_drive(k))["pi_creep_bogie"]
             for k in ("envelope", "induction", "induction_dtc")}
     rise = {k: _rise_to_peak(h) for k, h in runs.items()}
     claims = []
@@ -70,7 +74,6 @@ def case_drives(out: Path, quick: bool) -> Case:
                             "≈ 0.13 s, against 0.02 s with the simplified drive (Paper F §2.2, Fig. 9)",
                             f"{rise[k]:.3f} s (envelope drive {rise['envelope']:.3f} s)", ok,
                             "" if ok else DRIVE_DIFFERENCE, "" if ok else NOT_PRINTED))
-    from ..drive_report import step_metrics
     lag = {k: step_metrics(k, 10.0 * KMH)[0] / 1e3 for k in ("induction", "induction_dtc")}
     ok = abs(lag["induction"] - PAPER_F["delay_s"]) / PAPER_F["delay_s"] <= 0.15
     claims.append(Claim("the detailed drive delays the creep controller's effect (drive response to a torque command)",
@@ -93,37 +96,47 @@ def case_drives(out: Path, quick: bool) -> Case:
                         "" if ok_var and ok_f else f"ours swings by {var * 100:.2f} % at {f_dom:.1f} Hz (nearest mode of "
                         f"the {parameter_set_name()!r} set: {_mode_of(f_dom)}); {PAPER_F_MODEL}",
                         "" if ok_var and ok_f else NOT_PRINTED))
-    long_sec = 50.0  # Paper F: settled after ≈ 30 s; the run must be well longer for the measure to mean anything
-    long = {k: controlled(bogie_pi, PAPER_F_CASE, long_sec, model_params().with_drive(k))["pi_creep_bogie"]
+    return runs, claims
+
+
+def _paper_f_settling() -> tuple[dict[str, dict], list[Claim]]:
+    """Paper F's long run (``LONG_RUN_S``) on the envelope and the averaged induction drive: the settling
+    time and the later force variation; returns (the runs by drive, the claims)."""
+    long = {k: controlled(_bogie_pi(), PAPER_F_CASE, LONG_RUN_S, model_params().with_drive(k))["pi_creep_bogie"]
             for k in ("envelope", "induction")}
     settle = {k: _settling_time(v) for k, v in long.items()}
-    horizon = long_sec - _after_change(long["induction"])[1] - 3.0  # a later "settling" is the run ending
+    horizon = LONG_RUN_S - _after_change(long["induction"])[1] - 3.0  # a later "settling" is the run ending
     said = {k: f"{v:.1f} s" if v < horizon else f"not within the run (last excursion {v:.1f} s after)"
             for k, v in settle.items()}
     ok = settle["induction"] < horizon and abs(settle["induction"] - PAPER_F["settle_s"]) / PAPER_F["settle_s"] <= 0.15
     hl = long["induction"]
-    after_l, t0_l = _after_change(hl)
-    late = after_l & (hl["time"] > t0_l + 5.0)
-    c_amp, c_f = _oscillation(hl["time"][late], hl["creep"][late, 0], hl["time"][1] - hl["time"][0])
-    claims.append(Claim("creep settles after the dry → wet change, detailed drive", "≈ 30 s (Paper F §3)",
-                        f"{said['induction']} (envelope {said['envelope']}; band ±{SETTLE_BAND * 100:.1f} "
-                        f"points, {long_sec:.0f}-s run)", ok,
-                        "" if ok else f"5 s after the change and later, axle-1 creep still swings by ±{c_amp * 100:.2f} "
-                        f"points at {c_f:.1f} Hz (nearest mode: {_mode_of(c_f)}) while the train accelerates (figure); "
-                        "Paper F's long run accelerates from its own initial state towards top speed "
-                        "(“after 45 s the locomotive reached its maximum velocity”) on its own model; neither the initial "
-                        f"speed nor the train load of that run is printed (ours: case 9's run); {PAPER_F_MODEL}",
-                        "" if ok else NOT_PRINTED))
-    after, t0 = after_l, t0_l
+    after, t0 = _after_change(hl)
+    dt = hl["time"][1] - hl["time"][0]
+    late = after & (hl["time"] > t0 + 5.0)
+    c_amp, c_f = _oscillation(hl["time"][late], hl["creep"][late, 0], dt)
+    claims = [Claim("creep settles after the dry → wet change, detailed drive", "≈ 30 s (Paper F §3)",
+                    f"{said['induction']} (envelope {said['envelope']}; band ±{SETTLE_BAND * 100:.1f} "
+                    f"points, {LONG_RUN_S:.0f}-s run)", ok,
+                    "" if ok else f"5 s after the change and later, axle-1 creep still swings by ±{c_amp * 100:.2f} "
+                    f"points at {c_f:.1f} Hz (nearest mode: {_mode_of(c_f)}) while the train accelerates (figure); "
+                    "Paper F's long run accelerates from its own initial state towards top speed "
+                    "(“after 45 s the locomotive reached its maximum velocity”) on its own model; neither the initial "
+                    f"speed nor the train load of that run is printed (ours: case 9's run); {PAPER_F_MODEL}",
+                    "" if ok else NOT_PRINTED)]
     sel = after & (hl["time"] > t0 + 5.0) & (hl["time"] < t0 + 25.0)
-    amp_l, f_l = _oscillation(hl["time"][sel], hl["tractive_force"][sel, 0], hl["time"][1] - hl["time"][0])
+    amp_l, f_l = _oscillation(hl["time"][sel], hl["tractive_force"][sel, 0], dt)
     var_l = amp_l / float(hl["tractive_force"][sel, 0].mean())
     ok = abs(var_l - 0.05) <= 0.02
     claims.append(Claim("later traction-force variation (5–25 s after the change), detailed drive",
                         "up to ≈ 5 %, from the creep variations (Paper F §3)", f"{var_l * 100:.1f} % at {f_l:.1f} Hz", ok,
                         "" if ok else f"the bogie PI keeps the force swinging at {f_l:.1f} Hz (nearest mode: "
                         f"{_mode_of(f_l)}); {PAPER_F_MODEL}", "" if ok else NOT_PRINTED))
-    # Paper A on the DC drive: bogie PI at 6 %, notch 8 from 10 km/h, dry → oil on all axles
+    return long, claims
+
+
+def _paper_a_dc(quick: bool) -> list[Claim]:
+    """Paper A on the DC drive: bogie PI at 6 %, notch 8 from 10 km/h, dry → oil on all axles; the middle and
+    rear axles' overshoots and the body and bogie pitch frequencies."""
     sec_a = 3.0 if quick else 6.0
     amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")
     ha = controlled({"pi_creep_bogie": lambda env: make("pi_creep_bogie", env, gains="thesis", threshold=PAPER_A["threshold"],
@@ -134,6 +147,7 @@ def case_drives(out: Path, quick: bool) -> Case:
     steady = t > sec_a - 1.0
     thesis_over = {("middle", "creep"): 0.33, ("rear", "creep"): 0.50, ("middle", "tractive_force"): 0.47,
                    ("rear", "tractive_force"): 0.58}
+    claims = []
     for (label, key), th in thesis_over.items():
         j = 1 if label == "middle" else 2
         ours = float(ha[key][after, j].max()) / float(ha[key][steady, j].mean()) - 1.0
@@ -150,7 +164,11 @@ def case_drives(out: Path, quick: bool) -> Case:
         claims.append(Claim(f"Paper A on the DC drive: {what} response frequency", f"≈ {th:g} Hz (Paper A)", f"{f:.1f} Hz",
                             ok, f"as case 10: Paper A prints no parameter table of its model (ours: nearest mode "
                             f"{_mode_of(f)}, {parameter_set_name()!r} set)", NOT_PRINTED))
-    # §4.1.3 Fig. 39b: the DC drive, dry → oil at 20 km/h, PI at 7 %: peak creep rises with the notch
+    return claims
+
+
+def _fig39b_dc_notches(quick: bool) -> Claim:
+    """§4.1.3 Fig. 39b: the DC drive, dry → oil at 20 km/h, PI at 7 %: peak creep rises with the notch."""
     notches = (2, 5, 8) if quick else tuple(range(1, 9))
     fmap = FrictionMap.from_list([(0.5, "oil")], before="dry_tian", trigger="time")  # low notches barely accelerate
     peaks = {}
@@ -161,9 +179,13 @@ def case_drives(out: Path, quick: bool) -> Case:
         oil = np.array([c == "oil" for c in hn["condition"][:, 0]])
         peaks[n] = float(hn["creep"][oil, 0].max()) if oil.any() else float("nan")
     order = [peaks[n] for n in notches]
-    claims.append(Claim("DC drive: higher notches give higher peak creep after dry → oil (full model, PI at 7 %)",
-                        "§4.1.3, Fig. 39b", ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches),
-                        all(b >= a - 1e-4 for a, b in zip(order, order[1:]))))
+    return Claim("DC drive: higher notches give higher peak creep after dry → oil (full model, PI at 7 %)",
+                 "§4.1.3, Fig. 39b", ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches),
+                 all(b >= a - 1e-4 for a, b in zip(order, order[1:])))
+
+
+def _drives_figure(out: Path, runs: dict[str, dict], long: dict[str, dict]) -> None:
+    """drives.png: axle-1 creep around Paper F's change on each drive, and the long run's settling."""
     plt, path = _fig(out, "drives.png")
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for k, hk in runs.items():
@@ -173,8 +195,15 @@ def case_drives(out: Path, quick: bool) -> Case:
     axes[0].set(xlabel="time after the wet change (s)", ylabel="axle-1 creep (%)", title="Paper F's case, bogie PI")
     for k, hk in long.items():
         axes[1].plot(hk["time"], hk["creep"][:, 0] * 100, label=k, lw=0.8)
-    axes[1].set(xlabel="time (s)", ylabel="axle-1 creep (%)", title=f"{long_sec:.0f}-s run: settling")
+    axes[1].set(xlabel="time (s)", ylabel="axle-1 creep (%)", title=f"{LONG_RUN_S:.0f}-s run: settling")
     _save(fig, axes, path)
+
+
+def case_drives(out: Path, quick: bool) -> Case:
+    runs, claims = _paper_f_transient(quick)
+    long, settling = _paper_f_settling()
+    claims += settling + _paper_a_dc(quick) + [_fig39b_dc_notches(quick)]
+    _drives_figure(out, runs, long)
     text = ("Paper F: `pi_creep_bogie` (Paper F §2.5; its designed gains, as the thesis gains chatter at 1 ms on "
             "this model) on case 9's run (notch 8 from 10 km/h, all axles dry → wet at 5 s: Paper F's time trigger), the "
             "same run on the `envelope`, "

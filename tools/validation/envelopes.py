@@ -6,12 +6,12 @@ from pathlib import Path
 import numpy as np
 
 
-from ...physics.drive import tractive_envelope_numpy
+from loco_env.physics.drive import tractive_envelope_numpy
 from .common import BY_CONSTRUCTION, KMH, Case, Claim, model_params
 
 
 def case_envelopes(out: Path, quick: bool) -> Case:
-    from ..figures import envelope_figure
+    from loco_env.tools.figures import envelope_figure
     d = model_params().drive
     envelope_figure(out / "envelopes.png")
     v = np.linspace(0.1, 128, 2000) * KMH

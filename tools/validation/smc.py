@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...physics.contact import kalker_c11
-from ...physics.multibody import quasi_static_axle_loads
+from loco_env.physics.contact import kalker_c11
+from loco_env.physics.multibody import quasi_static_axle_loads
 from .common import (BY_CONSTRUCTION, DISAGREES, NOT_PRINTED, QUICK_SECONDS, Case, Claim,
                      _history_plot, _mean, _rel, controlled, model_params, window)
 

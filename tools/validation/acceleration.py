@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...track import FrictionMap
+from loco_env.track import FrictionMap
 from .common import GT46MAC_EFFORT, GT46MAC_POWER, KMH, NOT_PRINTED, START_KMH, Case, Claim, _fig, gt46mac_params
 
 NOTCH_SCHEDULE = ((0.0, 1), (4.0, 2), (8.0, 3))  # (time s, notch): thesis silent; raised every 4 s
@@ -13,7 +13,7 @@ NOTCH_SCHEDULE = ((0.0, 1), (4.0, 2), (8.0, 3))  # (time s, notch): thesis silen
 
 def single_axle_acceleration(interval: float, seconds: float) -> tuple[dict[float, float], object]:
     """Times to 10/20/30 km/h of the 1/6 model, notch 1 → 2 → 3 every ``interval`` s."""
-    from ...physics.reference.single_axle import simulate_single_axle
+    from loco_env.physics.reference.single_axle import simulate_single_axle
     def notch(t: float) -> int:
         return min(3, 1 + int(t // interval))
     r = simulate_single_axle(gt46mac_params(), FrictionMap.uniform("dry_tian"), START_KMH * KMH, notch, seconds)

@@ -6,16 +6,16 @@ from pathlib import Path
 import numpy as np
 
 
-from ...physics.contact import adhesion_coefficient
+from loco_env.physics.contact import adhesion_coefficient
 from .common import BY_CONSTRUCTION, KMH, NOT_PRINTED, WHEEL_LOAD, Case, Claim, model_params
 
 
 def case_polach(out: Path, quick: bool) -> Case:
     import matplotlib
     matplotlib.use("Agg")
-    from ..figures import ADHESION_CONDITIONS as conds
-    from ..figures import ADHESION_SPEEDS_KMH as speeds
-    from ..figures import adhesion_figure
+    from loco_env.tools.figures import ADHESION_CONDITIONS as conds
+    from loco_env.tools.figures import ADHESION_SPEEDS_KMH as speeds
+    from loco_env.tools.figures import adhesion_figure
     p = model_params()
     q = WHEEL_LOAD
     peaks = adhesion_figure(out / "polach_curves.png", np.linspace(1e-4, 0.4, 2000 if quick else 8000),

@@ -5,10 +5,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ...physics.wear import grinding_interval_ratio, regrinding_cost_ratio
+from loco_env.params import WearParams
+from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
 from .common import (BY_CONSTRUCTION, DERIVED, NOT_PRINTED, QUICK_SECONDS, THESIS_INCONSISTENCY, Case, Claim,
                      _history_plot, _mean, _rel, controlled, window)
 
+PD_BOUNDARY = WearParams().type3_power_density  # W/mm², the Type II/III boundary (§3.4)
 GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval × and regrinding cost vs creep ctrl
 
 
@@ -33,8 +35,8 @@ def case_wear(out: Path, quick: bool) -> Case:
         rows.append(f"| {cond} | {f * 100:+.1f} % (thesis {t[0] * 100:+.0f} %) | {s * 100:+.1f} % (thesis "
                     f"{t[1] * 100:+.1f} %) | × {pd:.2f} (thesis × {t[2]}) | {ml * 100:.0f} % (thesis {t[3] * 100:.0f} %) |")
         pd_pi = float(_mean(pi, "power_density", m_pi, 0)[0])
-        why = ("" if pd_pi > 34.0 else f"with pi_creep at 4 % creep the axle-1 P/A on {cond} rail is only "
-               f"{pd_pi:.0f} W/mm² < 34, so the wear loop hardly acts; the thesis' P/A under FM must be larger "
+        why = ("" if pd_pi > PD_BOUNDARY else f"with pi_creep at 4 % creep the axle-1 P/A on {cond} rail is only "
+               f"{pd_pi:.0f} W/mm² < {PD_BOUNDARY:g}, so the wear loop hardly acts; the thesis' P/A under FM must be larger "
                "(its contact area and P/A scaling are not printed)")
         checks = (("force loss", f"{t[0] * 100:+.0f} % (§4.3.2)", f"{f * 100:+.1f} %", abs(f - t[0]) <= 0.03),
                   ("axle-1 creep", f"{t[1] * 100:+.1f} % (§4.3.2)", f"{s * 100:+.1f} %", abs(s - t[1]) <= 0.10),

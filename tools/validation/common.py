@@ -8,10 +8,10 @@ from typing import Iterator
 
 import numpy as np
 
-from ...params import THESIS_CONTROL_PERIOD, LocomotiveParams, ModelParams
-from ...physics.multibody import modal_analysis
-from ...task import TaskConfig
-from ...versions import FIRST, version_kwargs
+from loco_env.params import THESIS_CONTROL_PERIOD, LocomotiveParams, ModelParams
+from loco_env.physics.multibody import modal_analysis
+from loco_env.task import TaskConfig
+from loco_env.versions import FIRST, version_kwargs
 
 _ACTIVE: list[dict] = [version_kwargs(FIRST)]  # the env arguments the cases run on (``under``)
 

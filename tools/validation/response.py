@@ -102,8 +102,8 @@ def bogie_pi_on_dry() -> tuple[float, float]:
 
 def set_table(out: Path) -> str:
     """Markdown: this case's three frequencies and the bogie PI on dry rail for every parameter set (``python -m
-    loco_env.tools.validation.response``; docs/model.md interpretation 50)."""
-    from ...params import PARAMETER_SETS
+    tools.validation.response``; docs/model.md interpretation 50)."""
+    from loco_env.params import PARAMETER_SETS
     rows = ["| set | Fig. 32 axle response (≈ 3.4 Hz) | Paper F body pitching (≈ 1.5 Hz) | Paper F rear-bogie "
             "pitching (≈ 13 Hz) | `pi_creep_bogie` (thesis gains, 1 ms) on `thesis_low_speed`'s dry stretch: mean force, "
             "axle-1 load range |", "|---|---|---|---|---|"]

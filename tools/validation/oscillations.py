@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...physics.multibody import modal_analysis
-from ...track import FrictionMap
+from loco_env.physics.multibody import modal_analysis
+from loco_env.track import FrictionMap
 from .common import (DISAGREES, KMH, NOT_PRINTED, Case, Claim, _mode_of, _oscillation, controlled,
                      model_params, parameter_set_name)
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...physics.multibody import modal_analysis
-from ..suspension_fit import FITS, TABLE_FAMILIES, THESIS_TABLES
+from loco_env.physics.multibody import modal_analysis
+from loco_env.tools.suspension_fit import FITS, TABLE_FAMILIES, THESIS_TABLES
 from .common import (BY_CONSTRUCTION, DISAGREES, REPRODUCED, THESIS_INCONSISTENCY, Case, Claim, model_params,
                      parameter_set_name)
 

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 
 
-from ...physics.contact import adhesion_coefficient
-from ...track import FrictionMap
+from loco_env.physics.contact import adhesion_coefficient
+from loco_env.track import FrictionMap
 from .common import (KMH, MODEL_DEFECT, QUICK_SECONDS, WHEEL_LOAD, Case, Claim, _history_plot, _mean, _rel,
                      controlled, model_params, window)
 

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...track import FrictionMap
+from loco_env.track import FrictionMap
 from .common import (KMH, NOT_PRINTED, OIL_CREEP_LIMIT, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A,
                      Case, Claim, _fig, _oscillation, _save, controlled, gt46mac_params,
                      parameter_set_name)
@@ -26,7 +26,7 @@ def _single_axle_pi(threshold: float, dt: float):
 def case_oil_transients(out: Path, quick: bool) -> Case:
     from baselines import make
 
-    from ...physics.reference.single_axle import simulate_single_axle
+    from loco_env.physics.reference.single_axle import simulate_single_axle
     notches = (2, 5, 8) if quick else tuple(range(1, 9))
     fmap = FrictionMap.from_list([(OIL_SWITCH_KMH * KMH, "oil")], before="dry_tian", trigger="speed")
     peaks, runs = {}, {}

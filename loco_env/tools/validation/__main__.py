@@ -1,4 +1,0 @@
-"""``python -m loco_env.tools.validation``."""
-from . import main
-
-main()

@@ -1,0 +1,4 @@
+"""``python -m tools.validation``."""
+from . import main
+
+main()
