@@ -21,6 +21,13 @@ from agents.kv import parse_kv
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
 DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # train.py's default: the shipped learned controller
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
+
+
+def recorded_path(path) -> str:
+    """``path`` as a run records it: relative to the repository when inside it (no machine's paths in a
+    shipped config), else as given."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 OUTPUT_DEFAULT = "runs/train"
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
@@ -271,8 +278,8 @@ def train_distilled(args: argparse.Namespace, cfg: dict[str, Any]) -> Path:
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     (out / "command.txt").write_text("python train.py " + " ".join(shlex.quote(a) for a in args.argv) + "\n")
-    (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "seed": args.seed, "hyperparams_file": str(args.hyperparams)},
-                                                    sort_keys=False))
+    (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "seed": args.seed,
+                                                     "hyperparams_file": recorded_path(args.hyperparams)}, sort_keys=False))
     commit = git_commit()
     distill_train({**(cfg.get("distill") or {}), "seed": args.seed}, out, progress=not args.no_progress)
     meta = json.loads((out / "metadata.json").read_text())
@@ -318,7 +325,7 @@ def train(args: argparse.Namespace) -> Path:
             fh.write(f"# resumed from {resume.name}: {command}\n")
     else:
         (out / "command.txt").write_text(command + "\n")
-        (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": str(args.hyperparams)},
+        (out / "config.yaml").write_text(yaml.safe_dump({**cfg, "hyperparams_file": recorded_path(args.hyperparams)},
                                                         sort_keys=False))
     commit = git_commit()  # the code the run starts from: HEAD may move while it trains
     venv, eval_env = build_envs(cfg, out, args.eval_envs)

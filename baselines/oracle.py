@@ -30,6 +30,7 @@ from .base import Controller, CreepTracker
 SPEED_GRID = np.linspace(0.0, 36.0, 145)  # m/s
 CREEP_GRID = np.concatenate([np.linspace(0.0, 0.05, 251)[1:], np.linspace(0.05, 0.3, 126)[1:]])
 LOAD_GRID = np.linspace(0.5, 1.5, 21)  # axle load / static axle load
+LOAD_INDEX = np.arange(LOAD_GRID.size, dtype=np.float64)
 Targets = tuple[np.ndarray, np.ndarray, np.ndarray]  # reward-optimal creep, its force N, envelope binds 1/0
 
 
@@ -86,8 +87,9 @@ class Oracle(Controller):
                     s_star[i, j], force[i, j], b = _blend_targets(p, self.wear_weight, rail, int(notch[i]),
                                                                   load[i, j], v[i])
                 else:
+                    cell = _load_cell(load[i, j])  # once for the three tables
                     tables = self._table(rail.condition, int(notch[i]))
-                    s_star[i, j], force[i, j], b = (_bilinear(t, load[i, j], v[i]) for t in tables)
+                    s_star[i, j], force[i, j], b = (_bilinear(t, cell, v[i]) for t in tables)
                 bound[i, j] = b > 0.5
         return s_star, force, bound
 
@@ -122,14 +124,15 @@ def _optimum(params, wear_weight: float, rail, notch: int, loads: np.ndarray, sp
 
 def _load_cell(load: float) -> tuple[int, float]:
     """(row below, weight of the row above) of a load fraction on LOAD_GRID, clamped."""
-    k = float(np.clip(np.interp(load, LOAD_GRID, np.arange(LOAD_GRID.size)), 0, LOAD_GRID.size - 1))
+    k = min(max(float(np.interp(load, LOAD_GRID, LOAD_INDEX)), 0.0), LOAD_GRID.size - 1.0)
     lo = min(int(k), LOAD_GRID.size - 2)
     return lo, k - lo
 
 
-def _bilinear(table: np.ndarray, load: float, speed: float, speeds: np.ndarray = SPEED_GRID) -> float:
-    """``table`` (two or all LOAD_GRID rows × ``speeds``) at (load fraction, speed m/s), clamped to the grids."""
-    lo, w = _load_cell(load)
+def _bilinear(table: np.ndarray, cell: tuple[int, float], speed: float, speeds: np.ndarray = SPEED_GRID) -> float:
+    """``table`` (two or all LOAD_GRID rows × ``speeds``) at (``_load_cell`` of the load, speed m/s),
+    clamped to the grids."""
+    lo, w = cell
     r = 0 if table.shape[0] == 2 else lo
     return ((1 - w) * np.interp(speed, speeds, table[r]) + w * np.interp(speed, speeds, table[r + 1]))
 
@@ -138,9 +141,9 @@ def _blend_targets(params, wear_weight: float, rail: RailUnderAxle, notch: int, 
                    speed: float) -> tuple[float, float, float]:
     """The optimum on a blend's own curve at (load, speed): computed at the four grid nodes around it
     and interpolated as ``_bilinear`` interpolates a table."""
-    lo, _ = _load_cell(load)
+    cell = _load_cell(load)
     k = int(np.clip(np.searchsorted(SPEED_GRID, speed, side="right") - 1, 0, SPEED_GRID.size - 2))
     speeds = SPEED_GRID[k:k + 2]
-    corners = _optimum(params, wear_weight, rail, notch, LOAD_GRID[lo:lo + 2], speeds)
-    s, f, b = (_bilinear(t, load, speed, speeds) for t in corners)
+    corners = _optimum(params, wear_weight, rail, notch, LOAD_GRID[cell[0]:cell[0] + 2], speeds)
+    s, f, b = (_bilinear(t, cell, speed, speeds) for t in corners)
     return s, f, b

@@ -135,6 +135,11 @@ class LocoTractionEnv(gym.Env):
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
+    * All versions (issue 38; no trajectory changes, goldens replay unchanged): an env class built
+      directly is the newest version (it was v0's defaults: pass ``version="LocoTraction-v0"`` for
+      those); a control period that the integrator's default substep does not divide, once an error,
+      runs at the largest substep below the default that divides it; ``info`` gains the reward's
+      ``wear_base`` and ``wear_excess`` terms.
     * v3: v1 with the balanced second-order split (``integrator="trbdf2_balanced"``: v2's TR-BDF2
       slip stage, with the linear flow carrying each wheel's spin with its bogie and the stage
       taking the flow's acceleration as a forcing, so the flow never moves a slip) at 10/3 ms

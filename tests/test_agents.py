@@ -7,6 +7,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import gymnasium as gym
+import yaml
 
 import agents
 import loco_env  # noqa: F401  (registers the env)
@@ -357,3 +358,12 @@ def test_training_config_names_its_env_version():
     assert training.resolve_config(args)["env_kwargs"] == {"version": "LocoTraction-v0"}
     with pytest.raises(ValueError, match="unknown env version"):
         training.resolve_config(train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v7"]))
+
+
+def test_runs_record_repository_paths_relative():
+    """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
+    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/distill.yml"
+    assert training.recorded_path("/elsewhere/x.yml") == "/elsewhere/x.yml"
+    for name in agents.available():
+        cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
+        assert not str(cfg.get("hyperparams_file", "")).startswith("/"), name

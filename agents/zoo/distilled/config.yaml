@@ -14,4 +14,4 @@ distill:
   - 64
   - 64
 seed: 0
-hyperparams_file: /work/main/agents/distill.yml
+hyperparams_file: agents/distill.yml
