@@ -27,7 +27,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from loco_env import ENV_ID
+from loco_env import ENV_ID, VERSIONS
 from loco_env.vector import LocoTractionVectorEnv
 
 RLLIB_ENV = "LocoTraction-rllib"
@@ -35,13 +35,13 @@ VECTORIZE_MODES = ("vector_entry_point", "sync")
 
 
 def env_creator(config: dict[str, Any]) -> gym.Env | gym.vector.VectorEnv:
-    """RLlib env creator: ``LocoTraction-v0`` (with its TimeLimit) from the env config, or the
+    """RLlib env creator: ``ENV_ID`` (with its TimeLimit) from the env config, or the
     native vector env of ``config["num_envs"]`` copies when RLlib asks for one."""
     kwargs = dict(config)  # an EnvContext is a dict of the env config
     num_envs = kwargs.pop("num_envs", None)
     if num_envs is None:
         return gym.make(ENV_ID, **kwargs)
-    return LocoTractionVectorEnv(num_envs=int(num_envs), **kwargs)
+    return LocoTractionVectorEnv(num_envs=int(num_envs), **{**VERSIONS[ENV_ID], **kwargs})
 
 
 def register() -> str:

@@ -1,6 +1,6 @@
 """LocoTraction: heavy-haul locomotive traction and rail-wear simulation (Tian 2015 thesis model).
 
-``import loco_env`` registers ``LocoTraction-v0`` and ``LocoTraction-v1`` (``loco_env.versions``;
+``import loco_env`` registers every version of ``loco_env.versions.VERSIONS`` (v0 … v3;
 single env ``loco_env.env``, native batched env ``loco_env.vector``).
 """
 from ._cache_guard import clear_stale_caches

@@ -22,14 +22,23 @@ import numpy as np
 
 from .config import resolve
 from .vector import LocoTractionVectorEnv
+from .versions import FIRST
 
+ROLLOUT_VERSION = FIRST
+"""The version of ``env_kwargs`` that name none: the base config the tools, the thesis-claim tests and
+the v0 tuning were written against (an env class built directly is the newest version instead)."""
 ACTION = "action"  # a record key beside the info keys: the actions the policies sent, (steps, P, E, 6)
 PolicyBuilder = Callable[[Any], Any]  # env -> object with predict(obs, episode_start=, deterministic=)
 
 
+def with_version(env_kwargs: dict | None = None) -> dict:
+    """``env_kwargs`` with their version named (``ROLLOUT_VERSION`` where they name none)."""
+    return {"version": ROLLOUT_VERSION, **(env_kwargs or {})}
+
+
 def control_period_of(env_kwargs: dict | None = None) -> float:
     """The control period (s) of an env built with ``env_kwargs``."""
-    return resolve(**(env_kwargs or {})).control_period
+    return resolve(**with_version(env_kwargs)).control_period
 
 
 def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
@@ -45,7 +54,7 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
     Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...) or ``ACTION``;
     string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step."""
     n_pol, n_ep = len(builders), len(seeds)
-    venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **(env_kwargs or {}))
+    venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **with_version(env_kwargs))
     policies = [build(venv) for build in builders]
     for k, pol in enumerate(policies):
         if hasattr(pol, "use_copies"):  # a policy that reads the simulator: its slice

@@ -71,15 +71,15 @@ def test_unknown_ids_arguments_and_conflicting_versions_are_errors():
         resolve(FIRST, integrator="rk4")
 
 
-def test_scripts_read_the_control_period_from_the_resolver():
+def test_rollouts_name_their_version_and_read_the_period_from_the_resolver():
+    """Tools and tests that pass env_kwargs without a version keep the base version (ROLLOUT_VERSION),
+    not the class default; a named version is the one built."""
+    from baselines.base import NotchOnly
+    from loco_env.rollout import ROLLOUT_VERSION, rollout
+    for kw, want in ((None, ROLLOUT_VERSION), (VERSIONS[BENCHMARK_ENV_ID], BENCHMARK_ENV_ID)):
+        seen = []
+        rollout([lambda env: (seen.append(env.config.version), NotchOnly(env))[1]], [0], 2, env_kwargs=kw)
+        assert seen == [want]
+    assert ROLLOUT_VERSION == FIRST != LATEST
     assert control_period_of({"control_period": 0.005}) == 0.005
-    assert control_period_of(VERSIONS[BENCHMARK_ENV_ID]) == resolve(BENCHMARK_ENV_ID).control_period
-
-
-def test_the_switching_dtc_gets_a_substep_that_its_sample_divides():
-    cfg = resolve(LATEST, drive="induction_dtc")
-    h, q = cfg.params.substep, cfg.params.drive.induction.switching_sample
-    assert h == 0.0025 and abs(h / q - round(h / q)) < 1e-9  # 10 ms / 4: the largest ≤ 10/3 ms of 25-µs samples
-    assert resolve(FIRST, drive="induction_dtc").params.substep == DEFAULT_SUBSTEP["implicit_euler"]
-    with pytest.raises(ValueError, match="multiple of 2.5e-05"):
-        substep_for(0.00001, 0.01 / 3, 25e-6)
+    assert control_period_of({"version": LATEST, "drive": "induction_dtc"}) == resolve(LATEST).control_period

@@ -113,3 +113,15 @@ def test_the_docs_condition_table_is_params_conditions():
         c = CONDITIONS[name]
         assert [float(v.replace("−", "-")) for v in cells[1:6]] == pytest.approx(list(c.as_tuple())), name
         assert (cells[6] == "yes") == c.lubricated and cells[7] == c.label.split(",")[0], name
+
+
+def test_oracle_on_a_slice_of_a_shared_env_reads_its_own_copies():
+    """Beside another policy in one batched env (``loco_env.rollout`` gives each its slice), the oracle
+    acts as it does alone: it reads the rail under its own copies, not the neighbours'."""
+    from loco_env.rollout import rollout
+    kw = {**version_kwargs("LocoTraction-v1"), "privileged": True}
+    opts = {"scenario": "mu0_field"}
+    make = lambda env: baselines.make("oracle", env)  # noqa: E731
+    shared = rollout([lambda env: baselines.make("notch", env), make], [3, 4], 150, options=opts, env_kwargs=kw)
+    alone = rollout([make], [3, 4], 150, options=opts, env_kwargs=kw)
+    np.testing.assert_array_equal(shared["reward"][:, 1], alone["reward"][:, 0])

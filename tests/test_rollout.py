@@ -2,10 +2,8 @@
 import gymnasium as gym
 import numpy as np
 
-from loco_env.versions import LATEST
-
 import loco_env  # noqa: F401  (registers the env)
-from loco_env.rollout import rollout, steps_for
+from loco_env.rollout import ROLLOUT_VERSION, rollout, steps_for
 
 
 class Constant:
@@ -36,7 +34,7 @@ def test_slices_meet_the_same_episodes_and_record_every_key():
 
 def test_a_slice_is_the_single_env_with_that_seed():
     rec = rollout([lambda env: Constant(env, -0.3)], seeds=[21], steps=15, record=("tractive_force",))
-    env = gym.make(LATEST)  # no env_kwargs: the env class's default, the newest version
+    env = gym.make(ROLLOUT_VERSION)  # env_kwargs that name no version: rollout's base version
     env.reset(seed=21)
     for t in range(15):
         _, r, *_, info = env.step(np.full(6, -0.3, np.float32))

@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 from ..params import DRIVE_KINDS
 from ..physics.multibody import BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, WHEEL_Z_DOFS
+from ..rollout import with_version
 from ..vector import LocoTractionVectorEnv
 
 PATTERNS = ("random", "extreme", "bang_bang", "all_max", "all_min", "alternating")
@@ -79,7 +80,7 @@ def _check(step: int, name: str, value: np.ndarray) -> None:
 
 def soak(copies: int = 256, steps: int = 4000, episode_steps: int = 1000, seed: int = 0,
          progress: bool = True, **env_kwargs) -> SoakReport:
-    venv = LocoTractionVectorEnv(num_envs=copies, max_episode_steps=episode_steps, **env_kwargs)
+    venv = LocoTractionVectorEnv(num_envs=copies, max_episode_steps=episode_steps, **with_version(env_kwargs))
     space = venv.single_observation_space
     vert = [BODY_Z, *BOGIE_Z_DOFS, *WHEEL_Z_DOFS]
     pitch = [BODY_THETA, *BOGIE_THETA_DOFS]
