@@ -80,7 +80,8 @@ class TaskConfig:
     """Kernel substep, s (None: ``params.substep``, where that is the integrator's default adapted to
     the control period by ``substep_for``).  After construction it reads the substep in use."""
     version: str | None = None
-    """The registered env id whose arguments this config was resolved from (``resolve``)."""
+    """The registered env id whose arguments this config was resolved from: a label that ``resolve``
+    sets after applying that version's arguments (``TaskConfig(version=...)`` alone applies nothing)."""
 
     def __post_init__(self) -> None:
         p = self.params
