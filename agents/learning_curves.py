@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from loco_env.rollout import rollout
+from loco_env.rollout import rollout, steps_for
 from loco_env.suite import EVAL_SEED
 from loco_env.task import DEFAULTS
 
@@ -35,11 +35,11 @@ def run_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
     return d["timesteps"] // per, d["results"].mean(axis=1) * per / lengths
 
 
-def baseline_level(name: str, episodes: int, steps: int = DEFAULTS.episode_steps,
-                   env_kwargs: dict | None = None) -> float:
+def baseline_level(name: str, episodes: int, steps: int | None = None, env_kwargs: dict | None = None) -> float:
     """Mean reward per step of baseline ``name`` on the evaluation episodes train.py uses (on the
-    env ``env_kwargs``, the runs' own)."""
+    env ``env_kwargs``, the runs' own; ``steps`` default: one default episode at that env's period)."""
     import baselines
+    steps = steps_for(DEFAULTS.episode_duration, env_kwargs) if steps is None else steps
     with tqdm(total=steps, desc=name, leave=False) as bar:
         rec = rollout([lambda env: baselines.make(name, env)], [EVAL_SEED + i for i in range(episodes)], steps,
                       env_kwargs={**(env_kwargs or {}), "privileged": True}, progress=lambda t: bar.update(1))
