@@ -76,6 +76,9 @@ class TaskConfig:
     """Slip stage of the kernel's split step (``physics/integrators.py``); sets ``params.integrator``
     and, where ``params.substep`` is the old integrator's default, the new one's default substep (None:
     keep both).  After construction it reads the integrator in use.  ``LocoTraction-v2`` registers 'trbdf2'."""
+    friction_events: str | None = None
+    """Where in time a change of rail acts (``physics.integrators.FRICTION_EVENTS``: 'per_impulse' or
+    'located'); sets ``params.friction_events`` (None: keep it).  After construction it reads the mode in use."""
     substep: float | None = None
     """Kernel substep, s (None: ``params.substep``, where that is the integrator's default adapted to
     the control period by ``substep_for``).  After construction it reads the substep in use."""
@@ -91,6 +94,8 @@ class TaskConfig:
             new = integrator_row(self.integrator)  # ValueError naming the valid ones
             h = new.default_substep if p.substep == DEFAULT_SUBSTEP[p.integrator] else p.substep
             p = replace(p, integrator=new.name, substep=h)
+        if self.friction_events is not None:
+            p = replace(p, friction_events=self.friction_events)  # ModelParams checks the name and the integrator
         if self.parameter_set is not None:
             loco = LocomotiveParams.preset(self.parameter_set)  # ValueError for an unknown name
             if p.loco not in (LocomotiveParams(), loco):
@@ -109,6 +114,7 @@ class TaskConfig:
         object.__setattr__(self, "params", p)
         object.__setattr__(self, "integrator", p.integrator)  # what runs (one home: params)
         object.__setattr__(self, "drive", p.drive.kind)
+        object.__setattr__(self, "friction_events", p.friction_events)
         object.__setattr__(self, "substep", p.substep)
         self._check_scalars()
 

@@ -16,7 +16,7 @@ import warnings
 from dataclasses import InitVar, dataclass, field, fields, replace
 from typing import Any
 
-from .physics.integrators import REGISTRY, integrator as integrator_row
+from .physics.integrators import REGISTRY, check_friction_events
 
 GRAVITY = 9.81
 """Gravitational acceleration, m/s²."""
@@ -576,9 +576,12 @@ class ModelParams:
     """Internal integration step, s (see docs/model.md for the error study)."""
     integrator: str = "implicit_euler"
     """Slip stage of the split step (``INTEGRATORS``)."""
+    friction_events: str = "per_impulse"
+    """Where in time a change of rail acts (``FRICTION_EVENTS``): 'per_impulse' (v0–v3) or 'located'
+    (v4: split at the crossing; a TR-BDF2 slip stage only)."""
 
     def __post_init__(self) -> None:
-        integrator_row(self.integrator)  # ValueError naming the registered integrators
+        check_friction_events(self.integrator, self.friction_events)  # ValueErrors naming the valid names
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")
 

@@ -16,7 +16,8 @@ from loco_env.physics.layout import P_INTEGRATOR, pack_model
 from loco_env.physics.loco import LocoPhysics
 from loco_env.versions import VERSIONS
 
-CODE_NAMES = {v: k for k, v in vars(integrators).items() if k.isupper() and isinstance(v, int) and not k.startswith("_")}
+CODE_NAMES = {v: k for k, v in vars(integrators).items() if k.isupper() and isinstance(v, int) and not k.startswith("_")
+              and k.lower() not in integrators.FRICTION_EVENTS}  # the friction-event modes' codes are not integrators
 
 
 def test_names_and_codes_are_distinct_and_named():

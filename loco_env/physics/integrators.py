@@ -15,6 +15,17 @@ IMPLICIT_EULER = 0
 TRBDF2 = 1
 BALANCED = 2
 
+FRICTION_EVENTS = ("per_impulse", "located")
+"""How the kernel places a change of rail in time (``ModelParams.friction_events``; index = what
+``layout.pack_model`` packs into ``P[P_EVENTS]``):
+  * 'per_impulse' (v0–v3): each impulse step reads the friction map once, at its start for a time
+    trigger and at the state's position or peak speed otherwise: a switch lands up to one substep late
+    (first order in h);
+  * 'located' (v4): an impulse step that a time, speed or position trigger crosses is split at the
+    crossing, predicted from the coordinate's rate (``physics/step/events.py``), and every piece reads
+    the map at its midpoint: second order.  Needs a TR-BDF2 slip stage (``Integrator.locates_events``)."""
+PER_IMPULSE, LOCATED = range(len(FRICTION_EVENTS))
+
 _CONTROL_PERIOD = 0.01
 """= ``params.DEFAULT_CONTROL_PERIOD`` (params imports this module, so it cannot import params;
 tests/test_integrators.py checks that the two agree)."""
@@ -38,6 +49,8 @@ class Integrator:
     module: str
     """Its module under ``loco_env/physics/step/``."""
     summary: str
+    locates_events: bool = False
+    """Whether it can run ``friction_events='located'`` (``FRICTION_EVENTS``)."""
 
 
 REGISTRY: tuple[Integrator, ...] = (
@@ -45,10 +58,10 @@ REGISTRY: tuple[Integrator, ...] = (
                "Strang split Φ(h/2)·[B(h)·Φ(h)]^(n−1)·B(h)·Φ(h/2) with an implicit-Euler slip stage: first order"),
     Integrator("trbdf2", TRBDF2, 1e-3, 2, ("LocoTraction-v2",), "trbdf2",
                "B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2) with a TR-BDF2 slip stage (γ = 2 − √2): second order, "
-               "L-stable"),
+               "L-stable", True),
     Integrator("trbdf2_balanced", BALANCED, _CONTROL_PERIOD / 3, 2, ("LocoTraction-v3",), "balanced",
                "the TR-BDF2 step in a balanced split: the flow carries the wheel spins with their bogie and the "
-               "slip stage takes the flow's acceleration of the bogie as a known forcing"),
+               "slip stage takes the flow's acceleration of the bogie as a known forcing", True),
 )
 
 
@@ -58,3 +71,14 @@ def integrator(name: str) -> Integrator:
         if row.name == name:
             return row
     raise ValueError(f"unknown integrator {name!r}: must be one of {[row.name for row in REGISTRY]}")
+
+
+def check_friction_events(name: str, mode: str) -> None:
+    """``ValueError`` for an unknown integrator ``name`` or friction-event ``mode`` (naming the valid ones),
+    or for 'located' on an integrator that cannot locate events."""
+    row = integrator(name)
+    if mode not in FRICTION_EVENTS:
+        raise ValueError(f"friction_events must be one of {FRICTION_EVENTS}, got {mode!r}")
+    if mode == "located" and not row.locates_events:
+        raise ValueError(f"friction_events='located' needs an integrator that locates events "
+                         f"({[r.name for r in REGISTRY if r.locates_events]}), got {name!r}")

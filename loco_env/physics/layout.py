@@ -22,11 +22,12 @@ import numpy as np
 
 from ..params import DRIVE_KINDS, GRAVITY, ModelParams
 from .blocks import Blocks
-from .integrators import integrator
+from .integrators import FRICTION_EVENTS, integrator
 from .contact import contact_stiffness
 from .drive import POWER_FRACTIONS
 from .motors import N_MOTOR_ENERGY, N_MOTOR_PARAMS, N_MOTOR_STATE, motor_initial_state, pack_motor
-from .multibody import BODY_X, TRAIN_DOF, Matrices, assemble, contact_speed_rows, static_wheel_loads, transition_matrices
+from .multibody import (BODY_X, TRAIN_DOF, Matrices, assemble, body_acceleration_row, contact_speed_rows,
+                        static_wheel_loads, transition_matrices)
 
 # The drive and bookkeeping blocks after the 2n coordinates and velocities of the state vector.
 STATE_TAIL = Blocks(
@@ -64,11 +65,12 @@ PARAMS = Blocks(
     ("integrator", 1, "physics.integrators code"), ("energy", 1, "0/1"), ("n_dof", 1, "-"),
     ("n0", 6, "N: static axle loads"), ("offset", 6, "m: axle distances behind the leading axle"),
     ("phi", 9, "-: notch power fractions"), ("drive", 1, "motors.DRIVE_*"), ("gear", 1, "axle-to-rotor ratio"),
-    ("motor", N_MOTOR_PARAMS, "motors.pack_motor"))
+    ("motor", N_MOTOR_PARAMS, "motors.pack_motor"), ("events", 1, "physics.integrators FRICTION_EVENTS index"))
 (P_RW, P_IW, P_MBX, P_IB, P_LBH, P_RHO, P_KR, P_CR, P_MW, P_STIFF, P_HERTZ, P_QREF, P_AREA,
  P_VMIN, P_F0, P_PMAX, P_VMAX, P_FADE, P_FB, P_PB, P_VRAMP, P_VFLOOR, P_TAU,
  P_IXRES_LOCO, P_IXRES_TRAIN, P_RL0, P_RL1, P_RL2, P_RT0, P_RT1, P_RT2, P_GRADE_LOCO, P_GRADE_TRAIN,
- P_QC, P_KMILD, P_KSEV, P_H, P_INTEGRATOR, P_ENERGY, P_N_DOF, P_N0, P_OFFSET, P_PHI, P_DRIVE, P_GEAR, P_MOTOR) = PARAMS.offsets()
+ P_QC, P_KMILD, P_KSEV, P_H, P_INTEGRATOR, P_ENERGY, P_N_DOF, P_N0, P_OFFSET, P_PHI, P_DRIVE, P_GEAR, P_MOTOR,
+ P_EVENTS) = PARAMS.offsets()
 N_PARAMS = PARAMS.size
 
 
@@ -120,7 +122,8 @@ class Model(NamedTuple):
     """The kernel's model record (numba reads it as a tuple of arrays)."""
 
     P: np.ndarray      # (N_PARAMS,) scalar parameters, slots P_*
-    mats: np.ndarray   # (4, 2nf, 2nf): Φ(h), Φ(h/2), K on the flexible DOFs (padded), contact-speed rows (padded)
+    mats: np.ndarray   # (4, 2nf, 2nf): Φ(h), Φ(h/2), K on the flexible DOFs (padded), contact-speed rows and
+    #                    the body-acceleration row (padded)
     mdiag: np.ndarray  # (n_dof,) diagonal mass matrix, kg or kg·m²
     iflex: np.ndarray  # (nf,) int64 indices of the flexible DOFs
 
@@ -149,7 +152,7 @@ class PackedModel:
     params: ModelParams
     matrices: Matrices
     P: np.ndarray  # (N_PARAMS,)
-    mats: np.ndarray  # (4, 2nf, 2nf): Φ(h), Φ(h/2), K_flex padded, contact-speed rows padded
+    mats: np.ndarray  # (4, 2nf, 2nf): Φ(h), Φ(h/2), K_flex padded, contact-speed and body-acceleration rows padded
     mdiag: np.ndarray  # (n_dof,)
     iflex: np.ndarray  # (nf,) int64
     layout: StateLayout
@@ -173,6 +176,7 @@ def pack_model(p: ModelParams) -> PackedModel:
     mats[0], mats[1] = phi_h, phi_half
     mats[2, :nf, :nf] = m.K[np.ix_(iflex, iflex)]
     mats[3, :4] = contact_speed_rows(m, lo.rail_force_lever)
+    mats[3, 4] = body_acceleration_row(m)  # read by the located friction events only (step/events.py)
     n0 = static_wheel_loads(p, m)
 
     P = np.zeros(N_PARAMS)
@@ -206,6 +210,7 @@ def pack_model(p: ModelParams) -> PackedModel:
     P[P_DRIVE] = DRIVE_KINDS.index(dr.kind)
     P[P_GEAR] = dr.gear_ratio
     P[P_MOTOR:P_MOTOR + N_MOTOR_PARAMS] = pack_motor(p)
+    P[P_EVENTS] = FRICTION_EVENTS.index(p.friction_events)
     return PackedModel(p, m, P, mats, m.mass.copy(), iflex, StateLayout(n), n0)
 
 

@@ -221,6 +221,12 @@ def contact_speed_rows(m: Matrices, lever: float) -> np.ndarray:
     return rows
 
 
+def body_acceleration_row(m: Matrices) -> np.ndarray:
+    """(2nf,): maps the flexible state (q, v) to the linear flow's acceleration of the car body's
+    surge, m/s² (a row of A, ``state_matrix``): the speed trigger's rate (``step/events.py``)."""
+    return state_matrix(m)[len(m.flex_dofs) + list(m.flex_dofs).index(BODY_X)]
+
+
 def transition_matrices(m: Matrices, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact discretisation Φ(h) = exp(A h) and Φ(h/2) of the spring–damper flow."""
     A = state_matrix(m)

@@ -106,7 +106,7 @@ def measure(integrator: str) -> dict[str, float]:
     x0 = phys.X[0].copy()
     n = int(m.P[P_N_DOF])
     buf = np.empty(2 * m.iflex.size)
-    sc = np.empty(K.N_SCRATCH)
+    sc = np.zeros(K.N_SCRATCH)
     isc = np.empty(6, np.int64)
     out = np.zeros_like(phys.out[0])
     notch = int(phys.notch[0])

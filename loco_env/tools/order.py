@@ -22,12 +22,13 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..params import DEFAULT_SUBSTEP, INTEGRATORS, LocomotiveParams, ModelParams
+from ..physics.integrators import integrator as integrator_row
 from ..track import FrictionMap
 
 KMH = 1 / 3.6
@@ -43,13 +44,60 @@ SETTLE = 0.1  # s: the "restart" runs start here from the reference's state, pas
 CASES: tuple[tuple[str, float, int], ...] = (("oil", 1.0, 8), ("wet", 5.0, 8), ("wet_tian", 60.0, 8),
                                              ("fm", 120.0, 8), ("dry", 80.0, -8), ("dry", 10.0, 8))
 LOCOMOTIVES = {"v0": None, "v1": "realistic"}  # the versions' parameter sets (loco_env/versions.py)
+LOCATED = "/located"  # an integrator name with this suffix runs friction_events='located' (v4)
+
+
+@dataclass(frozen=True)
+class FrictionCase:
+    """A change of rail within the accuracy run (issue 39): ``smooth`` where the force is continuous in
+    time (a blend), so the split step's order should hold."""
+
+    label: str
+    friction: FrictionMap
+    kmh: float
+    notch: int
+    smooth: bool
+
+
+_SWITCH = 0.4053  # s: a time off every substep's grid
+FRICTION_CASES: tuple[FrictionCase, ...] = (
+    FrictionCase("time dry→wet at 0.4053 s, 10 km/h", FrictionMap.from_list([(_SWITCH, "wet")], before="dry",
+                                                                             trigger="time"), 10.0, 8, False),
+    FrictionCase("time wet→oil at 0.4053 s, 10 km/h", FrictionMap.from_list([(_SWITCH, "oil")], before="wet",
+                                                                             trigger="time"), 10.0, 8, False),
+    FrictionCase("speed dry→wet at 10.15 km/h, from 10", FrictionMap.from_list([(10.15 * KMH, "wet")], before="dry",
+                                                                                trigger="speed"), 10.0, 8, False),
+    FrictionCase("position, one axle: wet from 2 m, 10 km/h", FrictionMap.from_list([(2.0, "wet")], before="dry"),
+                 10.0, 8, False),
+    FrictionCase("position, two axles: wet from 0.5 m, 10 km/h", FrictionMap.from_list([(0.5, "wet")], before="dry"),
+                 10.0, 8, False),
+    FrictionCase("position blend dry→wet over 1 m at 1.5 m, 10 km/h",
+                 FrictionMap.from_list([(1.5, "wet")], before="dry", transition_length=1.0), 10.0, 8, True),
+    FrictionCase("time blend wet→dry over 0.2 s at 0.5 s, 10 km/h",
+                 FrictionMap.from_list([(0.5, "dry")], before="wet", transition_length=0.2, trigger="time"),
+                 10.0, 8, True),
+)
+"""On the v1 locomotive (v4's plant): times, speeds and positions off the substeps' grid."""
 # each a divisor of SAMPLE; the halvings 5 → 0.15625 ms give the order, the others the bound's candidates
 DEFAULT_SUBSTEPS = (5e-3, SAMPLE / 3, 2.5e-3, 2e-3, 1.25e-3, 1e-3, 0.625e-3, 0.5e-3, 0.3125e-3, 0.15625e-3)
 
 
 def params_for(loco: str | None, integrator: str, substep: float) -> ModelParams:
+    """The model of ``loco`` (a parameter set, None: Table 1) with ``integrator`` (with ``LOCATED``:
+    located friction events) at ``substep`` s."""
     base = ModelParams() if loco is None else ModelParams(loco=LocomotiveParams.preset(loco))
-    return replace(base, integrator=integrator, substep=substep)
+    name, located = (integrator[:-len(LOCATED)], True) if integrator.endswith(LOCATED) else (integrator, False)
+    return replace(base, integrator=name, substep=substep, friction_events="located" if located else "per_impulse")
+
+
+def variants(integrators) -> list[str]:
+    """Each integrator, and those that can locate events also with ``LOCATED``."""
+    out = []
+    for name in integrators:
+        out.append(name)
+        if integrator_row(name).locates_events:
+            out.append(name + LOCATED)
+    return out
 
 
 def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: int, ref,
@@ -74,37 +122,57 @@ def kernel_errors(params: ModelParams, fmap: FrictionMap, speed: float, notch: i
         v.append(sim.speed)
     creep, force, v = np.array(creep), np.array(force), np.array(v)
     span = max(np.ptp(ref.speed), 1e-9)
-    def err(run, peak):
-        return float(np.max(np.abs(run - peak[k0 + 1:])) / np.max(np.abs(peak[1:])))
-    return {"creep": err(creep, ref.creep), "force": err(force, ref.tractive_force),
-            "speed": float(np.max(np.abs(v - ref.speed[k0 + 1:])) / span)}
+    scaled = {"creep": np.abs(creep - ref.creep[k0 + 1:]) / np.max(np.abs(ref.creep[1:])),
+              "force": np.abs(force - ref.tractive_force[k0 + 1:]) / np.max(np.abs(ref.tractive_force[1:])),
+              "speed": np.abs(v - ref.speed[k0 + 1:]) / span}
+    worst = {k: np.max(e.reshape(e.shape[0], -1), axis=1) for k, e in scaled.items()}  # per sample
+    out = {k: float(np.max(w)) for k, w in worst.items()}  # the sup-norm over the samples
+    out["final"] = max(float(w[-1]) for w in worst.values())  # at the last sample, the largest of the three
+    out["first"] = max(float(w[0]) for w in worst.values())  # at the first sample
+    return out
 
 
-def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, progress: bool = True) -> list[dict]:
-    """One row per (locomotive, case, integrator, substep): the three errors, their max and the order."""
+SUP = ("creep", "force", "speed")  # the sup-norm errors the bound applies to
+
+
+def _runs(cases, locos, friction_cases):
+    """(version, parameter set, label, friction map, km/h, notch, smooth in time) of every accuracy run."""
+    runs = [(vname, loco, f"{cond} {kmh:g} km/h notch {notch}", FrictionMap.uniform(cond), kmh, notch, True)
+            for vname, loco in locos.items() for cond, kmh, notch in cases]
+    return runs + [("v1", LOCOMOTIVES["v1"], fc.label, fc.friction, fc.kmh, fc.notch, fc.smooth) for fc in friction_cases]
+
+
+def _order(coarse: float | None, fine: float) -> float:
+    return math.log2(coarse / fine) if coarse and fine > 0 else float("nan")
+
+
+def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, friction_cases=FRICTION_CASES,
+            progress: bool = True) -> list[dict]:
+    """One row per (run, integrator variant, substep): the sup-norm errors, their max and its order, the
+    final-time and first-sample errors, the restarted max and their orders (``variants``: each
+    integrator that can, also with located friction events)."""
     from ..physics.reference.multibody import simulate_reference
     rows = []
-    for vname, loco in locos.items():
-        for cond, kmh, notch in cases:
-            fmap = FrictionMap.uniform(cond)
-            t0 = time.perf_counter()
-            ref = simulate_reference(params_for(loco, "implicit_euler", DEFAULT_SUBSTEP["implicit_euler"]), fmap,
-                                     kmh * KMH, notch, SECONDS, **REFERENCE_TOLERANCES)
-            if progress:
-                print(f"{vname} {cond} {kmh:g} km/h notch {notch}: reference {time.perf_counter() - t0:.0f} s", flush=True)
-            for integ in integrators:
-                worst_at: dict[float, tuple[float, float]] = {}
-                for h in sorted(substeps, reverse=True):
-                    e = kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref)
-                    restart = max(kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref, SETTLE).values())
-                    worst = max(e.values())
-                    worst_at[h] = (worst, restart)
-                    coarse = worst_at.get(2 * h)  # the order from e(2h) / e(h), where 2h was run
-                    order, restart_order = ((math.log2(coarse[0] / worst), math.log2(coarse[1] / restart)) if coarse
-                                         else (float("nan"), float("nan")))
-                    rows.append({"version": vname, "case": f"{cond} {kmh:g} km/h notch {notch}", "integrator": integ,
-                                 "substep_ms": h * 1e3, **e, "max": worst, "order": order, "restart_max": restart,
-                                 "restart_order": restart_order})
+    for vname, loco, label, fmap, kmh, notch, smooth in _runs(cases, locos, friction_cases):
+        t0 = time.perf_counter()
+        ref = simulate_reference(params_for(loco, "implicit_euler", DEFAULT_SUBSTEP["implicit_euler"]), fmap,
+                                 kmh * KMH, notch, SECONDS, **REFERENCE_TOLERANCES)
+        if progress:
+            print(f"{vname} {label}: reference {time.perf_counter() - t0:.0f} s", flush=True)
+        for integ in variants(integrators):
+            prev: dict[float, dict] = {}
+            for h in sorted(substeps, reverse=True):
+                e = kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref)
+                restart = max(kernel_errors(params_for(loco, integ, h), fmap, kmh * KMH, notch, ref, SETTLE)[k]
+                              for k in SUP)
+                row = {"version": vname, "case": label, "integrator": integ, "smooth": smooth, "substep_ms": h * 1e3,
+                       **e, "max": max(e[k] for k in SUP), "restart_max": restart}
+                coarse = prev.get(2 * h, {})  # the orders from e(2h) / e(h), where 2h was run
+                for key in ("max", "final", "restart_max"):
+                    row[{"max": "order", "final": "final_order", "restart_max": "restart_order"}[key]] = (
+                        _order(coarse.get(key), row[key]))
+                prev[h] = row
+                rows.append(row)
     return rows
 
 
@@ -120,11 +188,13 @@ def largest_within_bound(rows: list[dict], integrator: str) -> float | None:
     return best
 
 
-def finest_orders(rows: list[dict], integrator: str, key: str = "order") -> dict[str, float]:
-    """Per (version, case): the observed order (``key``: 'order' or 'restart_order') of its smallest substep
-    that has one (the asymptotic order)."""
+def finest_orders(rows: list[dict], integrator: str, key: str = "order", smooth_only: bool = False) -> dict[str, float]:
+    """Per (version, case): the observed order (``key``: 'order', 'final_order' or 'restart_order') of its
+    smallest substep that has one (the asymptotic order); with ``smooth_only`` the cases whose friction is
+    smooth in time only."""
     out: dict[str, float] = {}
-    for r in sorted((r for r in rows if r["integrator"] == integrator and not math.isnan(r[key])),
+    for r in sorted((r for r in rows if r["integrator"] == integrator and not math.isnan(r[key])
+                     and (r["smooth"] or not smooth_only)),
                     key=lambda r: -r["substep_ms"]):
         out[f"{r['version']} {r['case']}"] = r[key]
     return out
@@ -136,19 +206,26 @@ def _ms(h: float | None) -> str:
 
 def markdown(rows: list[dict]) -> str:
     lines = ["| version | case | integrator | substep (ms) | creep err | force err | speed err | order "
-             f"| restart max err (from t = {SETTLE:g} s) | restart order |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| final-time err | final order | first-sample err "
+             f"| restart max err (from t = {SETTLE:g} s) | restart order |", "|---" * 13 + "|"]
     for r in rows:
-        order, rs = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "restart_order"))
+        order, fo, rs = ("" if math.isnan(r[k]) else f"{r[k]:.2f}" for k in ("order", "final_order", "restart_order"))
         lines.append(f"| {r['version']} | {r['case']} | {r['integrator']} | {r['substep_ms']:.4g} | {r['creep']:.2e} "
-                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['restart_max']:.2e} | {rs} |")
+                     f"| {r['force']:.2e} | {r['speed']:.2e} | {order} | {r['final']:.2e} | {fo} | {r['first']:.2e} "
+                     f"| {r['restart_max']:.2e} | {rs} |")
     for integ in dict.fromkeys(r["integrator"] for r in rows):
         lines.append("")
-        for key, what in (("order", "from rest"), ("restart_order", f"restarted at t = {SETTLE:g} s")):
+        for key, what in (("order", "sup-norm from rest"), ("final_order", "final time"),
+                          ("restart_order", f"restarted at t = {SETTLE:g} s")):
             fine = finest_orders(rows, integ, key)
             if fine:
                 lines.append(f"{integ}: observed order at the finest halving of each case ({what}): median "
                              f"{np.median(list(fine.values())):.2f}, min {min(fine.values()):.2f} ({min(fine, key=fine.get)}), "
                              f"max {max(fine.values()):.2f}.")
+        smooth = finest_orders(rows, integ, "order", smooth_only=True)
+        if smooth:
+            lines.append(f"{integ}: sup-norm order at the finest halving where the friction is smooth in time: min "
+                         f"{min(smooth.values()):.2f} ({min(smooth, key=smooth.get)}).")
         lines.append(f"{integ}: largest substep with every error ≤ {BOUND:.0%}: {_ms(largest_within_bound(rows, integ))} ms.")
     return "\n".join(lines) + "\n"
 
@@ -157,10 +234,15 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--integrator", nargs="*", choices=INTEGRATORS, default=list(INTEGRATORS))
     ap.add_argument("--substeps", nargs="*", type=float, default=list(DEFAULT_SUBSTEPS), help="s")
-    ap.add_argument("--version", nargs="*", choices=sorted(LOCOMOTIVES), default=sorted(LOCOMOTIVES))
+    ap.add_argument("--version", nargs="*", choices=sorted(LOCOMOTIVES), default=sorted(LOCOMOTIVES),
+                    help="the locomotives of the uniform-friction cases")
+    ap.add_argument("--cases", choices=("all", "uniform", "friction"), default="all",
+                    help="uniform friction (CASES), changes of rail (FRICTION_CASES, v1 locomotive) or both")
     ap.add_argument("--output", type=Path, default=None, help="markdown table (default: print)")
     args = ap.parse_args(argv)
-    rows = measure(args.integrator, args.substeps, locos={k: LOCOMOTIVES[k] for k in args.version})
+    rows = measure(args.integrator, args.substeps,
+                   locos={k: LOCOMOTIVES[k] for k in args.version} if args.cases != "friction" else {},
+                   friction_cases=FRICTION_CASES if args.cases != "uniform" else ())
     text = markdown(rows)
     if args.output:
         args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -42,8 +42,9 @@ def _coordinate(friction: FrictionMap, t: float, qd, pos: float) -> float:
     return {"position": pos, "time": t, "speed": qd[BODY_X]}[friction.trigger]
 
 
-def _axle_forces(pm: PackedModel, friction: FrictionMap, t: float, q, qd):
-    """Per-axle rows (force N, slip velocity m/s, creep, linear normal load N) for one state at time t."""
+def _axle_forces(pm: PackedModel, friction: FrictionMap, t: float, q, qd, segments=None):
+    """Per-axle rows (force N, slip velocity m/s, creep, linear normal load N) for one state at time t
+    (``segments``: each axle's segment index, where the integration tracks them; ``_rail``)."""
     p = pm.params
     lo = p.loco
     r = lo.wheel_radius
@@ -57,12 +58,19 @@ def _axle_forces(pm: PackedModel, friction: FrictionMap, t: float, q, qd):
         nl = pm.static_loads[j] - lo.contact_stiffness * q[iz] - lo.contact_damping * qd[iz]
         w = qd[SPIN_DOFS[j]] * r - vb
         s = w / ve
-        pos = q[xb] - lo.axle_offsets()[j]
-        conds, weights = _blend(friction, _coordinate(friction, t, qd, pos))
+        conds, weights = _rail(friction, t, q, qd, lo, j, segments)
         f = sum(wt * 2.0 * float(polach_force_numpy(s, ve, 0.5 * max(nl, 0.0), c, p.contact))
                 for c, wt in zip(conds, weights))
         out[j] = (f, w, s, nl)
     return out
+
+
+def _rail(friction: FrictionMap, t: float, q, qd, lo, j: int, segments=None):
+    """Conditions and weights under axle j: the blend at its coordinate, or (``segments``) the segment
+    the piecewise integration holds it on."""
+    if segments is not None:
+        return [friction.conditions[segments[j]]], [1.0]
+    return _blend(friction, _coordinate(friction, t, qd, q[BOGIE_X_DOFS[j // 3]] - lo.axle_offsets()[j]))
 
 
 def _blend(friction: FrictionMap, pos: float) -> tuple[list[ContactCondition], list[float]]:
@@ -99,7 +107,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
     def rhs(t, y):
         q, qd = y[:n], y[n:2 * n]
         f = np.zeros(n)
-        ax = _axle_forces(pm, friction, t, q, qd)
+        ax = _axle_forces(pm, friction, t, q, qd, held)
         # No compensation: the axle torque is the notch envelope at the wheel's surface speed.
         torque = np.array([float(tractive_envelope_numpy(qd[SPIN_DOFS[j]] * r, notch, params.drive)) * r / 6.0
                            for j in range(6)])
@@ -117,7 +125,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
                 e_motor += tk[i] * (qd[SPIN_DOFS[j]] + rho * qd[tb])
                 e_creep += fk[i] * ax[j, 1]
                 # k0 scale blended like the force (as the kernel does in transitions)
-                conds, weights = _blend(friction, _coordinate(friction, t, qd, q[xb] - lo.axle_offsets()[j]))
+                conds, weights = _rail(friction, t, q, qd, lo, j, held)
                 scale = sum(wt * c.wear_scale(params.wear) for c, wt in zip(conds, weights))
                 pw = abs(0.5 * fk[i] * ax[j, 1])
                 _, area = _area(params, 0.5 * max(ax[j, 3], 0.0))
@@ -141,22 +149,75 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
     x0 = initial_state(pm, speed)
     y0 = np.concatenate([x0[:2 * n], np.zeros(12)])
     t_eval = np.arange(0.0, duration + 1e-12, sample_dt)
-    sol = solve_ivp(rhs, (0.0, duration), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(f"reference integration failed: {sol.message}")
-    Y = sol.y.T
+    held = _start_segments(friction, x0[:n], x0[n:2 * n], lo) if _discontinuous(friction) else None
+    ts, Y, seg_at, nfev = _integrate_pieces(rhs, friction, held, lo, n, y0, duration, t_eval, method, rtol, atol)
     creep = np.empty((Y.shape[0], 6))
     force = np.empty((Y.shape[0], 6))
     normal = np.empty((Y.shape[0], 6))
     mech = np.empty(Y.shape[0])
     for i, y in enumerate(Y):
-        ax = _axle_forces(pm, friction, sol.t[i], y[:n], y[n:2 * n])
+        ax = _axle_forces(pm, friction, ts[i], y[:n], y[n:2 * n], seg_at[i])
         force[i], creep[i], normal[i] = ax[:, 0], ax[:, 2], np.maximum(ax[:, 3], 0.0)
         mech[i] = 0.5 * np.sum(m.mass * y[n:2 * n] ** 2) + 0.5 * y[:n] @ m.K @ y[:n]
     names = ("motor", "creep", "damper", "resistance", "grade", "lift")
     energy = {nm: Y[:, 2 * n + 6 + i] for i, nm in enumerate(names)}
-    return ReferenceResult(sol.t, Y[:, n + BODY_X], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech, sol.nfev,
-                           Y[:, :2 * n].copy())
+    return ReferenceResult(ts, Y[:, n + BODY_X], creep, force, normal, Y[:, 2 * n:2 * n + 6], energy, mech,
+                           nfev, Y[:, :2 * n].copy())
+
+
+def _discontinuous(friction: FrictionMap) -> bool:
+    """Whether the map's force jumps (several segments, no blend): then the integration runs piecewise."""
+    return len(friction.positions) > 1 and friction.transition_length == 0.0
+
+
+def _start_segments(friction: FrictionMap, q, qd, lo) -> list[int]:
+    positions = np.asarray(friction.positions)
+    return [max(int(np.searchsorted(positions, _coordinate(friction, 0.0, qd, q[BOGIE_X_DOFS[j // 3]]
+                                                           - lo.axle_offsets()[j]), side="right")) - 1, 0)
+            for j in range(6)]
+
+
+def _crossing_events(friction: FrictionMap, held: list[int], lo, n: int) -> list:
+    """solve_ivp events, one per (axle, next edge) the trigger coordinate can cross from its segment:
+    up for every trigger, down for a position (the speed trigger is latched, time only grows)."""
+    events = []
+    axles = range(6) if friction.trigger == "position" else range(1)
+    for j in axles:
+        for step, direction in ((1, 1.0), (-1, -1.0)):
+            i = held[j] + (1 if step > 0 else 0)  # the boundary above / the segment's own start below
+            if not 0 < i < len(friction.positions) or (direction < 0 and friction.trigger != "position"):
+                continue
+            edge = friction.positions[i]
+            def event(t, y, j=j, edge=edge):
+                pos = y[BOGIE_X_DOFS[j // 3]] - lo.axle_offsets()[j]
+                return _coordinate(friction, t, y[n:2 * n], pos) - edge
+            event.terminal, event.direction = True, direction
+            events.append((event, j, step))
+    return events
+
+
+def _integrate_pieces(rhs, friction, held, lo, n, y0, duration, t_eval, method, rtol, atol):
+    """solve_ivp over [0, duration], restarted at every crossing of a friction edge (``held`` the
+    axles' segments, mutated; None: one smooth run).  Returns (t, Y, the segments at each sample, nfev)."""
+    t, y, ts, ys, segs, nfev = 0.0, y0, [], [], [], 0
+    while True:
+        events = _crossing_events(friction, held, lo, n) if held is not None else []
+        te = t_eval[(t_eval >= t) if not ts else (t_eval > t)]
+        sol = solve_ivp(rhs, (t, duration), y, method=method, t_eval=te, rtol=rtol, atol=atol,
+                        events=[e for e, _, _ in events] or None)
+        if not sol.success:
+            raise RuntimeError(f"reference integration failed: {sol.message}")
+        nfev += sol.nfev
+        ts.extend(sol.t)
+        ys.extend(sol.y.T)
+        segs.extend([None if held is None else list(held)] * sol.t.size)
+        if sol.status != 1:
+            return np.array(ts), np.array(ys), segs, nfev
+        fired = min((k for k in range(len(events)) if sol.t_events[k].size), key=lambda k: sol.t_events[k][0])
+        _, j, step = events[fired]
+        t, y = float(sol.t_events[fired][0]), sol.y_events[fired][0]
+        for a in (range(6) if friction.trigger != "position" else (j,)):
+            held[a] += step
 
 
 def _area(params: ModelParams, wheel_load: float) -> tuple[float, float]:

@@ -47,7 +47,7 @@ def advance_row(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out):
     P = model.P
     n = int(P[P_N_DOF])
     buf = np.empty(2 * model.iflex.size)
-    sc = np.empty(N_SCRATCH)
+    sc = np.zeros(N_SCRATCH)
     isc = np.empty(6, np.int64)
     track = P[P_ENERGY] > 0.0
     kind = int(P[P_DRIVE])
@@ -93,7 +93,7 @@ def _report_at(x, n, comp, notch, model, fpos, fpar, ftrans, ftrig, out):
     Q = model.P.copy()
     Q[P_H] = 1e-12
     coord = _trigger_coordinate(y, n, ftrig, y[2 * n + AFTER_TIME])
-    _impulse(y, n, comp, notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, np.empty(N_SCRATCH),
+    _impulse(y, n, comp, notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, np.zeros(N_SCRATCH),
              np.empty(6, np.int64), out, True)
 
 

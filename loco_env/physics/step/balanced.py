@@ -70,5 +70,5 @@ def advance(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out, buf, s
         if it > 0:
             _transported_flow(x, n, P, model, buf, sc, energy, track)
         _contact_forcing(x, n, model, sc)
-        _b_stage(x, n, it, n_sub, t0, comp, notch, P, half, model.mdiag, fpos, fpar, ftrans, ftrig, out, sc, isc)
+        _b_stage(x, n, it, n_sub, t0, comp, notch, model, half, fpos, fpar, ftrans, ftrig, out, sc, isc)
     x[2 * n + AFTER_TIME] += n_sub * P[P_H]

@@ -11,7 +11,7 @@ integrator is a composition of these parts, so two integrators differ only in ho
   * reporting: ``_report_axle`` (the per-axle outputs of the last substep), ``_motor_report``
     (the motors' mean power and efficiency over the period);
   * the friction map's trigger coordinate ``_trigger_coordinate`` and the impulse scratch
-    ``SCRATCH`` (``N_SCRATCH`` floats; size every scratch array from it).
+    ``SCRATCH`` (``N_SCRATCH`` floats, zero-initialised: size every scratch array from it).
 """
 from __future__ import annotations
 
@@ -42,10 +42,13 @@ SCRATCH = Blocks(("w0", 3, "m/s"), ("wn", 3, "m/s"), ("fz", 3, "N"), ("dz", 3, "
                  ("tenv", 6, "N·m: envelope torques"), ("cc", 3, "m/s: a stage's known part"),
                  ("wg", 3, "m/s: TR-BDF2 stage slip"), ("f0", 3, "N"), ("fg", 3, "N"), ("fb", 3, "N: mean force"),
                  ("rt", 3, "kg/s: mean wear rate"), ("acc", 2, "m/s²: the flow's contact acceleration per bogie"),
-                 ("dacc", 4, "1/s, m/s: its derivatives by bogie k's ẋ_b, θ̇_b"))
+                 ("dacc", 4, "1/s, m/s: its derivatives by bogie k's ẋ_b, θ̇_b"),
+                 ("dpos", 2, "m: shift of each bogie's axle positions where the map is read (located events; else 0)"),
+                 ("ev", 16, "s: the located friction events of an impulse, from the state's time"))
 (S_W0, S_WN, S_FZ, S_DZ, S_YY, S_QW, S_NL, S_ST, S_AR, S_LAM, S_TENV, S_CC, S_WG, S_F0, S_FG, S_FB,
- S_RT, S_ACC, S_DACC) = SCRATCH.offsets()
+ S_RT, S_ACC, S_DACC, S_DPOS, S_EV) = SCRATCH.offsets()
 N_SCRATCH = SCRATCH.size
+MAX_EVENTS = SCRATCH.size - S_EV  # the last block: room for this many events per impulse
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -179,16 +182,22 @@ def _drive_torques(x, n, comp, notch, P, tq, tenv):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _resistance(x, n, P, grp):
+    """(DOF, Davis resistance N, grade force N) of group ``grp`` (0: locomotive, 1: train)."""
+    ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
+    c0 = P[P_RL0 + 3 * grp]
+    c1 = P[P_RL0 + 3 * grp + 1]
+    c2 = P[P_RL0 + 3 * grp + 2]
+    v = x[n + ix]
+    return ix, (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05), P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _resistance_and_grade(x, n, P, mdiag, h, energy):
     """Davis train resistance and grade force, on the locomotive and on the train DOF."""
     for grp in range(2):
-        ix = int(P[P_IXRES_LOCO]) if grp == 0 else int(P[P_IXRES_TRAIN])
-        c0 = P[P_RL0 + 3 * grp]
-        c1 = P[P_RL0 + 3 * grp + 1]
-        c2 = P[P_RL0 + 3 * grp + 2]
-        g = P[P_GRADE_LOCO] if grp == 0 else P[P_GRADE_TRAIN]
+        ix, res, g = _resistance(x, n, P, grp)
         v = x[n + ix]
-        res = (c0 + c1 * abs(v) + c2 * v * v) * math.tanh(v / 0.05)
         x[n + ix] -= h * (res + g) / mdiag[ix]
         vm = 0.5 * (v + x[n + ix])
         energy[E_RESIST] += res * h * vm
@@ -211,7 +220,8 @@ def _wheel_lift(x, n, P, h, energy):
 def _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, sc, isc):
     """Contact stage of bogie k into the scratch blocks of ``sc``/``isc``: each axle's normal load
     (nl), wheel load (qw), patch (st, ar), friction segment (isc, lam) and the slip velocity
-    w0 = ω r − V_b at the start of the step (also Newton's start wn)."""
+    w0 = ω r − V_b at the start of the step (also Newton's start wn).  A position trigger reads the
+    map at each axle's position shifted by the scratch block dpos (0 but for located events)."""
     rw = P[P_RW]
     ixb = BOGIE_X0 + BOGIE_STRIDE * k
     for i in range(3):
@@ -223,7 +233,7 @@ def _bogie_contacts(x, n, k, P, fpos, ftrans, ftrig, coord, vb, out, sc, isc):
         sc[S_ST + i], sc[S_AR + i] = _patch(qw, P)
         pos = x[ixb] - P[P_OFFSET + j]
         out[OUT_POSITION, j] = pos
-        isc[i], isc[3 + i], sc[S_LAM + i] = _segment(pos if ftrig == 0 else coord, fpos, ftrans)
+        isc[i], isc[3 + i], sc[S_LAM + i] = _segment(pos + sc[S_DPOS + k] if ftrig == 0 else coord, fpos, ftrans)
         w0 = x[n + SPIN0 + AXLE_STRIDE * j] * rw - vb
         sc[S_W0 + i] = w0
         sc[S_WN + i] = w0

@@ -23,12 +23,14 @@ import math
 
 from numba import njit
 
-from ..layout import (AFTER_ENERGY, AFTER_TIME, AFTER_TORQUE, P_DRIVE, P_H, P_IB, P_IW, P_LBH, P_MBX, P_N_DOF,
-                      P_PHI, P_RHO, P_RW, P_TAU, P_VMIN)
+from ..integrators import LOCATED
+from ..layout import (AFTER_ENERGY, AFTER_TIME, AFTER_TORQUE, P_DRIVE, P_EVENTS, P_H, P_IB, P_IW, P_LBH, P_MBX,
+                      P_N_DOF, P_PHI, P_RHO, P_RW, P_TAU, P_VMIN)
 from ..motors import DRIVE_ENVELOPE
 from ..multibody import AXLE_STRIDE, SPIN0
-from .toolkit import (S_ACC, S_AR, S_CC, S_DACC, S_DZ, S_F0, S_FB, S_FG, S_FZ, S_LAM, S_QW, S_RT, S_ST, S_TENV, S_W0,
-                      S_WG, S_WN, _apply_impulses, _axle_force, _bogie_contacts, _contact_speed, _drive_torques,
+from .events import close_interval, crossings, piece_reading
+from .toolkit import (S_ACC, S_AR, S_CC, S_DACC, S_DZ, S_EV, S_F0, S_FB, S_FG, S_FZ, S_LAM, S_QW, S_RT, S_ST, S_TENV,
+                      S_W0, S_WG, S_WN, _apply_impulses, _axle_force, _bogie_contacts, _contact_speed, _drive_torques,
                       _envelope_command, _resistance_and_grade, _stage_newton, _tracked_flow, _trigger_coordinate,
                       _wheel_lift, _wheel_wear_rate)
 
@@ -114,7 +116,7 @@ def _trbdf2_slips(x, n, k, comp, notch, P, fpar, sc, isc, midpoint_torque):
 
 
 @njit(cache=True, error_model="numpy")
-def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report):
+def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, report, drive=True):
     """Impulse step B(h) with the TR-BDF2 slip stage (``integrator`` 'trbdf2' and 'trbdf2_balanced';
     ``_impulse`` is the implicit-Euler one): the same contact, Newton and impulse helpers around
     the two-stage slip solve ``_trbdf2_slips``.
@@ -122,12 +124,15 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
     The friction segment under axle j is looked up at its track position when ``ftrig`` is 0
     (``track.TRIGGERS``), else at ``coord`` for all axles at once (time, s, or peak body speed, m/s).
     ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; with ``report`` the per-axle contact
-    quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).
+    quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).  Without
+    ``drive`` the axle torques already in the state act (``events.located_impulse`` drives once per
+    interval and cuts the rest into pieces).
     """
     h = P[P_H]
     tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
     energy = x[2 * n + AFTER_ENERGY:2 * n + AFTER_ENERGY + 6]
-    _drive_torques(x, n, comp, notch, P, tq, sc[S_TENV:S_TENV + 6])
+    if drive:
+        _drive_torques(x, n, comp, notch, P, tq, sc[S_TENV:S_TENV + 6])
     midpoint_torque = int(P[P_DRIVE]) == DRIVE_ENVELOPE and P[P_TAU] <= 0.0
     for k in range(2):
         vb = _contact_speed(x, n, k, P)
@@ -141,15 +146,42 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
     _wheel_lift(x, n, P, h, energy)
 
 
+@njit(cache=True, error_model="numpy")
+def _located_impulse(x, n, comp, notch, Q, model, fpos, fpar, ftrans, ftrig, t, before, after, sc, isc, out, report):
+    """The impulse step over [t − before, t + after] (Q[P_H] = before + after, s) cut at the friction
+    map's crossings into pieces of their own length, each reading the map at its midpoint
+    (``events.py``); the drive acts once over the whole interval.  Arguments as ``_impulse_trbdf2``."""
+    m, c0, rate, floor = crossings(x, n, model, fpos, ftrans, ftrig, t, before, after, sc)
+    _drive_torques(x, n, comp, notch, Q, x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6], sc[S_TENV:S_TENV + 6])
+    R = Q.copy()
+    lo = -before
+    for e in range(m + 1):
+        hi = sc[S_EV + e] if e < m else after
+        if hi > lo:
+            R[P_H] = hi - lo
+            coord = piece_reading(x, n, ftrig, c0, rate, floor, 0.5 * (lo + hi), sc)
+            _impulse_trbdf2(x, n, comp, notch, R, model.mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out,
+                            report and e == m, False)
+        lo = hi
+    close_interval(x, n, ftrig, c0, rate, floor, after, sc)
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def _b_stage(x, n, it, n_sub, t0, comp, notch, P, half, mdiag, fpos, fpar, ftrans, ftrig, out, sc, isc):
+def _b_stage(x, n, it, n_sub, t0, comp, notch, model, half, fpos, fpar, ftrans, ftrig, out, sc, isc):
     """Impulse ``it`` (0 … n_sub) of the loop B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2): ``half`` (P with
-    h/2) first and last, P between; the friction trigger at the mid-time of each impulse; the last
-    one reports to ``out``."""
+    h/2) first and last, P between; the last one reports to ``out``.  The impulse at the state's time
+    t0 + it·h stands for [t0 + it·h − b, t0 + it·h + a] (b = 0 first, a = 0 last, else h/2): per-impulse
+    friction reads the map once (a time trigger at the interval's start), located friction
+    (``P[P_EVENTS]``, ``events.py``) cuts the interval at the map's crossings."""
+    P = model.P
     h = P[P_H]
-    coord = _trigger_coordinate(x, n, ftrig, t0 + max(it * h - 0.5 * h, 0.0))
     Q = half if it == 0 or it == n_sub else P
-    _impulse_trbdf2(x, n, comp, notch, Q, mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)
+    if P[P_EVENTS] == LOCATED:
+        _located_impulse(x, n, comp, notch, Q, model, fpos, fpar, ftrans, ftrig, t0 + it * h,
+                        0.0 if it == 0 else 0.5 * h, 0.0 if it == n_sub else 0.5 * h, sc, isc, out, it == n_sub)
+        return
+    coord = _trigger_coordinate(x, n, ftrig, t0 + max(it * h - 0.5 * h, 0.0))
+    _impulse_trbdf2(x, n, comp, notch, Q, model.mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out, it == n_sub)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -175,5 +207,5 @@ def advance(x, comp, notch, n_sub, model, fpos, fpar, ftrans, ftrig, out, buf, s
     for it in range(n_sub + 1):
         if it > 0:
             _tracked_flow(x, n, model.mats[0], model, buf, energy, track)
-        _b_stage(x, n, it, n_sub, t0, comp, notch, P, half, model.mdiag, fpos, fpar, ftrans, ftrig, out, sc, isc)
+        _b_stage(x, n, it, n_sub, t0, comp, notch, model, half, fpos, fpar, ftrans, ftrig, out, sc, isc)
     x[2 * n + AFTER_TIME] += n_sub * P[P_H]
