@@ -17,6 +17,10 @@ uses for the oracle): it picks its own columns by observation name.
 you trust.**  The shipped agents' files are listed with their SHA-256 in ``agents/zoo/SHA256SUMS``
 (``python -m agents.checksums`` rewrites it), and ``load`` refuses a shipped file that does not
 match.  A missing, truncated or foreign file raises ``ValueError`` naming the file.
+
+Inference runs on ``INFERENCE_TORCH_THREADS`` torch threads whatever the machine: ``load`` calls
+``limit_torch_threads()``.  The agents' networks are tiny (64 × 64 MLPs), so torch's default of one
+thread per core only adds threads that spin against the env's numba threads and other processes.
 """
 from __future__ import annotations
 
@@ -38,6 +42,33 @@ ZOO = Path(__file__).resolve().parent / "zoo"
 CHECKSUMS = ZOO / "SHA256SUMS"
 SHIPPED_FILES = ("model.zip", "vecnormalize.pkl")  # the pickles: verified before loading
 DISTILLED_FILES = ("student.pt", "metadata.json")  # a distilled student's (agents.distill)
+
+INFERENCE_TORCH_THREADS = 1
+"""torch intra-op threads of agent inference (issue 39: on a busy 2-core machine 60 steps of a benchmark
+scenario took 16–36 ms a step per learned agent with torch's default of one thread per core, 1.6–2.2 ms
+with one, with the same results to the bit).  ``limit_torch_threads(n)`` chooses another count for the
+process (``python -m agents.benchmark --torch-threads``); training sets its own (``train.py --torch-threads``)."""
+_torch_threads = INFERENCE_TORCH_THREADS  # what limit_torch_threads() applies: the last count chosen
+
+
+def limit_torch_threads(threads: int | None = None) -> int:
+    """Run torch on ``threads`` intra-op threads (default: the last count chosen here, at first
+    ``INFERENCE_TORCH_THREADS``) and, where torch has not started its inter-op pool yet, as many
+    inter-op threads; returns the count.  ``load`` calls it, so every loaded agent infers on it."""
+    global _torch_threads
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise ValueError(f"torch threads {threads!r}: must be a positive integer")
+        _torch_threads = threads
+    import torch
+    if torch.get_num_threads() != _torch_threads:
+        torch.set_num_threads(_torch_threads)
+    if torch.get_num_interop_threads() != _torch_threads:
+        try:
+            torch.set_num_interop_threads(_torch_threads)
+        except RuntimeError:  # set before, or parallel work has started: the pool keeps its size
+            pass
+    return _torch_threads
 
 
 def sha256(path: Path) -> str:
@@ -204,10 +235,12 @@ class PPOAgent:
 
 def load(name_or_path: str | Path):
     """A shipped agent by name (``available()``) or a ``train.py`` output directory (a ``PPOAgent``), or a
-    distilled student's directory (``agents.distill``, a ``DistilledAgent``)."""
+    distilled student's directory (``agents.distill``, a ``DistilledAgent``); torch infers on
+    ``limit_torch_threads()``'s count (``INFERENCE_TORCH_THREADS`` unless a tool chose another)."""
     path = Path(name_or_path)
     if not (path / "model.zip").is_file() and not (path / "student.pt").is_file():
         path = ZOO / str(name_or_path)
+    limit_torch_threads()
     if (path / "student.pt").is_file():
         from .distill import DistilledAgent
         if path.resolve().parent == ZOO.resolve():

@@ -34,6 +34,12 @@ force against speed, first episode, every policy — as thesis Fig. 58–63); su
 ``scores.csv``, ``headroom.csv`` and ``scores.png`` (IQM with CIs, performance profiles).  Agents
 trained with the same config except the seed also get a "NAME (k seeds)" row whose spread is the
 standard deviation over training seeds (suite v1: their runs are pooled in the scores).
+
+The job reports its own throughput at the end (printed, and ``timing.json`` beside the tables, which
+hold no timings): env steps (control periods × copies), wall time, env steps per second, and per
+policy the mean ms per control period in its ``predict`` and its share of the batched ``env.step``;
+the progress bar shows the env steps per second so far.  Agents infer on one torch thread
+(``agents.INFERENCE_TORCH_THREADS``; ``--torch-threads N`` for another count).
 """
 from __future__ import annotations
 
@@ -57,7 +63,8 @@ from loco_env.versions import FIRST, add_env_id_argument, version_kwargs
 
 # the building blocks both suites share (build_policy and parse_baseline_spec stay importable from here)
 from .benchmark_core import (GRINDING_REFERENCE, METRICS, PD_THRESHOLD, SuiteResult, add_grinding_columns,  # noqa: F401
-                             build_policy, parse_baseline_spec, run_scenario, summarise, write_csv)
+                             build_policy, parse_baseline_spec, rate_note, run_scenario, summarise, throughput,
+                             throughput_lines, write_csv, write_timing)
 
 # git-ignored (runs/): the main job leaves the tree clean; --output docs/benchmark publishes
 DEFAULT_OUTPUT, QUICK_OUTPUT = "runs/benchmark", "runs/benchmark_quick"
@@ -71,8 +78,8 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
     n_steps = steps_for(seconds, env_kwargs)
     with tqdm(total=n_steps * len(pairs), desc="benchmark", unit="step", disable=not progress) as bar:
         for scenario, seeds in pairs:
-            bar.set_postfix_str(scenario)
-            metrics, hist = run_scenario(policies, scenario, seeds, seconds, env_kwargs, bar)
+            bar.set_postfix_str(scenario + rate_note(res, t0))
+            metrics, hist = run_scenario(policies, scenario, seeds, seconds, env_kwargs, bar, timing=res.timing)
             res.histories[scenario] = hist
             ref = metrics.get("oracle", {}).get("mean_force_kN")
             for pol in policies:
@@ -242,6 +249,9 @@ def main(argv: list[str] | None = None) -> SuiteResult:
                                                     "docs/benchmark: the published tables)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--torch-threads", type=int, default=None,
+                    help="torch threads of the agents' inference (default agents.INFERENCE_TORCH_THREADS, 1: their "
+                         "networks are tiny, more threads only contend with the env's)")
     add_env_id_argument(ap)
     ap.add_argument("--parameter-set", default=None, choices=sorted(PARAMETER_SETS),
                     help="locomotive parameter set instead of the version's (params.PARAMETER_SETS)")
@@ -251,6 +261,8 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     args = ap.parse_args(argv)
     import agents
     import baselines
+    threads = agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS if args.torch_threads is None
+                                         else args.torch_threads)
     suite_name = args.suite or ("v0" if args.env_id == FIRST else "v1")
     if args.episodes is None:
         args.episodes = V1_EPISODES if suite_name == "v1" else 4
@@ -266,7 +278,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     env_kwargs = {**version_kwargs(args.env_id), **({"drive": args.drive} if args.drive else {}),
                   **({"parameter_set": args.parameter_set} if args.parameter_set else {})}
     if suite_name == "v1":
-        return _main_v1(args, argv, names, n_baselines, env_kwargs, out)
+        return report_throughput(_main_v1(args, argv, names, n_baselines, env_kwargs, out), out, threads)
     pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
     res = run_suite(names, pairs, args.seconds, env_kwargs=env_kwargs, progress=not args.no_progress)
     rows = add_seed_rows(summarise(res.episodes), seed_groups(names[:len(names) - n_baselines]))
@@ -290,6 +302,15 @@ def main(argv: list[str] | None = None) -> SuiteResult:
             history_figure(hist, sc, out / f"history_{sc}.png")
     print(markdown(rows, header))
     print(f"wrote {out}/")
+    return report_throughput(res, out, threads)
+
+
+def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:
+    """Print the job's throughput and write it to ``out/timing.json`` (not into the tables: they are
+    compared across runs, timings differ with every machine and load)."""
+    tp = throughput(res, threads)
+    write_timing(out / "timing.json", tp)
+    print("\n".join(throughput_lines(tp)))
     return res
 
 

@@ -1,11 +1,14 @@
 """What both benchmark suites share (``agents.benchmark``: suite v0 and the command line;
 ``agents.family_benchmark``: suite v1): the per-episode metrics, building a policy from its spec,
-one scenario's policies × episodes side by side, the summary rows, the grinding columns and the CSV
-files.  It sits below both, so neither imports the other's building blocks back.
+one scenario's policies × episodes side by side, the summary rows, the grinding columns, the CSV
+files and the job's own throughput (printed and ``timing.json``, never in the tables).  It sits below
+both, so neither imports the other's building blocks back.
 """
 from __future__ import annotations
 
 import csv
+import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -43,12 +46,14 @@ HISTORY = ("time", "speed", "creep1", "force1", "pd1", "total_force")
 
 @dataclass
 class SuiteResult:
-    """Per-episode metrics (one dict per policy, scenario, episode) and the first episode's
-    histories per scenario and policy."""
+    """Per-episode metrics (one dict per policy, scenario, episode), the first episode's histories
+    per scenario and policy, the wall time and, per policy, where the time went (``run_scenario``'s
+    ``timing``)."""
 
     episodes: list[dict[str, Any]] = field(default_factory=list)
     histories: dict[str, dict[str, dict[str, np.ndarray]]] = field(default_factory=dict)
     wall_s: float = 0.0
+    timing: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
 def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
@@ -110,16 +115,21 @@ BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "
 
 
 def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
-                 env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None):
+                 env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None,
+                 timing: dict[str, dict[str, float]] | None = None):
     """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
     (metrics per policy: dict of arrays over episodes, first-episode history per policy).
-    ``tuning``: the baselines' tuned sets (``baselines.make``)."""
+    ``tuning``: the baselines' tuned sets (``baselines.make``); ``timing``: adds each policy's time
+    to it (``add_timing``)."""
     kw = {**(env_kwargs or {}), "privileged": True}
     dt = control_period_of(kw)
     n_ep = len(seeds)
+    clock: dict = {}
     out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
                   options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
-                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)))
+                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock)
+    if timing is not None:
+        add_timing(timing, policies, n_ep, clock)
     rec = {k: v.reshape(v.shape[0], -1, *v.shape[3:]) for k, v in out.items()}  # (steps, policies × episodes, ...)
     rec["force"], rec["total_force"] = rec.pop("tractive_force"), rec.pop("total_tractive_force")
     rec["mass_loss_end"] = rec.pop("total_mass_loss")[-1]
@@ -130,6 +140,57 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
                 "pd1": rec["power_density"][:, i * n_ep, 0], "total_force": rec["total_force"][:, i * n_ep]}
             for i, p in enumerate(policies)}
     return metrics, hist
+
+
+def add_timing(timing: dict[str, dict[str, float]], policies: list[str], n_ep: int, clock: dict) -> None:
+    """Add one rollout's ``clock`` (``loco_env.rollout``'s ``timing``) to each policy's entry: ``steps``
+    (control periods), ``env_steps`` (× its ``n_ep`` copies), ``predict_s`` (its own ``predict``) and
+    ``env_s`` (its share of the batched ``env.step``, by copies: every policy drives ``n_ep`` of them)."""
+    for k, pol in enumerate(policies):
+        t = timing.setdefault(pol, {"steps": 0, "env_steps": 0, "predict_s": 0.0, "env_s": 0.0})
+        t["steps"] += clock["steps"]
+        t["env_steps"] += clock["steps"] * n_ep
+        t["predict_s"] += float(clock["predict_s"][k])
+        t["env_s"] += clock["step_s"] / len(policies)
+
+
+def rate_note(res: SuiteResult, t0: float) -> str:
+    """", N env steps/s" so far (since ``perf_counter`` time ``t0``) for the progress bar; empty at first."""
+    n, dt = sum(t["env_steps"] for t in res.timing.values()), time.perf_counter() - t0
+    return f", {n / dt:.0f} env steps/s" if n and dt > 0 else ""
+
+
+def throughput(res: SuiteResult, torch_threads: int | None = None) -> dict[str, Any]:
+    """The job's own throughput: env steps (control periods × copies, every policy), wall time, env
+    steps per second, the time in ``predict`` and ``env.step`` (``stepping_s``; the rest of the wall time
+    builds envs and policies, resets, records and compiles), and per policy its steps and mean ms per
+    control period (``predict`` and its share of ``env.step``; ``ms_per_step``: both)."""
+    total = sum(t["env_steps"] for t in res.timing.values())
+    per = {pol: {**t, "predict_ms_per_step": 1e3 * t["predict_s"] / t["steps"], "env_ms_per_step":
+                 1e3 * t["env_s"] / t["steps"], "ms_per_step": 1e3 * (t["predict_s"] + t["env_s"]) / t["steps"]}
+           for pol, t in res.timing.items() if t["steps"]}
+    stepping = sum(t["predict_s"] + t["env_s"] for t in res.timing.values())
+    return {"env_steps": total, "wall_s": res.wall_s, "stepping_s": stepping,
+            "env_steps_per_s": total / res.wall_s if res.wall_s else 0.0, "torch_threads": torch_threads,
+            "policies": per}
+
+
+def throughput_lines(tp: dict[str, Any]) -> list[str]:
+    """``throughput`` as printed text: the totals, then one line per policy, slowest first."""
+    threads = f", torch threads {tp['torch_threads']}" if tp["torch_threads"] is not None else ""
+    lines = [f"throughput: {tp['env_steps']} env steps (control periods × copies, all policies) in "
+             f"{tp['wall_s']:.1f} s ({tp['stepping_s']:.1f} s in predict and env.step): "
+             f"{tp['env_steps_per_s']:.0f} env steps/s{threads}",
+             "  policy: ms per control period (predict + share of env.step), over its steps"]
+    for pol, t in sorted(tp["policies"].items(), key=lambda kv: -kv[1]["ms_per_step"]):
+        lines.append(f"  {pol}: {t['ms_per_step']:.2f} ms ({t['predict_ms_per_step']:.2f} predict + "
+                     f"{t['env_ms_per_step']:.2f} env) over {t['steps']} steps ({t['env_steps']} env steps)")
+    return lines
+
+
+def write_timing(path: Path, tp: dict[str, Any]) -> None:
+    """``throughput`` as JSON (beside the tables, which never hold timings)."""
+    path.write_text(json.dumps(tp, indent=2) + "\n")
 
 
 def summarise(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:

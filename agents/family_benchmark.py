@@ -20,7 +20,8 @@ from loco_env.rollout import steps_for
 from loco_env.suite import Family
 
 from . import scores as sc
-from .benchmark_core import GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, run_scenario, summarise, write_csv
+from .benchmark_core import (GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, rate_note, run_scenario,
+                             summarise, write_csv)
 
 PROFILE_TAUS = np.linspace(-0.5, 1.0, 61)
 TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tuning seeds (baselines/tuned/v1/)
@@ -36,8 +37,9 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
         for fam in fams:
             kw = fam.env_kwargs(env_kwargs)
             for scenario, seeds in fam.by_scenario(split, episodes):
-                bar.set_postfix_str(f"{fam.name}: {scenario}")
-                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, TUNING)
+                bar.set_postfix_str(f"{fam.name}: {scenario}" + rate_note(res, t0))
+                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, TUNING,
+                                             timing=res.timing)
                 res.histories.setdefault(fam.name, hist)
                 ref = metrics.get("oracle", {}).get("mean_force_kN")
                 for pol in policies:

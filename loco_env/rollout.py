@@ -16,6 +16,7 @@ the baselines' tuner and report, the learning curves and the validation cases al
 """
 from __future__ import annotations
 
+import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -48,11 +49,13 @@ def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
 
 def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *, options: dict | None = None,
             env_kwargs: dict | None = None, record: Sequence[str] = (), deterministic: bool = True,
-            progress: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
+            progress: Callable[[int], None] | None = None, timing: dict | None = None) -> dict[str, np.ndarray]:
     """Run every policy on every seed for ``steps`` control periods (no truncation inside).
 
     Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...) or ``ACTION``;
-    string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step."""
+    string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step.
+    ``timing`` (a dict) receives the wall time: ``predict_s`` (P,) in each policy's ``predict``,
+    ``step_s`` in the batched ``env.step`` (all P × E copies), and ``steps``."""
     n_pol, n_ep = len(builders), len(seeds)
     venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **with_version(env_kwargs))
     policies = [build(venv) for build in builders]
@@ -64,12 +67,17 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
     start = np.ones(n_ep, bool)
     actions = np.empty((venv.num_envs, 6), np.float32)
     info: dict[str, Any] = {}
+    clock, predict_s, step_s = time.perf_counter, np.zeros(n_pol), 0.0
     for t in range(steps):
         for k, pol in enumerate(policies):
             sl = slice(k * n_ep, (k + 1) * n_ep)
+            t0 = clock()
             actions[sl] = pol.predict(obs[sl], episode_start=start if t == 0 else None,
                                       deterministic=deterministic)[0]
+            predict_s[k] += clock() - t0
+        t0 = clock()
         obs, reward, _, _, info = venv.step(actions)
+        step_s += clock() - t0
         out["reward"][t] = reward
         for key in record:
             value = actions.copy() if key == ACTION else np.asarray(info[key])
@@ -79,4 +87,6 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
         if progress is not None:
             progress(t)
     venv.close()
+    if timing is not None:
+        timing.update(predict_s=predict_s, step_s=step_s, steps=steps)
     return {k: v.reshape(steps, n_pol, n_ep, *v.shape[2:]) for k, v in out.items()}

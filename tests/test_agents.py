@@ -169,6 +169,28 @@ def test_seed_rows_spread_over_training_seeds():
     assert "| a (2 seeds) | 2.000 |" in "\n".join(benchmark.reward_matrix(out))
 
 
+@pytest.mark.parametrize("name", ["ppo", "distilled"])
+def test_a_loaded_agent_infers_on_the_inference_thread_count(name):
+    """Issue 39: torch's default (a thread per core) spins against the env's threads for these tiny
+    networks; ``agents.load`` sets ``INFERENCE_TORCH_THREADS`` whatever torch ran on before."""
+    import torch
+    before, other = torch.get_num_threads(), agents.INFERENCE_TORCH_THREADS + 1
+    try:
+        torch.set_num_threads(other)
+        agents.load(name)
+        assert torch.get_num_threads() == agents.INFERENCE_TORCH_THREADS
+        assert agents.limit_torch_threads(other) == other == torch.get_num_threads()  # a tool's (--torch-threads)
+        agents.load(name)
+        assert torch.get_num_threads() == other  # ... which later loads keep
+        for bad in (0, -1, 1.5, True):
+            with pytest.raises(ValueError, match="torch threads"):
+                agents.limit_torch_threads(bad)
+    finally:
+        agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS)
+        torch.set_num_threads(before)
+    assert agents.limit_torch_threads() == agents.INFERENCE_TORCH_THREADS
+
+
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students

@@ -44,3 +44,10 @@ def test_a_slice_is_the_single_env_with_that_seed():
 
 def test_steps_follow_the_control_period():
     assert steps_for(20.0) == 2000 and steps_for(1.0, {"control_period": 0.05}) == 20
+
+
+def test_timing_reports_each_policys_predict_and_the_env_step():
+    clock: dict = {}
+    rollout([lambda env: Constant(env, 0.0), lambda env: Constant(env, -0.1)], seeds=[1, 2], steps=5, timing=clock)
+    assert clock["steps"] == 5 and clock["predict_s"].shape == (2,)
+    assert (clock["predict_s"] > 0).all() and clock["step_s"] > 0

@@ -1,5 +1,6 @@
 """Suite v1 (issue 29): its families and seed ranges, the stretch generators, the tachometer fault,
 the planner's warm start, the normalized scores and the benchmark's v1 path."""
+import json
 import math
 
 import gymnasium as gym
@@ -233,10 +234,16 @@ def test_quick_v1_benchmark_writes_scores_and_headroom(tmp_path):
     res = benchmark.main(["--quick", "--family", "crawling", "latency", "--agents", "--baselines", "pi_creep_thesis",
                           "wear_pi", "oracle", "--output", str(tmp_path), "--no-progress", "--bootstrap-reps", "100"])
     for name in ("benchmark.md", "episodes.csv", "summary.csv", "scores.csv", "headroom.csv", "scores.png",
-                 "pareto.png", "history_crawling.png"):
+                 "pareto.png", "history_crawling.png", "timing.json"):
         assert (tmp_path / name).is_file(), name
     text = (tmp_path / "benchmark.md").read_text()
     assert "### Headroom per family" in text and "| latency |" in text and "IQM score" in text
+    # the job's throughput: in timing.json (and printed), never in the tables compared across runs
+    tp = json.loads((tmp_path / "timing.json").read_text())
+    steps = 2 * steps_for(5.0, version_kwargs("LocoTraction-v1"))  # two families, one 5 s episode each
+    assert set(tp["policies"]) == {"pi_creep_thesis", "wear_pi", "oracle"} and tp["torch_threads"] == 1
+    assert all(t["steps"] == t["env_steps"] == steps and t["ms_per_step"] > 0 for t in tp["policies"].values())
+    assert tp["env_steps"] == 3 * steps and tp["env_steps_per_s"] > 0 and "env steps/s" not in text
     low = [r for r in res.episodes if r["policy"] == "pi_creep_thesis"]
     assert {r["family"] for r in res.episodes} == {"crawling", "latency"} and all(r["score"] == 0.0 for r in low)
     assert all(r["reference"] >= r["mean_reward"] for r in res.episodes)
