@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from .params import DEFAULT_CONTROL_PERIOD, DEFAULT_SUBSTEP, DRIVE_KINDS, LocomotiveParams, ModelParams
+from .params import DEFAULT_CONTROL_PERIOD, DRIVE_KINDS, LocomotiveParams, ModelParams
 from .physics.integrators import integrator as integrator_row
 from .reward import DEFAULT_WEAR_WEIGHT
 from .scenarios import check_scenario_name
@@ -79,6 +79,9 @@ class TaskConfig:
     friction_events: str | None = None
     """Where in time a change of rail acts (``physics.integrators.FRICTION_EVENTS``: 'per_impulse' or
     'located'); sets ``params.friction_events`` (None: keep it).  After construction it reads the mode in use."""
+    condition_set: str | None = None
+    """What the named rail conditions mean (``params.CONDITION_SETS``: 'thesis' or 'monotone_oil'); sets
+    ``params.condition_set`` (None: keep it).  After construction it reads the set in use."""
     substep: float | None = None
     """Kernel substep, s (None: ``params.substep``, where that is the integrator's default adapted to
     the control period by ``substep_for``).  After construction it reads the substep in use."""
@@ -90,12 +93,15 @@ class TaskConfig:
         p = self.params
         if self.version is not None:
             version_kwargs(self.version)  # ValueError naming the registered ids
-        if self.integrator is not None:
-            new = integrator_row(self.integrator)  # ValueError naming the valid ones
-            h = new.default_substep if p.substep == DEFAULT_SUBSTEP[p.integrator] else p.substep
-            p = replace(p, integrator=new.name, substep=h)
-        if self.friction_events is not None:
-            p = replace(p, friction_events=self.friction_events)  # ModelParams checks the name and the integrator
+        if self.integrator is not None or self.friction_events is not None:
+            # a substep at the old default moves to the new one (``Integrator.default_for``)
+            was_default = p.substep == integrator_row(p.integrator).default_for(p.friction_events)
+            name = integrator_row(self.integrator or p.integrator).name  # ValueError naming the valid ones
+            events = self.friction_events or p.friction_events
+            p = replace(p, integrator=name, friction_events=events,  # ModelParams checks the pair
+                        substep=integrator_row(name).default_for(events) if was_default else p.substep)
+        if self.condition_set is not None:
+            p = replace(p, condition_set=self.condition_set)  # ModelParams checks the name
         if self.parameter_set is not None:
             loco = LocomotiveParams.preset(self.parameter_set)  # ValueError for an unknown name
             if p.loco not in (LocomotiveParams(), loco):
@@ -108,13 +114,14 @@ class TaskConfig:
             p = p.with_drive(self.drive)
         if self.substep is not None:
             p = replace(p, substep=float(self.substep))  # ModelParams checks its range
-        elif p.substep == DEFAULT_SUBSTEP[p.integrator] and _positive(self.control_period):
+        elif p.substep == integrator_row(p.integrator).default_for(p.friction_events) and _positive(self.control_period):
             quantum = p.drive.induction.switching_sample if p.drive.kind == "induction_dtc" else None
             p = replace(p, substep=substep_for(self.control_period, p.substep, quantum))
         object.__setattr__(self, "params", p)
         object.__setattr__(self, "integrator", p.integrator)  # what runs (one home: params)
         object.__setattr__(self, "drive", p.drive.kind)
         object.__setattr__(self, "friction_events", p.friction_events)
+        object.__setattr__(self, "condition_set", p.condition_set)
         object.__setattr__(self, "substep", p.substep)
         self._check_scalars()
 

@@ -135,6 +135,16 @@ class LocoTractionEnv(gym.Env):
     ``LocoPhysics`` with the named accessors (``creep``, ``normal_load``, ``tractive_force``, ...).
 
     ## Version History
+    * v4 (issues 39, 42): v3's plant with friction changes located in time
+      (``friction_events="located"``: an impulse step that a time, speed or position trigger crosses is cut
+      at the crossing, every piece reads the map at its midpoint, so a change of rail is second order
+      like uniform friction; v0–v3 read the map once per impulse, a switch up to a substep late) at a
+      5 ms default substep (2 per 10 ms period; any control period: the largest substep ≤ 5 ms that
+      divides it), and the monotone oil (``condition_set="monotone_oil"``: the thesis' oil curve refitted
+      within k_S ≤ k_A ≤ 1, without its micro-slip spike; ``params.OIL_MONOTONE``).  Every accuracy case,
+      uniform and friction-switch, within 0.7 % at 5 ms (docs/validation/order.md).  Use v4 for new work;
+      the suite v1 benchmark, its reference and the shipped agents stay on v1 until suite v2 moves them
+      to v4 together; v2 is superseded by v3/v4, v3 by v4.
     * All versions (issue 38; no trajectory changes, goldens replay unchanged): an env class built
       directly is the newest version (it was v0's defaults: pass ``version="LocoTraction-v0"`` for
       those); a control period that the integrator's default substep does not divide, once an error,

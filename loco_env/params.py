@@ -16,6 +16,7 @@ import warnings
 from dataclasses import InitVar, dataclass, field, fields, replace
 from typing import Any
 
+from .parameter_sets import PARAMETER_SETS, ParameterSet, parameter_set  # noqa: F401 (re-exported)
 from .physics.integrators import REGISTRY, check_friction_events
 
 GRAVITY = 9.81
@@ -162,44 +163,6 @@ class LocomotiveParams:
 
 
 @dataclass(frozen=True)
-class ParameterSet:
-    """A named reading of the locomotive's suspension and geometry: ``LocomotiveParams`` field
-    overrides on top of Table 1, with where each value comes from."""
-
-    name: str
-    overrides: dict[str, float]
-    source: str
-
-
-PARAMETER_SETS: dict[str, ParameterSet] = {s.name: s for s in (
-    ParameterSet("table1", {}, "Thesis Table 1 read literally (seed lines 379, 386): primary 89 MN/m and 10 kN·s/m "
-                 "per axle; bogie pitch 14.1 Hz at ζ = 0.005. LocoTraction-v0."),
-    # The fitted values below are rounded to 4 digits from `python -m loco_env.tools.suspension_fit`,
-    # which fits them to the printed eigenvalue named (tests/test_parameter_sets.py re-runs the fit).
-    ParameterSet("modal", {"primary_damping": 1.141e5},
-                 "Table 1's 89 MN/m kept, primary damping fitted to Paper A Table 1's bogie-pitch decay rate "
-                 "(λ = −4.9 ± 75.7i, seed line 1332): 14.1 Hz, ζ = 0.055."),
-    ParameterSet("realistic", {"primary_stiffness": 4.778e6, "primary_damping": 3.737e4},
-                 "Primary stiffness and damping fitted to Papers C/D's bogie-pitch eigenvalue (λ = −1.7 ± 20.8i, "
-                 "seed lines 1631, 2014): 3.31 Hz, ζ = 0.081; 40 mm static deflection. LocoTraction-v1."),
-    ParameterSet("htc_truck", {"axle_spacing": 2.070, "primary_stiffness": 1.882e6, "primary_damping": 1.470e4},
-                 "Published truck geometry — EMD's HT-C six-axle truck, 13 ft 7 in (4.14 m) between end axles "
-                 "(SD40-2 / SD40T-2 data sheets) — with primary stiffness and damping refitted to Papers C/D's "
-                 "bogie-pitch eigenvalue (λ = −1.7 ± 20.8i); 102 mm static deflection."),
-)}
-"""Named locomotive parameter sets (``LocomotiveParams.preset``, the env's ``parameter_set=``); the
-eigenvalue table of each against the thesis' modal tables: docs/parameter_sets.md."""
-
-
-def parameter_set(name: str) -> ParameterSet:
-    """``PARAMETER_SETS[name]``, or ``ValueError`` listing the valid names."""
-    try:
-        return PARAMETER_SETS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown parameter set {name!r}; valid: {sorted(PARAMETER_SETS)}") from None
-
-
-@dataclass(frozen=True)
 class ContactCondition:
     """One rail condition: its Polach parameters (eq. 3.6–3.10) and every property code reads of it.
 
@@ -280,6 +243,19 @@ CONDITIONS: dict[str, ContactCondition] = {
                             label="thesis §4.1.2, fitted to 0–10 % creep"),
 }
 """The named rail conditions (``ContactCondition.preset``); a new one is a new row here."""
+
+OIL_MONOTONE = ContactCondition(0.0162, 0.00857, 0.22, 0.505, -0.003, "oil", lubricated=True,
+                                label="thesis §4.1.2's oil curve refitted within k_S ≤ k_A ≤ 1: monotone from zero creep")
+"""The thesis' oil (``CONDITIONS['oil']``: k_A = 1000, a micro-slip spike F/Q = 0.069 at creep 1.6·10⁻⁶
+falling to 0.0014 at 4·10⁻⁴) refitted to that curve on 0.5–10 % creep at 20 km/h, the range the
+thesis fitted (seed l. 743–745), with Polach's constraint k_S ≤ k_A ≤ 1: within 0.00045 in F/Q
+(1.5 %) there, rising monotonically from zero creep at 0.5–120 km/h (``python -m loco_env.tools.oil_fit``)."""
+
+CONDITION_SETS: dict[str, dict[str, ContactCondition]] = {"thesis": CONDITIONS,
+                                                          "monotone_oil": {**CONDITIONS, "oil": OIL_MONOTONE}}
+"""A version's reading of the named conditions (``ModelParams.condition_set``): a friction map's presets
+of ``CONDITIONS`` are replaced by the set's condition of the same id where the map is installed
+(``LocoPhysics.set_friction``, ``track.FrictionMap.in_condition_set``); custom conditions stay."""
 
 
 @dataclass(frozen=True)
@@ -579,9 +555,14 @@ class ModelParams:
     friction_events: str = "per_impulse"
     """Where in time a change of rail acts (``FRICTION_EVENTS``): 'per_impulse' (v0–v3) or 'located'
     (v4: split at the crossing; a TR-BDF2 slip stage only)."""
+    condition_set: str = "thesis"
+    """The named rail conditions a friction map's presets mean (``CONDITION_SETS``): 'thesis' (v0–v3)
+    or 'monotone_oil' (v4: ``OIL_MONOTONE``)."""
 
     def __post_init__(self) -> None:
         check_friction_events(self.integrator, self.friction_events)  # ValueErrors naming the valid names
+        if self.condition_set not in CONDITION_SETS:
+            raise ValueError(f"condition_set must be one of {sorted(CONDITION_SETS)}, got {self.condition_set!r}")
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")
 

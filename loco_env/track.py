@@ -16,12 +16,12 @@ blended linearly between the two conditions (a mixed contact patch).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from .params import ContactCondition, ContactParams, WearParams
+from .params import CONDITION_SETS, CONDITIONS, ContactCondition, ContactParams, WearParams
 from .physics.contact import polach_force_numpy
 
 # Columns of the packed parameter table.
@@ -122,6 +122,13 @@ class FrictionMap:
         """The condition holding at ``position`` (the trigger's coordinate), ignoring the transition blend."""
         i = int(np.searchsorted(np.asarray(self.positions), position, side="right")) - 1
         return self.conditions[max(i, 0)]
+
+    def in_condition_set(self, name: str) -> "FrictionMap":
+        """This map with each preset of ``params.CONDITIONS`` replaced by condition set ``name``'s
+        condition of the same id (``params.CONDITION_SETS``); custom conditions stay (self if none changes)."""
+        table = CONDITION_SETS[name]
+        conds = tuple(table.get(c.name, c) if CONDITIONS.get(c.name) == c else c for c in self.conditions)
+        return self if conds == self.conditions else replace(self, conditions=conds)
 
     def packed(self, wear: WearParams) -> tuple[np.ndarray, np.ndarray]:
         """(positions (K,), parameter table (K, 6)) for the kernel; −inf becomes −1e30."""

@@ -25,6 +25,9 @@ VERSIONS: Mapping[str, Mapping[str, Any]] = MappingProxyType(dict([
     _version("LocoTraction-v2", parameter_set="realistic", integrator="trbdf2"),
     # v3: v1 with the balanced second-order split (the flow leaves the slips to the TR-BDF2 stage; 10/3 ms).
     _version("LocoTraction-v3", parameter_set="realistic", integrator="trbdf2_balanced"),
+    # v4: v3 with friction changes located in time (5 ms default substep) and the monotone oil (issues 39, 42).
+    _version("LocoTraction-v4", parameter_set="realistic", integrator="trbdf2_balanced", friction_events="located",
+             condition_set="monotone_oil"),
 ]))
 """Registered id → the env keyword arguments that make it (on top of ``config.DEFAULTS``)."""
 

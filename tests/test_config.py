@@ -10,6 +10,7 @@ from loco_env.env import LocoTractionEnv
 from loco_env.params import DEFAULT_SUBSTEP, ModelParams
 from loco_env.rollout import control_period_of
 from loco_env.vector import LocoTractionVectorEnv
+from loco_env.physics.integrators import integrator
 from loco_env.versions import BENCHMARK_ENV_ID, FIRST, LATEST, VERSIONS
 
 
@@ -32,7 +33,8 @@ def test_the_config_reports_what_runs(env_id):
     made = gym.make(env_id).unwrapped.config
     assert made == cfg and cfg.version == env_id
     assert cfg.integrator == cfg.params.integrator == VERSIONS[env_id].get("integrator", "implicit_euler")
-    assert cfg.substep == cfg.params.substep == DEFAULT_SUBSTEP[cfg.integrator]
+    assert cfg.friction_events == cfg.params.friction_events == VERSIONS[env_id].get("friction_events", "per_impulse")
+    assert cfg.substep == cfg.params.substep == integrator(cfg.integrator).default_for(cfg.friction_events)
     assert cfg.drive == cfg.params.drive.kind == "envelope"
 
 
@@ -42,7 +44,7 @@ def test_every_integrator_serves_the_usual_control_periods(period_ms):
     for env_id in VERSIONS:
         cfg = resolve(env_id, control_period=period)
         h = cfg.params.substep
-        assert h <= DEFAULT_SUBSTEP[cfg.integrator] * (1 + 1e-12)
+        assert h <= integrator(cfg.integrator).default_for(cfg.friction_events) * (1 + 1e-12)
         assert abs(period / h - round(period / h)) < 1e-9
         gym.make(env_id, control_period=period).reset(seed=0)
 

@@ -10,6 +10,7 @@ import pytest
 import loco_env  # noqa: F401  (registers the ids)
 from loco_env.config import resolve
 from loco_env.params import DEFAULT_SUBSTEP, ModelParams
+from loco_env.physics.integrators import integrator
 from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.simulator import Simulator
 from loco_env.tools.order import (BOUND, FRICTION_CASES, KMH, REFERENCE_TOLERANCES, SECONDS, SUP, kernel_errors,
@@ -17,7 +18,8 @@ from loco_env.tools.order import (BOUND, FRICTION_CASES, KMH, REFERENCE_TOLERANC
 from loco_env.track import FrictionMap
 
 BALANCED = "trbdf2_balanced"
-H = DEFAULT_SUBSTEP[BALANCED]
+H = DEFAULT_SUBSTEP[BALANCED]  # v3's substep (10/3 ms)
+H_LOCATED = integrator(BALANCED).located_substep  # the default with located events (5 ms)
 
 
 def _case(label_start: str):
@@ -91,7 +93,8 @@ def test_speed_trigger_is_latched_and_located():
 
 @pytest.mark.parametrize("period_ms", [1, 2, 5, 10, 20])
 def test_any_control_period_runs(period_ms):
-    """The substep is the largest ≤ the integrator's default that divides the period (issue 39 item 2)."""
+    """The substep is the largest ≤ the located default (5 ms) that divides the period (issue 39 item 2):
+    1, 2, 5, 5, 5 ms."""
     env = gym.make("LocoTraction-v3", control_period=period_ms / 1000, friction_events="located",
                    scenario="thesis_low_speed")
     env.reset(seed=0)
@@ -99,9 +102,9 @@ def test_any_control_period_runs(period_ms):
         env.step(env.action_space.sample())
     cfg = env.unwrapped.config
     n = cfg.control_period / cfg.params.substep
-    assert cfg.params.substep <= H * (1 + 1e-12) and abs(n - round(n)) < 1e-9
+    assert cfg.params.substep <= H_LOCATED * (1 + 1e-12) and abs(n - round(n)) < 1e-9
     assert cfg.params.substep == max(cfg.control_period / k for k in range(1, 50)
-                                     if cfg.control_period / k <= H * (1 + 1e-12))
+                                     if cfg.control_period / k <= H_LOCATED * (1 + 1e-12))
     env.close()
 
 
@@ -112,3 +115,30 @@ def test_bad_friction_events_raise_with_the_value():
         resolve("LocoTraction-v1", friction_events="located")
     assert resolve("LocoTraction-v3", friction_events="located").friction_events == "located"
     assert resolve("LocoTraction-v3").friction_events == "per_impulse"
+
+
+def test_monotone_oil_rises_from_zero_creep_and_keeps_the_printed_curve():
+    """The printed oil (k_A = 1000) falls by 0.069 in F/Q after a micro-slip spike; the refit (issue 42)
+    rises monotonically at every speed and stays within 0.0005 of the printed curve on 0.5–10 % creep."""
+    from loco_env.params import CONDITIONS, OIL_MONOTONE
+    from loco_env.tools.oil_fit import FIT_CREEP, adhesion, fit, largest_fall
+    assert largest_fall(CONDITIONS["oil"]) > 0.05
+    assert largest_fall(OIL_MONOTONE) == 0.0
+    assert np.max(np.abs(adhesion(OIL_MONOTONE, FIT_CREEP) - adhesion(CONDITIONS["oil"], FIT_CREEP))) < 5e-4
+    k_a, k_s = fit()
+    assert OIL_MONOTONE.k_S <= OIL_MONOTONE.k_A <= 1.0
+    assert (k_a, k_s) == pytest.approx((OIL_MONOTONE.k_A, OIL_MONOTONE.k_S), rel=2e-3)  # the stored values, rounded
+
+
+def test_condition_set_replaces_presets_by_id_and_keeps_custom_conditions():
+    from loco_env.params import CONDITIONS, OIL_MONOTONE, ContactCondition
+    custom = ContactCondition(2.0, 0.1, 0.2, 0.5, 0.1, "oil")  # named like a preset, but not one
+    fmap = FrictionMap.from_list([(1.0, "oil"), (2.0, custom)], before="dry")
+    mono = fmap.in_condition_set("monotone_oil")
+    assert mono.conditions == (CONDITIONS["dry"], OIL_MONOTONE, custom)
+    assert fmap.in_condition_set("thesis") is fmap
+    sim = Simulator(ModelParams(condition_set="monotone_oil"), fmap, control_period=0.01)
+    sim.reset(10 * KMH, 8)
+    assert sim.physics.maps[0].conditions[1] == OIL_MONOTONE
+    with pytest.raises(ValueError, match="'greasy'"):
+        ModelParams(condition_set="greasy")

@@ -10,7 +10,8 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
    SciPy ``solve_ivp`` reference (LSODA, rtol 1e-8) with the speed ratio at that error;
 2. the single env through ``gymnasium.make`` (default wrappers) with random actions and with
    the ``pi_creep`` baseline's actions: steps per second and real-time factor;
-3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (v0–v3);
+3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (v0–v3, and
+   ``PLANTS``' v4 plant: v3 with located friction events; ``--plants`` prints v1 / v3 / v4 plant alone);
 4. where one single-env step's time goes, per part, in µs (kernel, task layer, info, wrappers);
 5. SB3 PPO training with the default ``agents/ppo.yml`` configuration (on its version, v1, and on
    the newest version, ``versions.NEWEST``): timesteps per second, and the share of PPO's own work (rollout policy calls
@@ -37,6 +38,11 @@ from loco_env.versions import BENCHMARK_ENV_ID, NEWEST, VERSIONS
 from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.scenarios import thesis_low_speed
 
+# The plants compared side by side (issue 39 item 4): label → (env id, keyword arguments on top of it).
+# "v4 plant": v3 with friction changes located in time (LocoTraction-v4 once it is registered with suite v2).
+PLANTS = {"v1": ("LocoTraction-v1", {}), "v3": ("LocoTraction-v3", {}),
+          "v4 plant": ("LocoTraction-v3", {"friction_events": "located"})}
+TARGETS_V4 = {"single": 35_000, "vector": 250_000, "train": 25_000}  # issue 39 (vector: 256 copies, 2 threads)
 TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}
 # issue 31's targets for the second-order step (vector: 256 copies on 2 threads)
 TARGETS_SECOND_ORDER = {"single": 25_000, "vector": 100_000, "train": 25_000}
@@ -91,11 +97,11 @@ def kernel_table(substeps: list[float], reference: bool, repeats: int = 5) -> li
 
 
 def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
-                    env_id: str = "LocoTraction-v0") -> float:
-    """Env steps per wall second of ``gymnasium.make(env_id)``; random actions,
+                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None) -> float:
+    """Env steps per wall second of ``gymnasium.make(env_id, **env_kwargs)``; random actions,
     or those of the baseline ``policy`` (its predict time included)."""
     import gymnasium as gym
-    env = gym.make(env_id)
+    env = gym.make(env_id, **(env_kwargs or {}))
     ctrl = None
     if policy is not None:
         import baselines
@@ -114,10 +120,11 @@ def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
     return steps / (time.perf_counter() - t0)
 
 
-def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0") -> float:
+def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
+                    env_kwargs: dict | None = None) -> float:
     """Env steps (copies × steps) per wall second of the native vector env, random actions."""
     import gymnasium as gym
-    venv = gym.make_vec(env_id, num_envs=num_envs)
+    venv = gym.make_vec(env_id, num_envs=num_envs, **(env_kwargs or {}))
     venv.reset(seed=seed)
     rng = np.random.default_rng(seed)
     n = max(env_steps // num_envs, 20)
@@ -132,18 +139,19 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id
 
 
 def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
-              env_ids: tuple[str, ...] = ("LocoTraction-v0",)) -> list[str]:
+              plants: dict[str, tuple[str, dict]] | None = None) -> list[str]:
+    """Single and vector env rates of each plant (label → (env id, kwargs); default v0 alone)."""
     import numba
     dt = DEFAULTS.control_period
     lines = [f"Env, random scenarios (seed 0), after warm-up (targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
              f"{TARGETS['vector']:,} env-steps/s; issue 31 single ≥ {TARGETS_SECOND_ORDER['single']:,}, vector ≥ "
-             f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads)", "", "| version | env | actions | numba threads | steps/s | real-time factor |",
-             "|---|---|---|---|---|---|"]
+             f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads; issue 39, v4: single ≥ "
+             f"{TARGETS_V4['single']:,}, vector ≥ {TARGETS_V4['vector']:,})", "",
+             "| version | env | actions | numba threads | steps/s | real-time factor |", "|---|---|---|---|---|---|"]
     default = numba.get_num_threads()
-    for env_id in env_ids:
-        v = env_id.split("-")[-1]
+    for v, (env_id, kw) in (plants or {"v0": ("LocoTraction-v0", {})}).items():
         for pol in (None, "pi_creep"):
-            r = single_env_rate(steps, policy=pol, env_id=env_id)
+            r = single_env_rate(steps, policy=pol, env_id=env_id, env_kwargs=kw)
             lines.append(f"| {v} | single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} | {r:,.0f} "
                          f"| {r * dt:,.0f} |")
         for t in threads:
@@ -151,7 +159,7 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
                 continue
             numba.set_num_threads(t)
             for n in copies:
-                r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id)
+                r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id, env_kwargs=kw)
                 lines.append(f"| {v} | vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
         numba.set_num_threads(default)
     return lines
@@ -280,8 +288,14 @@ def main(argv: list[str] | None = None) -> str:
     ap.add_argument("--no-reference", action="store_true", help="skip the SciPy reference (~20 s)")
     ap.add_argument("--no-train", action="store_true", help="skip the PPO training throughput")
     ap.add_argument("--output", default=None, help="markdown file (default docs/performance.md; '-': print only)")
+    ap.add_argument("--plants", action="store_true",
+                    help=f"only the env table of {', '.join(PLANTS)} side by side (issue 39), prints only")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
+    if args.plants:
+        text = "\n".join(env_table((256,), (2,), 4000, PLANTS)) + "\n"
+        print(text)
+        return text
     import numba
     quick = args.quick
     t0 = time.perf_counter()
@@ -292,7 +306,7 @@ def main(argv: list[str] | None = None) -> str:
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
     lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000,
-                              ("LocoTraction-v0",) if quick else tuple(VERSIONS))
+                              None if quick else {**{v.split("-")[-1]: (v, {}) for v in VERSIONS}, **PLANTS})
     lines += [""] + profile_table(200 if quick else 2000)
     if not quick:
         from loco_env.tools.kernel_parts import __doc__ as parts_doc, markdown as parts_markdown

@@ -49,8 +49,19 @@ class Integrator:
     module: str
     """Its module under ``loco_env/physics/step/``."""
     summary: str
-    locates_events: bool = False
-    """Whether it can run ``friction_events='located'`` (``FRICTION_EVENTS``)."""
+    located_substep: float | None = None
+    """s: the default substep with ``friction_events='located'`` (None: it cannot locate events), the
+    largest that keeps every error within 1 % on the accuracy cases of the versions that run it located
+    (uniform and friction-switch cases; ``python -m loco_env.tools.order``)."""
+
+    @property
+    def locates_events(self) -> bool:
+        """Whether it can run ``friction_events='located'`` (``FRICTION_EVENTS``)."""
+        return self.located_substep is not None
+
+    def default_for(self, events: str) -> float:
+        """The default substep with friction-event mode ``events``, s."""
+        return self.located_substep if events == "located" and self.located_substep else self.default_substep
 
 
 REGISTRY: tuple[Integrator, ...] = (
@@ -58,10 +69,10 @@ REGISTRY: tuple[Integrator, ...] = (
                "Strang split Φ(h/2)·[B(h)·Φ(h)]^(n−1)·B(h)·Φ(h/2) with an implicit-Euler slip stage: first order"),
     Integrator("trbdf2", TRBDF2, 1e-3, 2, ("LocoTraction-v2",), "trbdf2",
                "B(h/2)·[Φ(h)·B(h)]^(n−1)·Φ(h)·B(h/2) with a TR-BDF2 slip stage (γ = 2 − √2): second order, "
-               "L-stable", True),
-    Integrator("trbdf2_balanced", BALANCED, _CONTROL_PERIOD / 3, 2, ("LocoTraction-v3",), "balanced",
+               "L-stable", 1e-3),
+    Integrator("trbdf2_balanced", BALANCED, _CONTROL_PERIOD / 3, 2, ("LocoTraction-v3", "LocoTraction-v4"), "balanced",
                "the TR-BDF2 step in a balanced split: the flow carries the wheel spins with their bogie and the "
-               "slip stage takes the flow's acceleration of the bogie as a known forcing", True),
+               "slip stage takes the flow's acceleration of the bogie as a known forcing", _CONTROL_PERIOD / 2),
 )
 
 

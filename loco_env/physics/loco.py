@@ -86,7 +86,9 @@ class LocoPhysics:
             self.reset_copy(int(i), v, nt, f)
 
     def set_friction(self, i: int, friction: FrictionMap) -> None:
-        """Give copy i the friction map ``friction`` (the table grows if it needs more segments)."""
+        """Give copy i the friction map ``friction`` (the table grows if it needs more segments), its
+        presets read in the model's condition set (``ModelParams.condition_set``)."""
+        friction = friction.in_condition_set(self.params.condition_set)
         pos, par = friction.packed(self.params.wear)
         k = self.track.pos.shape[1]
         if pos.size > k:

@@ -111,6 +111,11 @@ CASES: tuple[Case, ...] = (
     Case("v3_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
          options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v3"),
     Case("v3_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v3"),
+    # LocoTraction-v4 (recorded 2026-12-22 when it was published): located friction events by speed
+    # (thesis_low_speed) and by position (the random maps' patches)
+    Case("v4_single_thesis_low_speed", "thesis_low_speed", 1, 145, env_kwargs=COARSE,
+         options=_thesis_options("thesis_low_speed"), env_id="LocoTraction-v4"),
+    Case("v4_vector3_random", "random", 2000, 45, copies=3, max_episode_steps=20, env_id="LocoTraction-v4"),
 )
 
 

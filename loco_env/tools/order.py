@@ -1,21 +1,31 @@
-"""Convergence order of the kernel's split step against the SciPy reference (issue 31).
+"""Convergence order of the kernel's split step against the SciPy reference (issues 31, 39, 42).
 
     python -m loco_env.tools.order                       # every case and integrator, DEFAULT_SUBSTEPS
     python -m loco_env.tools.order --integrator trbdf2 --substeps 2e-3 1e-3 5e-4 2.5e-4
+    python -m loco_env.tools.order --cases friction      # the changes of rail only (v4's plant)
     python -m loco_env.tools.order --output docs/validation/order.md
 
-Per accuracy case (friction preset, start speed, notch; on the v0 and v1 locomotives) the SciPy
-``solve_ivp`` reference (``physics.reference.multibody``, LSODA, ``REFERENCE_TOLERANCES``) runs once; the kernel runs
-at each substep h with each integrator.  The error is the largest relative deviation over 1 s, sampled
-every control period, of the creep, the axle forces and the body speed (each normalised by the
-reference's largest magnitude; the speed by its change over the run, since the speed itself hides
-small errors), the largest of the three, and the observed order log2(e(2h) / e(h)) of that largest.  A substep is "within the bound" when every
-error is ≤ 1 % (``BOUND``).  Every case switches its notch on at t = 0 from zero slip: an initial
-layer in which the creep relaxes at the rate 2 (r²/I)(∂F/∂s)/V of the micro-slip slope (at 1 km/h:
-0.2 ms on wet rail, 58 µs on dry, 0.08 µs on oil, whose k_A = 1000 makes the slope 1000× steeper),
-which no step of h ≫ that resolves; its impulse error then stays in the trajectory and the
-observed order of any fixed-step method drops (order reduction in an initial layer).  The "restart" columns therefore measure the same errors from the
-reference's own state at t = ``SETTLE`` (on the slow manifold, past the layer) to the end.
+Two kinds of accuracy case: uniform friction (``CASES``: preset, start speed, notch; on the v0, v1 and
+v4 models of ``LOCOMOTIVES``) and changes of rail (``FRICTION_CASES`` on v4's plant: a switch by time,
+by speed, by position under one and two axles, dry → wet, wet → oil, and two blends).  The SciPy
+``solve_ivp`` reference (``physics.reference.multibody``, LSODA, ``REFERENCE_TOLERANCES``, restarted at
+every crossing of a friction edge) runs once per case; the kernel runs at each substep h with each
+integrator, and with each one that can locate friction events also as ``<name>/located``.  Per run, of
+the creep, the axle forces (each normalised by the reference's largest magnitude) and the body speed
+(by its change over the run, since the speed itself hides small errors), sampled every control period:
+  * **sup-norm** errors: the largest deviation over the samples (columns creep, force, speed; their
+    largest, "max", is what the 1 % ``BOUND`` applies to) and its observed order log2(e(2h)/e(h));
+  * **final-time** error: the largest of the three at the last sample (t = 1 s), and its order;
+  * **first-sample** error: the largest of the three at the first sample (t = 10 ms);
+  * **restarted** error: the sup-norm max of a run started from the reference's state at t = ``SETTLE``.
+Every case switches its notch on at t = 0 from zero slip: an initial layer in which the creep relaxes
+at the rate 2 (r²/I)(∂F/∂s)/V of the micro-slip slope (at 1 km/h: 0.2 ms on wet rail, 58 µs on dry,
+0.08 µs on the thesis' oil, whose k_A = 1000 makes the slope 1000× steeper), which no step h ≫ that
+resolves.  The layer's error is largest at the first sample and decays with the creep's relaxation:
+the final-time error converges at the method's order (≈ 2 on wet rail for the TR-BDF2 steps) while the
+sup-norm from rest is dominated by the first samples, whose order drops (order reduction in an initial
+layer); the restarted runs, past the layer, show the order of the step itself.  A substep is "within
+the bound" when every sup-norm error is ≤ 1 %.
 """
 from __future__ import annotations
 
@@ -43,7 +53,8 @@ SETTLE = 0.1  # s: the "restart" runs start here from the reference's state, pas
 # stiffest first (gross slip on oil at 1 km/h, notch 8)
 CASES: tuple[tuple[str, float, int], ...] = (("oil", 1.0, 8), ("wet", 5.0, 8), ("wet_tian", 60.0, 8),
                                              ("fm", 120.0, 8), ("dry", 80.0, -8), ("dry", 10.0, 8))
-LOCOMOTIVES = {"v0": None, "v1": "realistic"}  # the versions' parameter sets (loco_env/versions.py)
+# the versions' models (loco_env/versions.py): (parameter set, condition set); v4: v1's locomotive, monotone oil
+LOCOMOTIVES = {"v0": (None, "thesis"), "v1": ("realistic", "thesis"), "v4": ("realistic", "monotone_oil")}
 LOCATED = "/located"  # an integrator name with this suffix runs friction_events='located' (v4)
 
 
@@ -77,17 +88,19 @@ FRICTION_CASES: tuple[FrictionCase, ...] = (
                  FrictionMap.from_list([(0.5, "dry")], before="wet", transition_length=0.2, trigger="time"),
                  10.0, 8, True),
 )
-"""On the v1 locomotive (v4's plant): times, speeds and positions off the substeps' grid."""
+"""On v4's plant (``LOCOMOTIVES['v4']``): times, speeds and positions off the substeps' grid."""
 # each a divisor of SAMPLE; the halvings 5 → 0.15625 ms give the order, the others the bound's candidates
 DEFAULT_SUBSTEPS = (5e-3, SAMPLE / 3, 2.5e-3, 2e-3, 1.25e-3, 1e-3, 0.625e-3, 0.5e-3, 0.3125e-3, 0.15625e-3)
 
 
-def params_for(loco: str | None, integrator: str, substep: float) -> ModelParams:
-    """The model of ``loco`` (a parameter set, None: Table 1) with ``integrator`` (with ``LOCATED``:
-    located friction events) at ``substep`` s."""
+def params_for(loco: str | None | tuple, integrator: str, substep: float) -> ModelParams:
+    """The model of ``loco`` (a parameter set, None: Table 1; or a ``LOCOMOTIVES`` value, with its condition
+    set) with ``integrator`` (with ``LOCATED``: located friction events) at ``substep`` s."""
+    loco, conditions = loco if isinstance(loco, tuple) else (loco, "thesis")
     base = ModelParams() if loco is None else ModelParams(loco=LocomotiveParams.preset(loco))
     name, located = (integrator[:-len(LOCATED)], True) if integrator.endswith(LOCATED) else (integrator, False)
-    return replace(base, integrator=name, substep=substep, friction_events="located" if located else "per_impulse")
+    return replace(base, integrator=name, substep=substep, friction_events="located" if located else "per_impulse",
+                   condition_set=conditions)
 
 
 def variants(integrators) -> list[str]:
@@ -139,7 +152,7 @@ def _runs(cases, locos, friction_cases):
     """(version, parameter set, label, friction map, km/h, notch, smooth in time) of every accuracy run."""
     runs = [(vname, loco, f"{cond} {kmh:g} km/h notch {notch}", FrictionMap.uniform(cond), kmh, notch, True)
             for vname, loco in locos.items() for cond, kmh, notch in cases]
-    return runs + [("v1", LOCOMOTIVES["v1"], fc.label, fc.friction, fc.kmh, fc.notch, fc.smooth) for fc in friction_cases]
+    return runs + [("v4", LOCOMOTIVES["v4"], fc.label, fc.friction, fc.kmh, fc.notch, fc.smooth) for fc in friction_cases]
 
 
 def _order(coarse: float | None, fine: float) -> float:
@@ -237,7 +250,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--version", nargs="*", choices=sorted(LOCOMOTIVES), default=sorted(LOCOMOTIVES),
                     help="the locomotives of the uniform-friction cases")
     ap.add_argument("--cases", choices=("all", "uniform", "friction"), default="all",
-                    help="uniform friction (CASES), changes of rail (FRICTION_CASES, v1 locomotive) or both")
+                    help="uniform friction (CASES), changes of rail (FRICTION_CASES, v4's plant) or both")
     ap.add_argument("--output", type=Path, default=None, help="markdown table (default: print)")
     args = ap.parse_args(argv)
     rows = measure(args.integrator, args.substeps,

@@ -96,6 +96,7 @@ def simulate_reference(params: ModelParams, friction: FrictionMap, speed: float,
         raise ValueError(f"the reference implements the 'envelope' drive only, got drive {params.drive.kind!r}")
     if params.drive.torque_time_constant > 0:
         raise ValueError("the reference implements the thesis drive (torque_time_constant = 0) only")
+    friction = friction.in_condition_set(params.condition_set)  # as the simulator installs it
     pm = pack_model(params)
     m = pm.matrices
     n = m.n_dof

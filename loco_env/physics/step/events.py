@@ -21,9 +21,11 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..layout import AFTER_PEAK_SPEED, P_OFFSET
+from ..layout import (AFTER_PEAK_SPEED, OUT_BLEND, OUT_ENVELOPE, OUT_POSITION, OUT_SEGMENT_HI, OUT_SEGMENT_LO, OUT_SLIP,
+                      OUT_TORQUE, P_OFFSET, P_VMIN)
 from ..multibody import BODY_X, BOGIE_STRIDE, BOGIE_X0
-from .toolkit import MAX_EVENTS, S_DPOS, S_EV, _resistance
+from .toolkit import (MAX_EVENTS, S_DPOS, S_EV, _axle_force, _contact_speed, _normal_load, _patch, _report_axle,
+                      _resistance, _segment)
 
 _BELOW_ALL = -1e300  # no latch
 
@@ -119,3 +121,24 @@ def close_interval(x, n, ftrig, c0, rate, floor, after, sc):
     sc[S_DPOS + 1] = 0.0
     if ftrig == 2:
         x[2 * n + AFTER_PEAK_SPEED] = max(floor, c0 + rate * after)
+
+
+@njit(cache=True, error_model="numpy")
+def report_rail_at_end(x, n, P, fpos, fpar, ftrans, ftrig, coord, out):
+    """Re-report the axles whose rail at the interval's end (``coord``: the time or speed there; a position
+    trigger reads the state's positions) differs from the last piece's midpoint reading: the force
+    F(w⁺) and what follows from it at the end's blend, as the samples of a blend must be (a midpoint
+    reading is h/4 early: a first-order error in the reported force, none in the trajectory)."""
+    for j in range(6):
+        lo, hi, lam = _segment(out[OUT_POSITION, j] if ftrig == 0 else coord, fpos, ftrans)
+        if lo == out[OUT_SEGMENT_LO, j] and hi == out[OUT_SEGMENT_HI, j] and lam == out[OUT_BLEND, j]:
+            continue
+        nl = _normal_load(x, n, j, P)
+        qw = 0.5 * max(nl, 0.0)
+        stiff, area = _patch(qw, P)
+        ve = max(abs(_contact_speed(x, n, j // 3, P)), P[P_VMIN])
+        w = out[OUT_SLIP, j]
+        f, _ = _axle_force(w, ve, qw, stiff, fpar, lo, hi, lam)
+        scale = (1.0 - lam) * fpar[lo, 5] + lam * fpar[hi, 5]
+        _report_axle(x, n, j, P, out, f, nl, w, ve, area, scale, out[OUT_TORQUE, j], out[OUT_ENVELOPE, j], fpar, lo,
+                     hi, lam)

@@ -28,7 +28,7 @@ from ..layout import (AFTER_ENERGY, AFTER_TIME, AFTER_TORQUE, P_DRIVE, P_EVENTS,
                       P_N_DOF, P_PHI, P_RHO, P_RW, P_TAU, P_VMIN)
 from ..motors import DRIVE_ENVELOPE
 from ..multibody import AXLE_STRIDE, SPIN0
-from .events import close_interval, crossings, piece_reading
+from .events import close_interval, crossings, piece_reading, report_rail_at_end
 from .toolkit import (S_ACC, S_AR, S_CC, S_DACC, S_DZ, S_EV, S_F0, S_FB, S_FG, S_FZ, S_LAM, S_QW, S_RT, S_ST, S_TENV,
                       S_W0, S_WG, S_WN, _apply_impulses, _axle_force, _bogie_contacts, _contact_speed, _drive_torques,
                       _envelope_command, _resistance_and_grade, _stage_newton, _tracked_flow, _trigger_coordinate,
@@ -164,6 +164,8 @@ def _located_impulse(x, n, comp, notch, Q, model, fpos, fpar, ftrans, ftrig, t, 
                             report and e == m, False)
         lo = hi
     close_interval(x, n, ftrig, c0, rate, floor, after, sc)
+    if report:
+        report_rail_at_end(x, n, Q, fpos, fpar, ftrans, ftrig, max(floor, c0 + rate * after), out)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
