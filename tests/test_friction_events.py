@@ -142,3 +142,21 @@ def test_condition_set_replaces_presets_by_id_and_keeps_custom_conditions():
     assert sim.physics.maps[0].conditions[1] == OIL_MONOTONE
     with pytest.raises(ValueError, match="'greasy'"):
         ModelParams(condition_set="greasy")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("label", ["time dry→wet", "position, two axles", "time blend", "wet 5 km/h"])
+def test_v4_default_substep_keeps_the_bound(label):
+    """LocoTraction-v4's 5 ms (``located_substep``): every error ≤ 1 % (measured ≤ 0.68 %, worst the uniform
+    wet case at 5 km/h; docs/validation/order.md)."""
+    from loco_env.tools.order import LOCOMOTIVES
+    if label == "wet 5 km/h":
+        fmap, kmh, notch = FrictionMap.uniform("wet"), 5.0, 8
+    else:
+        case = _case(label)
+        fmap, kmh, notch = case.friction, case.kmh, case.notch
+    ref = simulate_reference(params_for(LOCOMOTIVES["v4"], "implicit_euler", 5e-4), fmap, kmh * KMH, notch, SECONDS,
+                             **REFERENCE_TOLERANCES)
+    cfg = resolve("LocoTraction-v4")
+    e = kernel_errors(params_for(LOCOMOTIVES["v4"], BALANCED + "/located", cfg.substep), fmap, kmh * KMH, notch, ref)
+    assert cfg.substep == H_LOCATED and max(e[k] for k in SUP) <= BOUND, e

@@ -10,8 +10,8 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
    SciPy ``solve_ivp`` reference (LSODA, rtol 1e-8) with the speed ratio at that error;
 2. the single env through ``gymnasium.make`` (default wrappers) with random actions and with
    the ``pi_creep`` baseline's actions: steps per second and real-time factor;
-3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (v0–v3, and
-   ``PLANTS``' v4 plant: v3 with located friction events; ``--plants`` prints v1 / v3 / v4 plant alone);
+3. the native vector env with 1, 16, 64, 256 copies on 1 and 2 numba threads: env-steps/s (every version;
+   ``--plants`` prints v1 / v3 / v4 alone, 256 copies on 2 threads);
 4. where one single-env step's time goes, per part, in µs (kernel, task layer, info, wrappers);
 5. SB3 PPO training with the default ``agents/ppo.yml`` configuration (on its version, v1, and on
    the newest version, ``versions.NEWEST``): timesteps per second, and the share of PPO's own work (rollout policy calls
@@ -39,9 +39,7 @@ from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.scenarios import thesis_low_speed
 
 # The plants compared side by side (issue 39 item 4): label → (env id, keyword arguments on top of it).
-# "v4 plant": v3 with friction changes located in time (LocoTraction-v4 once it is registered with suite v2).
-PLANTS = {"v1": ("LocoTraction-v1", {}), "v3": ("LocoTraction-v3", {}),
-          "v4 plant": ("LocoTraction-v3", {"friction_events": "located"})}
+PLANTS = {"v1": ("LocoTraction-v1", {}), "v3": ("LocoTraction-v3", {}), "v4": ("LocoTraction-v4", {})}
 TARGETS_V4 = {"single": 35_000, "vector": 250_000, "train": 25_000}  # issue 39 (vector: 256 copies, 2 threads)
 TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}
 # issue 31's targets for the second-order step (vector: 256 copies on 2 threads)
@@ -306,7 +304,7 @@ def main(argv: list[str] | None = None) -> str:
     lines = head + kernel_table([0.5e-3] if quick else args.substeps, not (quick or args.no_reference),
                                 repeats=1 if quick else 5)
     lines += [""] + env_table((1, 16) if quick else (1, 16, 64, 256), (1, 2), 400 if quick else 4000,
-                              None if quick else {**{v.split("-")[-1]: (v, {}) for v in VERSIONS}, **PLANTS})
+                              None if quick else {v.split("-")[-1]: (v, {}) for v in VERSIONS})
     lines += [""] + profile_table(200 if quick else 2000)
     if not quick:
         from loco_env.tools.kernel_parts import __doc__ as parts_doc, markdown as parts_markdown

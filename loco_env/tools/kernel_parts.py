@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from ..params import DEFAULT_SUBSTEP, ModelParams
-from ..physics.integrators import IMPLICIT_EULER
+from ..physics.integrators import IMPLICIT_EULER, integrator as integrator_row
 from ..physics.layout import P_AREA, P_INTEGRATOR, P_N_DOF, P_STIFF
 from ..physics.multibody import BOGIE_STRIDE, BOGIE_X0
 from ..physics.step import toolkit as K
@@ -94,9 +94,14 @@ def _time(f, reps: int) -> float:
     return time.perf_counter() - t0
 
 
-def measure(integrator: str) -> dict[str, float]:
-    """ns per substep of each part for ``integrator`` at its default substep."""
-    p = replace(ModelParams.preset("realistic"), integrator=integrator, substep=DEFAULT_SUBSTEP[integrator])
+COLUMNS = {name: (name, "per_impulse") for name in DEFAULT_SUBSTEP}
+COLUMNS["v4: trbdf2_balanced/located"] = ("trbdf2_balanced", "located")  # LocoTraction-v4's step
+
+
+def measure(integrator: str, events: str = "per_impulse") -> dict[str, float]:
+    """ns per substep of each part for ``integrator`` at its default substep with friction-event mode ``events``."""
+    p = replace(ModelParams.preset("realistic"), integrator=integrator, friction_events=events,
+                substep=integrator_row(integrator).default_for(events))
     sc_ = thesis_low_speed(p)
     phys = LocoPhysics(1, p)
     phys.reset_copy(0, sc_.initial_speed, sc_.notch, sc_.friction)
@@ -139,6 +144,7 @@ def measure(integrator: str) -> dict[str, float]:
     out_ns["whole substep (a control period / substeps, with the Python call)"] = _best_ns(period, steps,
                                                                                             per=phys.n_sub)
     out_ns["_substeps"] = float(phys.n_sub)
+    out_ns["_substep_ms"] = p.substep * 1e3
     return out_ns
 
 
@@ -153,8 +159,8 @@ FLOORS = {  # ns per substep, the arithmetic each part cannot avoid (module docs
 
 
 def markdown() -> str:
-    cols = {integ: measure(integ) for integ in DEFAULT_SUBSTEP}
-    lines = ["| part | " + " | ".join(f"{i} ({DEFAULT_SUBSTEP[i] * 1e3:g} ms, {cols[i]['_substeps']:.0f} substeps) ns"
+    cols = {label: measure(*args) for label, args in COLUMNS.items()}
+    lines = ["| part | " + " | ".join(f"{i} ({cols[i]['_substep_ms']:g} ms, {cols[i]['_substeps']:.0f} substeps) ns"
                                       for i in cols) + " | floor estimate |",
              "|---|" + "---|" * len(cols) + "---|"]
     for part in cols["implicit_euler"]:

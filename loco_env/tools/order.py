@@ -189,12 +189,14 @@ def measure(integrators, substeps, cases=CASES, locos=LOCOMOTIVES, friction_case
     return rows
 
 
-def largest_within_bound(rows: list[dict], integrator: str) -> float | None:
-    """The largest substep (ms) whose every case keeps every error ≤ ``BOUND`` (and so do all smaller ones)."""
-    sub = sorted({r["substep_ms"] for r in rows if r["integrator"] == integrator})
+def largest_within_bound(rows: list[dict], integrator: str, version: str | None = None) -> float | None:
+    """The largest substep (ms) whose every case (of ``version``; None: all) keeps every error ≤ ``BOUND``
+    (and so do all smaller ones)."""
+    rows = [r for r in rows if r["integrator"] == integrator and version in (None, r["version"])]
+    sub = sorted({r["substep_ms"] for r in rows})
     best = None
     for h in sub:
-        if all(r["max"] <= BOUND for r in rows if r["integrator"] == integrator and r["substep_ms"] == h):
+        if all(r["max"] <= BOUND for r in rows if r["substep_ms"] == h):
             best = h
         else:
             break
@@ -237,9 +239,15 @@ def markdown(rows: list[dict]) -> str:
                              f"max {max(fine.values()):.2f}.")
         smooth = finest_orders(rows, integ, "order", smooth_only=True)
         if smooth:
+            by_version = {v: min(o for c, o in smooth.items() if c.split()[0] == v)
+                          for v in dict.fromkeys(c.split()[0] for c in smooth)}
             lines.append(f"{integ}: sup-norm order at the finest halving where the friction is smooth in time: min "
-                         f"{min(smooth.values()):.2f} ({min(smooth, key=smooth.get)}).")
-        lines.append(f"{integ}: largest substep with every error ≤ {BOUND:.0%}: {_ms(largest_within_bound(rows, integ))} ms.")
+                         f"{min(smooth.values()):.2f} ({min(smooth, key=smooth.get)}); per version: "
+                         + ", ".join(f"{v} {o:.2f}" for v, o in by_version.items()) + ".")
+        per_version = ", ".join(f"{v} {_ms(largest_within_bound(rows, integ, v))} ms"
+                                for v in dict.fromkeys(r["version"] for r in rows))
+        lines.append(f"{integ}: largest substep with every error ≤ {BOUND:.0%}: {_ms(largest_within_bound(rows, integ))} ms "
+                     f"over all cases; per version: {per_version}.")
     return "\n".join(lines) + "\n"
 
 
@@ -258,8 +266,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
                    friction_cases=FRICTION_CASES if args.cases != "uniform" else ())
     text = markdown(rows)
     if args.output:
+        import json
         args.output.parent.mkdir(parents=True, exist_ok=True)
         args.output.write_text(text)
+        args.output.with_suffix(".json").write_text(json.dumps(rows, indent=0) + "\n")  # the rows, for re-summaries
     print(text)
     return rows
 
