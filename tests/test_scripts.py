@@ -27,21 +27,35 @@ def test_accessors_units():
 def test_validation_quick_writes_every_case(tmp_path):
     from tools import validation
     runs = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
-    assert list(runs) == ["LocoTraction-v1", "LocoTraction-v0"]  # every claim under both versions
+    # every claim under both versions, and the Paper F cases on Paper F's own Table 3 (issue 42)
+    assert list(runs) == ["LocoTraction-v1", "LocoTraction-v0", "paper_f"]
     text = (tmp_path / "validation.md").read_text()
     assert "| LocoTraction-v1: ours | LocoTraction-v1: agrees, class | LocoTraction-v0: ours |" in text
+    assert "| tolerance (why) |" in text and "| paper_f: ours | paper_f: agrees, class |" in text
     for version, cases in runs.items():
-        assert [c.title.split(".")[0] for c in cases] == [str(i) for i in range(1, 13)]
+        numbers = [str(i) for i in range(1, 13)] if version != "paper_f" else ["4", "9", "12"]
+        assert [c.title.split(".")[0] for c in cases] == numbers
         assert all(c.claims for c in cases)
         assert f"**{version}**" in text and validation.counts(cases) in text
         for c in (c for case in cases for c in case.claims):
             assert c.kind in validation.KINDS and (c.kind != validation.REPRODUCED or c.agrees)
             assert c.kind == validation.REPRODUCED or c.why, c.claim  # every other class has its reason
-        for fig in ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png",
-                    "oil_transients.png", "drives.png", "response.png"):
+            assert c.kind != validation.REPRODUCED or (c.tolerance and "line" in c.thesis), c.claim
+        figs = ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png",
+                "oil_transients.png", "drives.png", "response.png") if version != "paper_f" else ("response.png",)
+        for fig in figs:
             sub = "" if version == "LocoTraction-v1" else version
             assert (tmp_path / "validation" / sub / fig).is_file(), (version, fig)
     assert "](validation/LocoTraction-v0/" in text  # the v0 sections point at the v0 figures
+    # Paper F's Table 3 is Table 1: the paper_f run is v0's, claim for claim
+    v0 = {c.claim: (c.ours, c.agrees) for case in runs["LocoTraction-v0"] if case.title[:2] in ("4.", "9.", "12")
+          for c in case.claims}
+    assert {c.claim: (c.ours, c.agrees) for case in runs["paper_f"] for c in case.claims if c.claim in v0} == \
+        {k: v for k, v in v0.items() if any(k == c.claim for case in runs["paper_f"] for c in case.claims)}
+    # on v1, whose set is not Paper F's, Paper F's mechanical results are another model's, never reproductions
+    v1_f = [c for case in runs["LocoTraction-v1"] if case.title[:2] in ("9.", "12") for c in case.claims
+            if "Paper F" in c.thesis]
+    assert v1_f and all(c.kind == validation.OTHER_MODEL for c in v1_f)
 
 
 def test_validation_agreement_is_computed_not_asserted(tmp_path):
@@ -49,15 +63,24 @@ def test_validation_agreement_is_computed_not_asserted(tmp_path):
     from tools import validation
     case = validation.case_polach(tmp_path, quick=True)
     assert case.claims[0].agrees  # our curves: the peak moves to lower creep with speed
-    ok, bad = validation.Claim("x", "y", "z", True), validation.Claim("x", "y", "z", False, "because")
+    ok = validation.Claim("x", "y (line 1)", "z", True, tolerance="±15 %: why")
+    bad = validation.Claim("x", "y", "z", False, "because")
     assert bad.kind == validation.DISAGREES
     assert "| z | yes, reproduced |" in validation.report({"v": [validation.Case("1. t", [ok], "")]}, "h")
     assert "| z | **no**, disagrees (unexplained) |" in validation.report({"v": [validation.Case("1. t", [bad], "")]}, "h")
     # a claim that holds by construction, or is derived from another row, is not one that could have failed
     taut = validation.Claim("x2", "y", "z", True, "input = output", validation.BY_CONSTRUCTION)
     derived = validation.Claim("x3", "y", "z", False, "from x", validation.DERIVED)
-    assert "1 of 1 claims that could have failed are reproduced" in validation.report(
-        {"v": [validation.Case("1. t", [ok, taut, derived], "")]}, "h")
+    other = validation.Claim("x4", "y", "z", True, "another model's figure", validation.OTHER_MODEL)
+    unprinted = validation.Claim("x5", "y", "z", True, "rests on a schedule of ours", validation.NOT_PRINTED)
+    text = validation.report({"v": [validation.Case("1. t", [ok, taut, derived, other, unprinted], "")]}, "h")
+    assert "1 of 2 claims that could have failed are reproduced; 2 of the 2 did not fail (1 of those" in text
+    assert "3 could not fail (1 hold by construction, 1 are derived from another row, 1 compare" in text
+    assert "| ±15 %: why |" in text  # the tolerance is printed in its row
+    with pytest.raises(ValueError, match="without its tolerance or the printed value's seed line"):
+        validation.Claim("x", "y (line 1)", "z", True)  # a reproduction names its tolerance
+    with pytest.raises(ValueError, match="without its tolerance or the printed value's seed line"):
+        validation.Claim("x", "y", "z", True, tolerance="±15 %")  # and the printed value's line
     with pytest.raises(ValueError, match="marked reproduced but does not agree"):
         validation.Claim("x", "y", "z", False, kind=validation.REPRODUCED)
     with pytest.raises(ValueError, match="without a reason"):
@@ -102,3 +125,15 @@ def test_response_peak_is_a_local_maximum_not_a_band_edge():
     assert _peak(t, y, 2.0, 30.0) == pytest.approx(3.4, abs=0.06)
     assert _peak(t, y, 0.5, 5.0) == pytest.approx(1.5, abs=0.06)
     assert np.isnan(_peak(t, 10 * np.sin(2 * np.pi * 1.5 * t), 2.0, 30.0))  # only a tail: no peak in the band
+
+
+def test_paper_f_set_is_table_1_and_judges_paper_f_claims():
+    """Paper F's Table 3 prints Table 1's values (seed lines 2612-2640): the `paper_f` set is `table1` field for field,
+    so Paper F's results are a test of v0 and of `paper_f`, and another model's result on v1 (issue 42)."""
+    from loco_env.params import LocomotiveParams
+    from tools.validation.common import is_paper_f_model, under
+    assert LocomotiveParams.preset("paper_f") == LocomotiveParams.preset("table1")
+    for env_id, ps, judged in (("LocoTraction-v0", None, True), ("LocoTraction-v0", "paper_f", True),
+                               ("LocoTraction-v1", None, False)):
+        with under(env_id, ps):
+            assert is_paper_f_model() is judged

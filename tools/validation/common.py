@@ -40,6 +40,16 @@ def parameter_set_name() -> str:
     """The locomotive parameter set of the active version ('table1' when it names none)."""
     return _ACTIVE[-1].get("parameter_set") or "table1"
 
+
+PAPER_F_SET = "paper_f"
+"""Paper F's Table 3 (seed lines 2612–2640) as a parameter set (``loco_env.parameter_sets``)."""
+
+
+def is_paper_f_model() -> bool:
+    """Whether the active set's locomotive is Paper F's Table 3 field for field (`table1` is: Table 3 prints Table 1's
+    values), so that Paper F's results are a test of it rather than another model's result."""
+    return LocomotiveParams.preset(parameter_set_name()) == LocomotiveParams.preset(PAPER_F_SET)
+
 KMH = 1 / 3.6
 
 
@@ -52,18 +62,23 @@ WHEEL_LOAD = LocomotiveParams().weight / 12  # static wheel load, N (the same in
 QUICK_SECONDS = 4.0  # --quick: every controller case runs 4 s (the first friction change and a little after)
 
 
-# What a claim's verdict means (issues 12, 28): only "reproduced" counts as agreement that could have failed.
-REPRODUCED, BY_CONSTRUCTION, DERIVED, MODEL_DEFECT, THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES = (
+# What a claim's verdict means (issues 12, 28, 42): only "reproduced" counts as agreement that could have failed.
+REPRODUCED, BY_CONSTRUCTION, DERIVED, MODEL_DEFECT, THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES, OTHER_MODEL = (
     "reproduced", "holds by construction", "derived (not a separate reproduction)", "model defect",
-    "thesis inconsistency", "data not printed", "disagrees (unexplained)")
-KINDS = (REPRODUCED, BY_CONSTRUCTION, DERIVED, MODEL_DEFECT, THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES)
+    "thesis inconsistency", "data not printed", "disagrees (unexplained)", "another model's result")
+KINDS = (REPRODUCED, BY_CONSTRUCTION, DERIVED, MODEL_DEFECT, THESIS_INCONSISTENCY, NOT_PRINTED, DISAGREES, OTHER_MODEL)
+NOT_A_TEST = (BY_CONSTRUCTION, DERIVED, OTHER_MODEL)
+"""Classes of claims that could not have failed as a test of the set in use: the claim holds by construction, follows
+from another row, or compares the set with a result the thesis computed on a different model (issue 42)."""
 
 
 @dataclass
 class Claim:
     """One thesis claim; ``kind`` classifies it: a claim that agrees is ``reproduced`` unless it holds
     by construction; one that does not agree is a model defect, a thesis inconsistency or a case whose
-    data the thesis does not print — each with its reason (line, equation or table) in ``why``."""
+    data the thesis does not print — each with its reason (line, equation or table) in ``why``.  A
+    reproduced claim names the printed value with its seed line in ``thesis`` and its ``tolerance`` with
+    why that tolerance (issue 42)."""
 
     claim: str
     thesis: str
@@ -71,6 +86,7 @@ class Claim:
     agrees: bool
     why: str = ""
     kind: str = ""
+    tolerance: str = ""
 
     def __post_init__(self) -> None:
         self.agrees = bool(self.agrees)
@@ -80,8 +96,15 @@ class Claim:
             raise ValueError(f"claim {self.claim!r}: unknown class {self.kind!r}; one of {KINDS}")
         if self.kind == REPRODUCED and not self.agrees:
             raise ValueError(f"claim {self.claim!r} is marked reproduced but does not agree")
+        if self.kind == REPRODUCED and not (self.tolerance and "line" in self.thesis):
+            raise ValueError(f"claim {self.claim!r} is reproduced without its tolerance or the printed value's seed line")
         if self.kind != REPRODUCED and not self.why:
             raise ValueError(f"claim {self.claim!r} is classed {self.kind!r} without a reason")
+
+
+# Tolerances shared by several claims, each with why it is that wide (issue 42)
+TOL_FREQUENCY = ("±15 % relative: the thesis prints its frequencies to two digits (3.3, 3.7 Hz) or reads them off a "
+                 "3-s time history, whose spectral peak moves by a bin of 0.33 Hz, ≈ 10 % of 3.4 Hz")
 
 
 @dataclass

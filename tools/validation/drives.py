@@ -8,14 +8,15 @@ import numpy as np
 from baselines import make
 from loco_env.tools.drive_report import ripple, step_metrics
 from loco_env.track import FrictionMap
-from .common import (KMH, NOT_PRINTED, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A, Case, Claim, _fig, _mode_of,
-                     _oscillation, _save, controlled, model_params, parameter_set_name)
+from .common import (DISAGREES, KMH, NOT_PRINTED, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A, TOL_FREQUENCY, Case, Claim,
+                     _fig, _mode_of, _oscillation, _save, controlled, model_params, parameter_set_name)
 from .oscillations import PAPER_F_CASE, PAPER_F_SWITCH_S
 
 PAPER_F = {"rise_s": {"envelope": 0.02, "induction": 0.13}, "delay_s": 0.3, "force_var": 0.006, "force_hz": 3.7,
            "settle_s": 30.0}
 
 
+TOL_TIME = "±15 % relative: the project's tolerance for times, read off a figure's time axis"
 SETTLE_BAND = 0.002  # creep: "settled" once every axle stays within 0.2 points of its final value
 LONG_RUN_S = 50.0  # Paper F: settled after ≈ 30 s; the run must be well longer for the measure to mean anything
 
@@ -23,8 +24,10 @@ LONG_RUN_S = 50.0  # Paper F: settled after ≈ 30 s; the run must be well longe
 DRIVE_DIFFERENCE = ("Paper F prints neither the motor parameters (it cites [17]) nor the DTC tuning; ours tracks its "
                     "torque reference within 1–6 ms (docs/drives.md), so the creep after the change is set by the "
                     "mechanics and the controller, as with the envelope drive (figure)")
-PAPER_F_MODEL = ("Paper F's model differs from Table 1 (line 2708: \"the specification of this model is slightly "
-                 "different\") and its parameters are not printed (its bogie vertical mode: 3.72 Hz)")
+PAPER_F_MODEL = ("Paper F's mechanical parameters are printed — its Table 3 (lines 2612–2640) is Table 1 field for field, "
+                 "the `paper_f` set = `table1` — but its motor parameters (it cites [17], line 2588), its PI gains and "
+                 "filter (lines 2594–2596) are not, and its “3.72 Hz bogie vertical” (line 2708) is no mode of its own "
+                 "parameters (case 9)")
 
 
 def _after_change(h: dict, axle: int = 0) -> tuple[np.ndarray, float]:
@@ -71,19 +74,23 @@ def _paper_f_transient(quick: bool) -> tuple[dict[str, dict], list[Claim]]:
     for k in ("induction", "induction_dtc"):
         ok = abs(rise[k] - PAPER_F["rise_s"]["induction"]) / PAPER_F["rise_s"]["induction"] <= 0.15
         claims.append(Claim(f"creep rise to its peak after dry → wet, detailed drive ({k}), bogie PI",
-                            "≈ 0.13 s, against 0.02 s with the simplified drive (Paper F §2.2, Fig. 9)",
+                            "≈ 0.13 s, against 0.02 s with the simplified drive (Paper F §2.2, Fig. 9, line 2676)",
                             f"{rise[k]:.3f} s (envelope drive {rise['envelope']:.3f} s)", ok,
-                            "" if ok else DRIVE_DIFFERENCE, "" if ok else NOT_PRINTED))
+                            "" if ok else DRIVE_DIFFERENCE, "" if ok else NOT_PRINTED, TOL_TIME))
     lag = {k: step_metrics(k, 10.0 * KMH)[0] / 1e3 for k in ("induction", "induction_dtc")}
     ok = abs(lag["induction"] - PAPER_F["delay_s"]) / PAPER_F["delay_s"] <= 0.15
     claims.append(Claim("the detailed drive delays the creep controller's effect (drive response to a torque command)",
-                        "≈ 0.3 s (Paper F §2.2)", f"10–90 % torque rise {lag['induction'] * 1e3:.1f} ms (averaged DTC), "
+                        "≈ 0.3 s (Paper F §2.2, line 2676)", f"10–90 % torque rise {lag['induction'] * 1e3:.1f} ms (averaged DTC), "
                         f"{lag['induction_dtc'] * 1e3:.1f} ms (switching), bench at 10 km/h", ok,
-                        "" if ok else DRIVE_DIFFERENCE, "" if ok else NOT_PRINTED))
+                        "" if ok else DRIVE_DIFFERENCE, "" if ok else NOT_PRINTED, TOL_TIME))
     share, std, _, _ = ripple()
-    claims.append(Claim("traction-force (torque) ripple of the AC drive lies above 1 kHz", "> 1 kHz (Paper F §2.3, Fig. 15)",
+    claims.append(Claim("traction-force (torque) ripple of the AC drive lies above 1 kHz",
+                        "“the frequency is over 1 KHz” (Paper F §2.3, Fig. 15, line 2717)",
                         f"{share * 100:.0f} % of the switching drive's torque-ripple power above 1 kHz "
-                        f"(std {std:.1f} % of the mean, bench at 20 km/h)", share > 0.5))
+                        f"(std {std:.1f} % of the mean, bench at 20 km/h)", share > 0.5,
+                        "" if share > 0.5 else "our switching drive's ripple sits below 1 kHz", "" if share > 0.5 else
+                        DISAGREES, "more than half the ripple power above 1 kHz: the printed statement is about the "
+                        "dominant frequency"))
     h = runs["induction"]
     after, t0 = _after_change(h)
     sel = after & (h["time"] > t0 + 1.0) & (h["time"] < t0 + 3.0)  # past the controller's first correction
@@ -92,10 +99,11 @@ def _paper_f_transient(quick: bool) -> tuple[dict[str, dict], list[Claim]]:
     var = amp / float(h["tractive_force"][sel, 0].mean())
     ok_var, ok_f = abs(var - PAPER_F["force_var"]) <= 0.003, abs(f_dom - PAPER_F["force_hz"]) / PAPER_F["force_hz"] <= 0.15
     claims.append(Claim("traction-force variation 1–3 s after the change, detailed drive", "≈ 0.6 % at 3.7 Hz "
-                        "(Paper F §2.3, Fig. 16)", f"{var * 100:.2f} % at {f_dom:.1f} Hz", ok_var and ok_f,
+                        "(Paper F §2.3, Fig. 16, line 2731)", f"{var * 100:.2f} % at {f_dom:.1f} Hz", ok_var and ok_f,
                         "" if ok_var and ok_f else f"ours swings by {var * 100:.2f} % at {f_dom:.1f} Hz (nearest mode of "
                         f"the {parameter_set_name()!r} set: {_mode_of(f_dom)}); {PAPER_F_MODEL}",
-                        "" if ok_var and ok_f else NOT_PRINTED))
+                        "" if ok_var and ok_f else NOT_PRINTED, "±0.3 point on the share (half the printed 0.6 %, read "
+                        f"as 0.4 kN of 60 kN) and {TOL_FREQUENCY}"))
     return runs, claims
 
 
@@ -114,7 +122,7 @@ def _paper_f_settling() -> tuple[dict[str, dict], list[Claim]]:
     dt = hl["time"][1] - hl["time"][0]
     late = after & (hl["time"] > t0 + 5.0)
     c_amp, c_f = _oscillation(hl["time"][late], hl["creep"][late, 0], dt)
-    claims = [Claim("creep settles after the dry → wet change, detailed drive", "≈ 30 s (Paper F §3)",
+    claims = [Claim("creep settles after the dry → wet change, detailed drive", "≈ 30 s (Paper F §2.2, line 2697)",
                     f"{said['induction']} (envelope {said['envelope']}; band ±{SETTLE_BAND * 100:.1f} "
                     f"points, {LONG_RUN_S:.0f}-s run)", ok,
                     "" if ok else f"5 s after the change and later, axle-1 creep still swings by ±{c_amp * 100:.2f} "
@@ -122,15 +130,17 @@ def _paper_f_settling() -> tuple[dict[str, dict], list[Claim]]:
                     "Paper F's long run accelerates from its own initial state towards top speed "
                     "(“after 45 s the locomotive reached its maximum velocity”) on its own model; neither the initial "
                     f"speed nor the train load of that run is printed (ours: case 9's run); {PAPER_F_MODEL}",
-                    "" if ok else NOT_PRINTED)]
+                    "" if ok else NOT_PRINTED, TOL_TIME)]
     sel = after & (hl["time"] > t0 + 5.0) & (hl["time"] < t0 + 25.0)
     amp_l, f_l = _oscillation(hl["time"][sel], hl["tractive_force"][sel, 0], dt)
     var_l = amp_l / float(hl["tractive_force"][sel, 0].mean())
     ok = abs(var_l - 0.05) <= 0.02
     claims.append(Claim("later traction-force variation (5–25 s after the change), detailed drive",
-                        "up to ≈ 5 %, from the creep variations (Paper F §3)", f"{var_l * 100:.1f} % at {f_l:.1f} Hz", ok,
+                        "up to ≈ 5 %, from the creep variations (Paper F §2.3, line 2731)", f"{var_l * 100:.1f} % at "
+                        f"{f_l:.1f} Hz", ok,
                         "" if ok else f"the bogie PI keeps the force swinging at {f_l:.1f} Hz (nearest mode: "
-                        f"{_mode_of(f_l)}); {PAPER_F_MODEL}", "" if ok else NOT_PRINTED))
+                        f"{_mode_of(f_l)}); {PAPER_F_MODEL}", "" if ok else NOT_PRINTED,
+                        "±2 points: “a maximum variation ... of 3 kN or 5%” of a force read off a figure (line 2731)"))
     return long, claims
 
 
@@ -179,9 +189,12 @@ def _fig39b_dc_notches(quick: bool) -> Claim:
         oil = np.array([c == "oil" for c in hn["condition"][:, 0]])
         peaks[n] = float(hn["creep"][oil, 0].max()) if oil.any() else float("nan")
     order = [peaks[n] for n in notches]
+    ok = all(b >= a - 1e-4 for a, b in zip(order, order[1:]))
     return Claim("DC drive: higher notches give higher peak creep after dry → oil (full model, PI at 7 %)",
-                 "§4.1.3, Fig. 39b", ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches),
-                 all(b >= a - 1e-4 for a, b in zip(order, order[1:])))
+                 "the same order as Fig. 39a on the DC drive (§4.1.3, Fig. 39b, lines 833–835)",
+                 ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches), ok,
+                 "" if ok else "a higher notch gives a lower peak creep in ours", "" if ok else DISAGREES,
+                 "the stated order: non-decreasing with the notch (0.01-point slack)")
 
 
 def _drives_figure(out: Path, runs: dict[str, dict], long: dict[str, dict]) -> None:

@@ -6,9 +6,8 @@ from pathlib import Path
 import numpy as np
 
 from loco_env.track import FrictionMap
-from .common import (KMH, NOT_PRINTED, OIL_CREEP_LIMIT, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A,
-                     Case, Claim, _fig, _oscillation, _save, controlled, gt46mac_params,
-                     parameter_set_name)
+from .common import (DISAGREES, KMH, NOT_PRINTED, OIL_CREEP_LIMIT, OIL_PI_THRESHOLD, OIL_SWITCH_KMH, PAPER_A, Case,
+                     Claim, _fig, _oscillation, _save, controlled, gt46mac_params, parameter_set_name)
 
 
 def _single_axle_pi(threshold: float, dt: float):
@@ -38,11 +37,18 @@ def case_oil_transients(out: Path, quick: bool) -> Case:
     worst = max(peaks.values())
     order = [peaks[n] for n in notches]
     monotone = all(b >= a - 1e-4 for a, b in zip(order, order[1:]))
+    below = worst < OIL_CREEP_LIMIT
     claims = [Claim("dry → oil at 20 km/h, PI at 7 %, every notch: creep stays below 10 % (1/6 model)",
-                    "< 10 % for all notches, no full sliding (§4.1.3, Fig. 39a)",
-                    f"peak creep {worst * 100:.1f} % (notches {notches[0]}–{notches[-1]})", worst < OIL_CREEP_LIMIT),
-              Claim("higher notches give higher peak creep after the oil change (1/6 model)", "§4.1.3, Fig. 39a",
-                    ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches), monotone)]
+                    "< 10 % for all notches, no full sliding (§4.1.3, Fig. 39a, line 833)",
+                    f"peak creep {worst * 100:.1f} % (notches {notches[0]}–{notches[-1]})", below,
+                    "" if below else "the 1/6 model's creep overshoots past the limit after the oil change",
+                    "" if below else DISAGREES, "the stated side of the printed limit: the PI acts only from 7 %, so "
+                    "the claim tests that it holds the overshoot within 3 points of its threshold"),
+              Claim("higher notches give higher peak creep after the oil change (1/6 model)",
+                    "“under higher notches, the peak creeps are higher” (§4.1.3, Fig. 39a, line 833)",
+                    ", ".join(f"n{n}: {peaks[n] * 100:.1f} %" for n in notches), monotone,
+                    "" if monotone else "a higher notch gives a lower peak creep in ours", "" if monotone else DISAGREES,
+                    "the stated order: non-decreasing with the notch (0.01-point slack)")]
     # Paper A: full model, one PI per bogie at 6 %, notch 8 from 10 km/h, dry → oil on all axles
     sec = 3.0 if quick else 6.0
     amap = FrictionMap.from_list([(PAPER_A["switch_s"], "oil")], before="dry_tian", trigger="time")

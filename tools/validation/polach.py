@@ -10,6 +10,12 @@ from loco_env.physics.contact import adhesion_coefficient
 from .common import BY_CONSTRUCTION, KMH, NOT_PRINTED, WHEEL_LOAD, Case, Claim, model_params
 
 
+LOSS_TOLERANCE = 0.015
+LOSS_TOLERANCE_WHY = ("±1.5 points: the printed loss is a whole percent (“approximately 7% and 5%”, ±0.5) at a speed "
+                      "printed as “≈ 50 km/h” (line 2088); near 50 km/h our loss moves by 0.24 points per km/h, so "
+                      "±4 km/h is ±1 point (issue 42: ±3 points passed 7.2 % against 5 %)")
+
+
 def case_polach(out: Path, quick: bool) -> Case:
     import matplotlib
     matplotlib.use("Agg")
@@ -42,19 +48,21 @@ def case_polach(out: Path, quick: bool) -> Case:
         return 1 - float(adhesion_coefficient(s_ref, kmh * KMH, q, c, p.contact)) / best
 
     for (c, v), d in deg.items():
-        ok = abs(d - thesis_deg[c, v]) <= 0.03
+        ok = abs(d - thesis_deg[c, v]) <= LOSS_TOLERANCE
         why = ""
         if not ok:  # at which speed does the Polach law with the printed parameters lose the thesis' share?
-            grid = np.arange(50.0, 130.5, 2.5)
+            grid = np.arange(20.0, 130.5, 2.5)
             losses = np.array([loss_at(c, k) for k in grid])
             k_match = float(np.interp(thesis_deg[c, v], losses, grid)) if losses[-1] > thesis_deg[c, v] else None
             why = (f"the Polach law with the printed {c} parameters (Polach 2005 set) loses "
                    f"{thesis_deg[c, v] * 100:.0f} % near {k_match:.0f} km/h" if k_match is not None else
                    "the printed parameters never lose that much") + \
-                  ("; Paper D never states the speed of its 'high speed' figure (data not printed)")
+                  ("; Paper D never states the speed of its 'high speed' figure (data not printed)" if v > 100 else
+                   "; Paper D gives its medium speed only as ≈ 50 km/h (line 2088) and does not print the constant "
+                   "reference creep it holds (ours: each condition's 10-km/h peak)")
         claims.append(Claim(f"constant creep reference (10 km/h peak) loses adhesion at {v:.0f} km/h, {c}",
-                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2)", f"{d * 100:.1f} %", ok, why,
-                            "" if ok else NOT_PRINTED))
+                            f"≈ {thesis_deg[c, v] * 100:.0f} % (Paper D §2.2, line 2055)", f"{d * 100:.1f} %", ok, why,
+                            "" if ok else NOT_PRINTED, LOSS_TOLERANCE_WHY))
     rows = ["| condition | " + " | ".join(f"peak at {v:.0f} km/h (creep %, μ)" for v in speeds) + " |",
             "|---|---|---|---|"]
     for c in conds:

@@ -7,7 +7,7 @@ import numpy as np
 
 from loco_env.physics.contact import kalker_c11
 from loco_env.physics.multibody import quasi_static_axle_loads
-from .common import (BY_CONSTRUCTION, DISAGREES, NOT_PRINTED, QUICK_SECONDS, Case, Claim,
+from .common import (BY_CONSTRUCTION, DERIVED, DISAGREES, NOT_PRINTED, QUICK_SECONDS, Case, Claim,
                      _history_plot, _mean, _rel, controlled, model_params, window)
 
 PAPER_C_PATCH = 6e-3  # Paper C: contact patch a = b = 6 mm (c11 ≈ 4.30)
@@ -38,21 +38,23 @@ def case_smc(out: Path, quick: bool) -> Case:
         idle = bool(np.array_equal(smc["axle_torque"], pi["axle_torque"]))  # neither controller ever acts
         same = ("neither controller acts (identical torques): the claim cannot fail", BY_CONSTRUCTION) if idle else ("", "")
         if sc == "thesis_low_speed":
+            ok_low = bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.02)
             claims.append(Claim("fuzzy SMC runs a higher creep than PI at low speed, ~same force",
-                                "creep ≈ 4.5 % vs 4 %, force within ≈ 1 % (Fig. 46/47, Paper C)",
+                                "creep ≈ 4.5 % vs 4 %, force within ≈ 1 % (Fig. 46/47, line 945; Paper C)",
                                 f"wet: creep {s_smc * 100:.2f} % vs {s_pi * 100:.2f} %, force {_rel(f_smc, f_pi) * 100:+.1f} %",
-                                bool(s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03),
-                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else
+                                ok_low, "" if ok_low else
                                 "Table 4's membership ranges and the SMC gains γ, D_c, K_s are not printed (ours: "
                                 "interpretation 27); our reference generator settles elsewhere",
-                                "" if s_smc > s_pi and abs(_rel(f_smc, f_pi)) <= 0.03 else NOT_PRINTED))
+                                "" if ok_low else NOT_PRINTED, "the stated side for the creep (SMC above PI); force within "
+                                "±2 %: the printed “about 1%” (line 945) is a whole percent read off Fig. 36b"))
         else:
             claims.append(Claim("fuzzy SMC and PI give the same force and creep at high speed",
-                                "almost the same (Fig. 50/51)", f"force {_rel(f_smc, f_pi) * 100:+.2f} %, creep "
+                                "almost the same (Fig. 50/51, line 968)", f"force {_rel(f_smc, f_pi) * 100:+.2f} %, creep "
                                 f"{s_smc * 100:.2f} % vs {s_pi * 100:.2f} %", abs(_rel(f_smc, f_pi)) < 0.01,
                                 *(same if idle or abs(_rel(f_smc, f_pi)) < 0.01 else (
                                     "fuzzy_smc acts where the envelope binds (its reference generator and gains are "
-                                    "ours: Table 4's ranges, γ, D_c, K_s are not printed, interpretation 27)", NOT_PRINTED))))
+                                    "ours: Table 4's ranges, γ, D_c, K_s are not printed, interpretation 27)", NOT_PRINTED)),
+                                "force within ±1 %: “almost the same”, the drive's envelope binding both (line 968)"))
         ok_load = load < 0.02 * 219e3
         miss = ((f"our two controllers' mean forces differ by {f_all * 100:+.1f} % (thesis: about the same), and the model's "
                  f"weight transfer turns that into up to {implied / 1e3:.1f} kN of quasi-static load difference "
@@ -60,10 +62,19 @@ def case_smc(out: Path, quick: bool) -> Case:
                  "are not printed, interpretation 27)", NOT_PRINTED) if abs(f_all) > 0.01 else
                 (f"mean forces agree within {abs(f_all) * 100:.1f} % yet the time-mean loads differ by {load / 1e3:.1f} kN "
                  f"(quasi-static transfer from the force difference: {implied / 1e3:.1f} kN)", DISAGREES))
-        claims.append(Claim(f"bogie pitch and axle loads similar with both controllers, {label}",
-                            "similar (Fig. 48/49, 52/53)", f"max pitch difference {pitch * 1e3:.2f} mrad, time-mean "
-                            f"axle-load difference up to {load / 1e3:.2f} kN", bool(ok_load),
-                            *(same if idle or ok_load else miss)))
+        if idle:
+            verdict = same
+        elif sc != "thesis_low_speed" and abs(f_all) <= 0.01:  # the thesis' own argument, lines 952, 961
+            verdict = (f"follows from the force row: with mean forces within {abs(f_all) * 100:.2f} % the weight "
+                       f"transfer differs by at most {implied / 1e3:.2f} kN (the thesis draws the same inference, lines "
+                       "952, 961)", DERIVED)
+        else:
+            verdict = ("", "") if ok_load else miss
+        claims.append(Claim(f"time-mean axle loads similar with both controllers, {label}",
+                            "similar, “mostly overlapped” (Fig. 49, line 961; Fig. 53)", f"time-mean axle-load difference "
+                            f"up to {load / 1e3:.2f} kN (max bogie-pitch difference {pitch * 1e3:.2f} mrad, not judged)",
+                            bool(ok_load), *verdict, "< 2 % of the ≈ 219 kN static axle load (4.4 kN): “similar” gives "
+                            "no size, and the time mean leaves out the out-of-phase ringing the two runs differ by"))
         name = f"smc_vs_pi_{sc}.png"
         _history_plot(out / name, hist, f"{sc}, 1 ms, exact sensors", pitch=True)
         text += f"![{sc}](validation/{name})\n\n"

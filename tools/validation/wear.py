@@ -7,11 +7,48 @@ import numpy as np
 
 from loco_env.params import WearParams
 from loco_env.physics.wear import grinding_interval_ratio, regrinding_cost_ratio
-from .common import (BY_CONSTRUCTION, DERIVED, NOT_PRINTED, QUICK_SECONDS, THESIS_INCONSISTENCY, Case, Claim,
-                     _history_plot, _mean, _rel, controlled, window)
+from .common import (BY_CONSTRUCTION, DERIVED, MODEL_DEFECT, NOT_PRINTED, QUICK_SECONDS, THESIS_INCONSISTENCY, Case,
+                     Claim, _history_plot, _mean, _rel, controlled, window)
 
 PD_BOUNDARY = WearParams().type3_power_density  # W/mm², the Type II/III boundary (§3.4)
 GRINDING_THESIS = {"dry": (2.36, 0.424), "fm": (2.77, 0.36)}  # Ch. VI: interval × and regrinding cost vs creep ctrl
+
+
+THESIS_LOW = {"dry": (-0.04, -0.456, 1.94, 0.18), "fm": (-0.11, -0.50, 2.2, 0.13)}
+"""§4.3.2 / Ch. VI: force change (line 1073), axle-1 creep change (line 1102), P/A ratio creep / wear ctrl (line 1111),
+mass-loss-rate ratio wear / creep ctrl (line 1120)."""
+PAPER_E_LOW = {"dry": (-0.037, 0.20), "fm": (-0.11, 0.16)}
+"""Paper E's statements of the same run: force change (line 2381), mass-loss-rate ratio (line 2426)."""
+
+
+def _low_speed_claims(cond: str, f: float, s: float, pd: float, ml: float, why: str) -> list[Claim]:
+    """The four low-speed comparisons of one rail.  Creep and P/A are linked — P/A = (Tγ/A) V ∝ F s, so the P/A
+    ratio ≈ (force ratio) / (1 + creep change) — and pass or fail together: the creep band is the one that ±15 % on
+    the P/A ratio allows (issue 42: ±10 points on the creep passed while the P/A ratio failed)."""
+    t, e = THESIS_LOW[cond], PAPER_E_LOW[cond]
+    ok_f = abs(f - t[0]) <= 0.01
+    lo_s, hi_s = (1 + t[1]) / 1.15 - 1, (1 + t[1]) / 0.85 - 1
+    linked = lo_s <= s <= hi_s and abs(pd - t[2]) / t[2] <= 0.15
+    ml_lo, ml_hi = 0.85 * min(t[3], e[1]), 1.15 * max(t[3], e[1])
+    ok_ml = ml_lo <= ml <= ml_hi
+    miss = why or ("Vuong's per-regime k0, the units of eq. 3.28's wear gain and the contact area behind the thesis' "
+                   "P/A are not printed (ours: interpretations 17, 24); our wear loop settles at a different creep")
+    link = (f"P/A ratio ≈ force ratio / (1 + creep change) = {1 / ((1 + f) * (1 + s)):.2f} for ours, "
+            f"{1 / ((1 + t[0]) * (1 + t[1])):.2f} for the thesis' numbers")
+    rows = (("force loss", f"{t[0] * 100:+.0f} % (§4.3.2, line 1073; Paper E {e[0] * 100:+.1f} %, line 2381)",
+             f"{f * 100:+.1f} %", ok_f, miss, "±1 point: the thesis and Paper E print this change as 4 and 3.7 % (dry), "
+             "11 and 11 % (FM) for the same run; 1 point is 3× that spread"),
+            ("axle-1 creep", f"{t[1] * 100:+.1f} % (§4.3.2, line 1102)", f"{s * 100:+.1f} %", linked,
+             f"{miss}; linked with the P/A row: {link}", f"{lo_s * 100:+.1f} % to {hi_s * 100:+.1f} %: the band that ±15 % on the linked P/A "
+             "ratio allows (P/A ∝ F s), so that the two pass or fail together"),
+            ("axle-1 P/A ratio (creep / wear ctrl)", f"× {t[2]} (§4.3.2, line 1111)", f"× {pd:.2f}", linked,
+             f"{miss}; linked with the creep row: {link}", "±15 % relative, the project's tolerance for ratios; linked with the creep row"),
+            ("axle-1 mass-loss rate ratio (wear / creep ctrl)", f"{t[3] * 100:.0f} % (Ch. VI, line 1120; Paper E "
+             f"{e[1] * 100:.0f} %, line 2426)", f"{ml * 100:.0f} %", ok_ml, miss,
+             f"{ml_lo * 100:.1f}–{ml_hi * 100:.1f} %: ±15 % relative (ratios) about the thesis' and Paper E's two "
+             "statements of this ratio"))
+    return [Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, ok, "" if ok else why_,
+                  "" if ok else NOT_PRINTED, tol) for what, th, ours, ok, why_, tol in rows]
 
 
 def case_wear(out: Path, quick: bool) -> Case:
@@ -20,7 +57,7 @@ def case_wear(out: Path, quick: bool) -> Case:
     text = ""
     low = controlled({"pi_creep": "pi_creep", "wear_pi": "wear_pi"}, "thesis_wear_low_speed", sec)
     pi, wr = low["pi_creep"], low["wear_pi"]
-    thesis = {"dry": (-0.04, -0.456, 1.94, 0.18), "fm": (-0.11, -0.50, 2.2, 0.13)}
+    thesis = THESIS_LOW
     rows = ["| rail | total force | axle-1 creep | axle-1 P/A, creep / wear ctrl | axle-1 mass-loss rate, wear / creep |",
             "|---|---|---|---|---|"]
     for cond in ("dry", "fm"):
@@ -38,18 +75,7 @@ def case_wear(out: Path, quick: bool) -> Case:
         why = ("" if pd_pi > PD_BOUNDARY else f"with pi_creep at 4 % creep the axle-1 P/A on {cond} rail is only "
                f"{pd_pi:.0f} W/mm² < {PD_BOUNDARY:g}, so the wear loop hardly acts; the thesis' P/A under FM must be larger "
                "(its contact area and P/A scaling are not printed)")
-        checks = (("force loss", f"{t[0] * 100:+.0f} % (§4.3.2)", f"{f * 100:+.1f} %", abs(f - t[0]) <= 0.03),
-                  ("axle-1 creep", f"{t[1] * 100:+.1f} % (§4.3.2)", f"{s * 100:+.1f} %", abs(s - t[1]) <= 0.10),
-                  ("axle-1 P/A ratio (creep / wear ctrl)", f"× {t[2]} (§4.3.2)", f"× {pd:.2f}",
-                   abs(pd - t[2]) / t[2] <= 0.15),
-                  ("axle-1 mass-loss rate ratio (wear / creep ctrl)", f"{t[3] * 100:.0f} % (Ch. VI)",
-                   f"{ml * 100:.0f} %", abs(ml - t[3]) <= 0.10))
-        for what, th, ours, ok in checks:
-            claims.append(Claim(f"wear_pi vs pi_creep, {cond} rail, low speed: {what}", th, ours, bool(ok),
-                                "" if ok else (why or "Vuong's per-regime k0, the units of eq. 3.28's wear gain and "
-                                               "the contact area behind the thesis' P/A are not printed (ours: "
-                                               "interpretations 17, 24); our wear loop settles at a different creep"),
-                                "" if ok else NOT_PRINTED))
+        claims += _low_speed_claims(cond, f, s, pd, ml, why)
         # Ch. VI regrinding model on our mass-loss ratio: interval (creep / wear)^e, cost its inverse
         gi, gc = float(grinding_interval_ratio(ml, 1.0)), float(regrinding_cost_ratio(ml, 1.0))
         t_gi, t_gc = GRINDING_THESIS[cond]
@@ -78,9 +104,11 @@ def case_wear(out: Path, quick: bool) -> Case:
     d = float(np.max(np.abs(high["wear_pi"]["total_tractive_force"] - high["pi_creep"]["total_tractive_force"]))
               / np.mean(high["pi_creep"]["total_tractive_force"]))
     idle = bool(np.array_equal(high["wear_pi"]["axle_torque"], high["pi_creep"]["axle_torque"]))
-    claims.append(Claim("high speed: wear_pi and pi_creep respond identically", "very similar (Fig. 64–69)",
+    claims.append(Claim("high speed: wear_pi and pi_creep respond identically", "very similar (Fig. 64–69, line 1131)",
                         f"max force difference {d * 100:.3f} % of the mean", d < 0.01,
-                        "neither controller acts (identical torques): the claim cannot fail" if idle else "",
-                        BY_CONSTRUCTION if idle else ""))
+                        "neither controller acts (identical torques): the claim cannot fail" if idle else
+                        ("" if d < 0.01 else "the wear loop acts at high speed in ours"),
+                        BY_CONSTRUCTION if idle else ("" if d < 0.01 else MODEL_DEFECT),
+                        "< 1 % of the mean force: “no difference” (line 1131) read as within the force ripple"))
     text += "![wear low speed](validation/wear_low_speed.png)\n"
     return Case("8. `wear_pi` vs `pi_creep`, dry ↔ FM (Fig. 58–69)", claims, text)
