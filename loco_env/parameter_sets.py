@@ -27,7 +27,7 @@ PARAMETER_SETS: dict[str, ParameterSet] = {s.name: s for s in (
                  "(λ = −4.9 ± 75.7i, seed line 1332): 14.1 Hz, ζ = 0.055."),
     ParameterSet("realistic", {"primary_stiffness": 4.778e6, "primary_damping": 3.737e4},
                  "Primary stiffness and damping fitted to Papers C/D's bogie-pitch eigenvalue (λ = −1.7 ± 20.8i, "
-                 "seed lines 1631, 2014): 3.31 Hz, ζ = 0.081; 40 mm static deflection. LocoTraction-v1."),
+                 "seed lines 1630, 2013): 3.31 Hz, ζ = 0.081; 40 mm static deflection. LocoTraction-v1."),
     ParameterSet("htc_truck", {"axle_spacing": 2.070, "primary_stiffness": 1.882e6, "primary_damping": 1.470e4},
                  "Published truck geometry — EMD's HT-C six-axle truck, 13 ft 7 in (4.14 m) between end axles "
                  "(SD40-2 / SD40T-2 data sheets) — with primary stiffness and damping refitted to Papers C/D's "

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from .acceleration import case_acceleration
-from loco_env.versions import FIRST, BENCHMARK_ENV_ID, VERSIONS
+from loco_env.versions import BENCHMARK_ENV_ID, FIRST, LATEST, VERSIONS
 from .common import (BY_CONSTRUCTION, DERIVED, DISAGREES, KINDS, MODEL_DEFECT, NOT_A_TEST, NOT_PRINTED,  # noqa: F401
                      OTHER_MODEL, PAPER_F_SET, REPRODUCED, THESIS_INCONSISTENCY, Case, Claim, under)
 from .drives import case_drives
@@ -125,8 +125,10 @@ def main(argv: list[str] | None = None) -> dict[str, list[Case]]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--quick", action="store_true", help="CI size: shorter runs, fewer thresholds")
-    ap.add_argument("--versions", nargs="*", default=[BENCHMARK_ENV_ID, FIRST], help=f"env versions (default {BENCHMARK_ENV_ID} {FIRST}; "
-                                                                            "the first gets the main figures)")
+    default_versions = list(dict.fromkeys([BENCHMARK_ENV_ID, LATEST, FIRST]))
+    ap.add_argument("--versions", nargs="*", default=default_versions,
+                    help=f"env versions (default {' '.join(default_versions)}: the benchmark's, the newest, the first; "
+                         "the first gets the main figures)")
     ap.add_argument("--output", default=None, help="report file (default docs/validation.md; quick: "
                                                     "runs/validation_quick/validation.md)")
     ap.add_argument("--parameter-sets", nargs="*", default=[PAPER_F_SET], help="parameter sets on which cases "
