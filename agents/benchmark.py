@@ -40,6 +40,13 @@ hold no timings): env steps (control periods × copies), wall time, env steps pe
 policy the mean ms per control period in its ``predict`` and its share of the batched ``env.step``;
 the progress bar shows the env steps per second so far.  Agents infer on one torch thread
 (``agents.INFERENCE_TORCH_THREADS``; ``--torch-threads N`` for another count).
+
+**Noise floor** (suite v1, issue 43, docs/noise.md; off by default, the default run is unchanged):
+``--noise-draws K`` reruns the same episodes K times with the physics state's last bits perturbed
+after every reset (relative ``--noise-scale``, default 1e-12; ``agents/noise.py``), writes
+``noise.csv`` (every table entry: value, spread = max − min over the K + 1 runs, robust scale) and
+``noise.md``, prints the floor per column, and rounds ``benchmark.md``'s figures to the digits above
+their spread; ``--noise-floor PATH`` rounds them to an earlier run's ``noise.csv`` instead.
 """
 from __future__ import annotations
 
@@ -257,6 +264,15 @@ def main(argv: list[str] | None = None) -> SuiteResult:
                     help="locomotive parameter set instead of the version's (params.PARAMETER_SETS)")
     ap.add_argument("--drive", default=None, choices=DRIVE_KINDS,
                     help="traction drive model of the env (default: the env's, 'envelope'; docs/model.md §8)")
+    ap.add_argument("--noise-draws", type=int, default=0,
+                    help="suite v1: rerun the episodes K times with the initial state perturbed in its last bits, "
+                         "write noise.csv and noise.md (the spread of every table entry) and round the tables to it "
+                         "(default 0: off; docs/noise.md)")
+    ap.add_argument("--noise-scale", type=float, default=None,
+                    help="relative size of the perturbation of --noise-draws (default agents.noise.DEFAULT_SCALE, 1e-12)")
+    ap.add_argument("--noise-floor", type=Path, default=None,
+                    help="suite v1: round every figure of benchmark.md to the digits above its spread in this "
+                         "noise.csv (from an earlier --noise-draws run)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
     import agents
@@ -277,6 +293,13 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = {**version_kwargs(args.env_id), **({"drive": args.drive} if args.drive else {}),
                   **({"parameter_set": args.parameter_set} if args.parameter_set else {})}
+    if suite_name != "v1" and (args.noise_draws or args.noise_floor):
+        raise ValueError("--noise-draws and --noise-floor belong to suite v1")
+    if args.noise_draws < 0 or (args.noise_scale is not None and not 0.0 <= args.noise_scale < float("inf")):
+        raise ValueError(f"--noise-draws must be >= 0 and --noise-scale finite and >= 0, got {args.noise_draws}, "
+                         f"{args.noise_scale}")
+    if args.noise_floor is not None and not args.noise_floor.is_file():
+        raise FileNotFoundError(f"--noise-floor {args.noise_floor}: no such file")
     if suite_name == "v1":
         return report_throughput(_main_v1(args, argv, names, n_baselines, env_kwargs, out), out, threads)
     pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
@@ -344,11 +367,37 @@ def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwar
               f"{shown + ' where an episode matches (headroom table: stored)' if reference else 'none (the oracle and the policies run set it)'}; {platform.machine()} "
               f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; wall time {res.wall_s:.0f} s.  "
               "Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
-    text = report(res, fams, out, header, reference, seed_groups(names[:len(names) - n_baselines]),
-                  plots=not args.no_plots, reps=args.bootstrap_reps or BOOTSTRAP_REPS, seconds=seconds)
+    groups, reps = seed_groups(names[:len(names) - n_baselines]), args.bootstrap_reps or BOOTSTRAP_REPS
+    floor = _noise_floor(args, argv, res, names, fams, env_kwargs, split, reference, groups, reps, seconds, out)
+    if floor is not None:
+        source = (os.path.relpath(args.noise_floor) if args.noise_floor.is_absolute() else str(args.noise_floor)) \
+            if args.noise_floor else "noise.csv"
+        header += (f"\n\nFigures rounded to the digits above their noise floor ({source}: {floor.draws} reruns with the "
+                   f"initial state perturbed by a relative {floor.scale:g}; docs/noise.md).")
+    text = report(res, fams, out, header, reference, groups, plots=not args.no_plots, reps=reps, seconds=seconds,
+                  floor=floor)
     print(text)
     print(f"wrote {out}/")
     return res
+
+
+def _noise_floor(args, argv, res, names, fams, env_kwargs, split, reference, groups, reps, seconds, out):
+    """Suite v1's noise floor: measured (``--noise-draws``: noise.csv, noise.md, printed floors) and/or
+    read (``--noise-floor``, which the tables are then rounded to); None when neither is asked."""
+    from . import noise
+    from .family_benchmark import noise_runs
+    floor = noise.NoiseFloor.load(args.noise_floor) if args.noise_floor else None
+    if not args.noise_draws:
+        return floor
+    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
+    runs = noise_runs(res, names, fams, args.episodes, env_kwargs, split, reference, groups, args.noise_draws, scale,
+                      reps, seconds, progress=not args.no_progress)
+    measured = noise.measure(runs, scale)
+    noise.write(out, measured, runs[0])
+    command = " ".join(["python -m agents.benchmark", *argv])
+    (out / "noise.md").write_text(noise.summary(measured, runs, command))
+    print("\n".join(noise.floor_lines(measured)))
+    return floor or measured
 
 
 if __name__ == "__main__":

@@ -37,6 +37,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "time_above_s": (f"time P/A>{PD_THRESHOLD:g} (s)", ".2f"),
     "peak_creep": ("peak creep", ".3f"),
     "slip_events": ("slips (creep>15 %)", ".1f"),
+    "slip_time_s": ("time creep>15 % (s)", ".2f"),
     "stalled": ("stalls", ".2f"),
     "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
     "mean_reward": ("mean reward", ".4f"),
@@ -104,6 +105,7 @@ def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarr
         "time_above_s": cost_term(pd, PD_THRESHOLD).sum(axis=0) * dt,  # the reward's cost term over time
         "peak_creep": creep.max(axis=(0, 2)),
         "slip_events": onsets.astype(float),
+        "slip_time_s": cost_term(creep, SLIP_CREEP).sum(axis=0) * dt,  # as time_above_s: mean over axles
         "stalled": (speed.min(axis=0) <= STALL_SPEED).astype(float),
         "torque_rate_rms": np.sqrt((rate ** 2).mean(axis=(0, 2))) / 1e3,
         "mean_reward": rec["reward"].mean(axis=0),
@@ -116,18 +118,19 @@ BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "
 
 def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
                  env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None,
-                 timing: dict[str, dict[str, float]] | None = None):
+                 timing: dict[str, dict[str, float]] | None = None, after_reset=None):
     """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
     (metrics per policy: dict of arrays over episodes, first-episode history per policy).
     ``tuning``: the baselines' tuned sets (``baselines.make``); ``timing``: adds each policy's time
-    to it (``add_timing``)."""
+    to it (``add_timing``); ``after_reset``: ``rollout``'s hook (``agents.noise.perturbation``)."""
     kw = {**(env_kwargs or {}), "privileged": True}
     dt = control_period_of(kw)
     n_ep = len(seeds)
     clock: dict = {}
     out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
                   options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
-                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock)
+                  record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock,
+                  after_reset=after_reset)
     if timing is not None:
         add_timing(timing, policies, n_ep, clock)
     rec = {k: v.reshape(v.shape[0], -1, *v.shape[3:]) for k, v in out.items()}  # (steps, policies × episodes, ...)

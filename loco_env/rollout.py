@@ -49,20 +49,27 @@ def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
 
 def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *, options: dict | None = None,
             env_kwargs: dict | None = None, record: Sequence[str] = (), deterministic: bool = True,
-            progress: Callable[[int], None] | None = None, timing: dict | None = None) -> dict[str, np.ndarray]:
+            progress: Callable[[int], None] | None = None, timing: dict | None = None,
+            after_reset: Callable[[Any, list[int]], None] | None = None) -> dict[str, np.ndarray]:
     """Run every policy on every seed for ``steps`` control periods (no truncation inside).
 
     Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...) or ``ACTION``;
     string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step.
     ``timing`` (a dict) receives the wall time: ``predict_s`` (P,) in each policy's ``predict``,
-    ``step_s`` in the batched ``env.step`` (all P × E copies), and ``steps``."""
+    ``step_s`` in the batched ``env.step`` (all P × E copies), and ``steps``.  ``after_reset(env, seeds)``
+    (seeds: one per copy) is called once right after the reset, before the first action: a hook that
+    may change the env's state (``agents.noise`` perturbs its last bits); the reset's observation is
+    the one the policies see first.  Without it the rollout is unchanged."""
     n_pol, n_ep = len(builders), len(seeds)
     venv = LocoTractionVectorEnv(num_envs=n_pol * n_ep, max_episode_steps=steps + 1, **with_version(env_kwargs))
     policies = [build(venv) for build in builders]
     for k, pol in enumerate(policies):
         if hasattr(pol, "use_copies"):  # a policy that reads the simulator: its slice
             pol.use_copies(np.arange(k * n_ep, (k + 1) * n_ep))
-    obs, _ = venv.reset(seed=[s for _ in policies for s in seeds], options=options)
+    copy_seeds = [s for _ in policies for s in seeds]
+    obs, _ = venv.reset(seed=copy_seeds, options=options)
+    if after_reset is not None:
+        after_reset(venv, copy_seeds)
     out: dict[str, np.ndarray] = {"reward": np.empty((steps, venv.num_envs))}
     start = np.ones(n_ep, bool)
     actions = np.empty((venv.num_envs, 6), np.float32)
