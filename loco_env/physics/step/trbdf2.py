@@ -153,12 +153,13 @@ def _located_impulse(x, n, comp, notch, Q, model, fpos, fpar, ftrans, ftrig, t, 
     (``events.py``); the drive acts once over the whole interval.  Arguments as ``_impulse_trbdf2``."""
     m, c0, rate, floor = crossings(x, n, model, fpos, ftrans, ftrig, t, before, after, sc)
     _drive_torques(x, n, comp, notch, Q, x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6], sc[S_TENV:S_TENV + 6])
-    R = Q.copy()
+    R = Q.copy() if m else Q  # one piece: its length is Q's (before + after = Q[P_H] exactly), no copy
     lo = -before
     for e in range(m + 1):
         hi = sc[S_EV + e] if e < m else after
         if hi > lo:
-            R[P_H] = hi - lo
+            if m:  # without a crossing R is Q itself, of the interval's length already
+                R[P_H] = hi - lo
             coord = piece_reading(x, n, ftrig, c0, rate, floor, 0.5 * (lo + hi), sc)
             _impulse_trbdf2(x, n, comp, notch, R, model.mdiag, fpos, fpar, ftrans, ftrig, coord, sc, isc, out,
                             report and e == m, False)
