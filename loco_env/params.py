@@ -561,7 +561,7 @@ class ModelParams:
 
     def __post_init__(self) -> None:
         check_friction_events(self.integrator, self.friction_events)  # ValueErrors naming the valid names
-        if self.condition_set not in CONDITION_SETS:
+        if not isinstance(self.condition_set, str) or self.condition_set not in CONDITION_SETS:
             raise ValueError(f"condition_set must be one of {sorted(CONDITION_SETS)}, got {self.condition_set!r}")
         if not (math.isfinite(self.substep) and 1e-5 <= self.substep <= 5e-3):
             raise ValueError(f"ModelParams.substep must lie in [1e-5, 5e-3] s, got {self.substep!r}")

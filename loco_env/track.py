@@ -126,7 +126,10 @@ class FrictionMap:
     def in_condition_set(self, name: str) -> "FrictionMap":
         """This map with each preset of ``params.CONDITIONS`` replaced by condition set ``name``'s
         condition of the same id (``params.CONDITION_SETS``); custom conditions stay (self if none changes)."""
-        table = CONDITION_SETS[name]
+        try:
+            table = CONDITION_SETS[name]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown condition set {name!r}; valid: {sorted(CONDITION_SETS)}") from None
         conds = tuple(table.get(c.name, c) if CONDITIONS.get(c.name) == c else c for c in self.conditions)
         return self if conds == self.conditions else replace(self, conditions=conds)
 

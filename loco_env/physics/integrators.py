@@ -92,4 +92,5 @@ def check_friction_events(name: str, mode: str) -> None:
         raise ValueError(f"friction_events must be one of {FRICTION_EVENTS}, got {mode!r}")
     if mode == "located" and not row.locates_events:
         raise ValueError(f"friction_events='located' needs an integrator that locates events "
-                         f"({[r.name for r in REGISTRY if r.locates_events]}), got {name!r}")
+                         f"({[r.name for r in REGISTRY if r.locates_events]}), got {name!r}; with {name!r} pass "
+                         "friction_events='per_impulse'")

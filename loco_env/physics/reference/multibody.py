@@ -217,8 +217,18 @@ def _integrate_pieces(rhs, friction, held, lo, n, y0, duration, t_eval, method, 
         fired = min((k for k in range(len(events)) if sol.t_events[k].size), key=lambda k: sol.t_events[k][0])
         _, j, step = events[fired]
         t, y = float(sol.t_events[fired][0]), sol.y_events[fired][0]
-        for a in (range(6) if friction.trigger != "position" else (j,)):
-            held[a] += step
+        if friction.trigger != "position":
+            for a in range(6):
+                held[a] += step
+            continue
+        held[j] += step
+        # the other axles from where they stand now: one that crossed at the same instant (the axles of a
+        # bogie share x_b) would start past its edge, where solve_ivp never reports the crossing
+        positions = np.asarray(friction.positions)
+        for a in range(6):
+            if a != j:
+                pos = y[BOGIE_X_DOFS[a // 3]] - lo.axle_offsets()[a]
+                held[a] = max(int(np.searchsorted(positions, pos, side="right")) - 1, 0)
 
 
 def _area(params: ModelParams, wheel_load: float) -> tuple[float, float]:

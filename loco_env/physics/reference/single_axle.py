@@ -58,6 +58,7 @@ def simulate_single_axle(params: ModelParams, friction: FrictionMap, speed: floa
     locomotive's total mass / 6); ``friction``: read at the position (m), time or peak speed
     as its trigger says; ``controller`` (optional) returns a compensation added to the
     envelope torque, clipped to [0, envelope].  Samples every ``control_period``."""
+    friction = friction.in_condition_set(params.condition_set)  # as the simulator installs it
     lo, d = params.loco, params.drive
     m = lo.total_mass / 6 if mass is None else float(mass)
     q = m * GRAVITY

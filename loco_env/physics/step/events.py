@@ -11,10 +11,12 @@ coordinate jumps), each crossing predicted from the trigger coordinate's value a
   * position: each axle's position x_b − offset, rate the bogie's ẋ_b (B moves no position);
   * speed: the car body's speed, rate its acceleration (the flow's row ``multibody.body_acceleration_row``
     and the resistance and grade on the body), latched above the peak so far.
-The prediction is off by O(h²) in the coordinate, so the crossing time by O(h²) and its impulse
-error by O(h³) per event.  Every piece is an impulse step of its own length (``trbdf2._located_impulse``)
-reading the map at the piece's midpoint — the midpoint rule, second order inside a blend; the drive acts once
-over the whole interval (the switching DTC keeps its sample).  Without a crossing the interval is one
+The prediction is off by O(h²) in the coordinate, so the crossing time by O(h²); the balanced split's
+forcing (``balanced.py``) stays the interval's start value across the pieces, an O(h²) error once per
+event: the global error stays second order (measured: docs/validation/order.md).  Every piece is an impulse step of its own length (``trbdf2._located_impulse``)
+reading the map at the piece's midpoint — the midpoint rule, second order inside a blend; the drive's lag and
+motor models act once over the whole interval (the switching DTC keeps its sample; the envelope drive
+without lag takes each piece's midpoint torque, as every TR-BDF2 stage does).  Without a crossing the interval is one
 piece read at its midpoint (for a time trigger t + (a − b)/2: per-impulse reading takes t − b).
 """
 from __future__ import annotations
@@ -34,11 +36,17 @@ _BELOW_ALL = -1e300  # no latch
 def _edges_crossed(c0, rate, lo, hi, fpos, ftrans, floor, sc, m):
     """Add to the scratch block ev (from slot m) each s in (lo, hi), s from the state's time, where
     the coordinate c0 + rate·s crosses a map edge above ``floor``: the boundaries fpos[1:], or the
-    blends' edges fpos[i] ± ftrans/2.  Returns the new count (at most ``MAX_EVENTS``)."""
+    blends' edges fpos[i] ± ftrans/2 (sorted: a blend is no longer than the shortest segment, so the scan
+    stops at the first edge beyond reach, the padding's 1e30 included).  Returns the new count (at most
+    ``MAX_EVENTS``: later crossings of the same interval are then read at their pieces' midpoints only)."""
     if rate == 0.0:
         return m
     half = 0.5 * ftrans
+    reach = max(c0 + rate * lo, c0 + rate * hi)  # the edges rise with (i, side): none beyond reach can cross
+    reach += 1e-9 * (1.0 + abs(reach))  # a margin: the test below decides, as without the early exit
     for i in range(1, fpos.size):
+        if fpos[i] - half > reach:
+            break
         for side in range(2 if half > 0.0 else 1):
             edge = fpos[i] + half if side else fpos[i] - half
             if edge > floor:

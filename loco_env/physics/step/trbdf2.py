@@ -125,8 +125,8 @@ def _impulse_trbdf2(x, n, comp, notch, P, mdiag, fpos, fpar, ftrans, ftrig, coor
     (``track.TRIGGERS``), else at ``coord`` for all axles at once (time, s, or peak body speed, m/s).
     ``sc`` (N_SCRATCH,) and ``isc`` (6,) are scratch; with ``report`` the per-axle contact
     quantities of this step go to ``out`` (N_OUT, 6) (the kernel reports the last substep's).  Without
-    ``drive`` the axle torques already in the state act (``events.located_impulse`` drives once per
-    interval and cuts the rest into pieces).
+    ``drive`` the axle torques already in the state act (``_located_impulse`` drives once per interval and
+    cuts the rest into pieces; the envelope drive without lag still takes each piece's midpoint torque).
     """
     h = P[P_H]
     tq = x[2 * n + AFTER_TORQUE:2 * n + AFTER_TORQUE + 6]
