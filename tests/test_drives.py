@@ -12,7 +12,7 @@ import baselines
 from loco_env.params import DRIVE_KINDS, DCMotorParams, DriveParams, InductionMotorParams, ModelParams
 from loco_env.physics import motors as M
 from loco_env.physics.motors import dc, induction
-from loco_env.physics.layout import E_MOTOR, pack_model
+from loco_env.physics.layout import E_MOTOR, P_MOTOR, pack_model
 from loco_env.physics.loco import LocoPhysics
 from loco_env.physics.reference.motors import induction_torque, integrate_open_loop
 from loco_env.scenarios import thesis_low_speed
@@ -134,7 +134,7 @@ def test_motor_energy_balance_on_a_locomotive_run(kind):
     phys = LocoPhysics(1, p, track_energy=True)
     phys.reset_copy(0, sc.initial_speed, sc.notch, sc.friction)
     lay = pack_model(p).layout
-    D = phys.packed.P[-M.N_MOTOR_PARAMS:]
+    D = phys.packed.P[P_MOTOR:P_MOTOR + M.N_MOTOR_PARAMS]  # the motor block (not the vector's tail)
     k = DRIVE_KINDS.index(kind)
     magnetic = lambda: sum(M.motor_readings(k, phys.X[0, lay.motor(j)], D)[2] for j in range(6))  # noqa: E731
     w0 = magnetic()
