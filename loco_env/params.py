@@ -246,8 +246,8 @@ CONDITIONS: dict[str, ContactCondition] = {
 
 OIL_MONOTONE = ContactCondition(0.0162, 0.00857, 0.22, 0.505, -0.003, "oil", lubricated=True,
                                 label="thesis §4.1.2's oil curve refitted within k_S ≤ k_A ≤ 1: monotone from zero creep")
-"""The thesis' oil (``CONDITIONS['oil']``: k_A = 1000, a micro-slip spike F/Q = 0.069 at creep 1.6·10⁻⁶
-falling to 0.0014 at 4·10⁻⁴) refitted to that curve on 0.5–10 % creep at 20 km/h, the range the
+"""The thesis' oil (``CONDITIONS['oil']``: k_A = 1000, a micro-slip spike F/Q = 0.070 at creep 1.9·10⁻⁶
+falling to 0.0014 at 3.8·10⁻⁴) refitted to that curve on 0.5–10 % creep at 20 km/h, the range the
 thesis fitted (seed l. 743–745), with Polach's constraint k_S ≤ k_A ≤ 1: within 0.00045 in F/Q
 (1.5 %) there, rising monotonically from zero creep at 0.5–120 km/h (``python -m loco_env.tools.oil_fit``)."""
 

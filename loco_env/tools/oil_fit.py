@@ -4,8 +4,8 @@
 
 The thesis tuned Polach's k_A, k_S for oil "particularly in the region of creep ... from 0 to 0.1"
 at 20 km/h (seed l. 743–745, Fig. 34) and printed k_A = 1000, k_S = 0.025 (``CONDITIONS['oil']``).
-k_A = 1000 breaks Polach's k_S ≤ k_A ≤ 1 (l. 743) and puts an adhesion peak at creep ≈ 1.6·10⁻⁶
-(F/Q 0.069) that falls to 0.0014 at 4·10⁻⁴ before the slip term rises: a micro-slip spike no
+k_A = 1000 breaks Polach's k_S ≤ k_A ≤ 1 (l. 743) and puts an adhesion peak at creep ≈ 1.9·10⁻⁶
+(F/Q 0.070) that falls to 0.0014 at 3.8·10⁻⁴ before the slip term rises: a micro-slip spike no
 measurement shows.  This fit keeps μ0, A, B and refits (k_A, k_S) to the printed curve on
 ``FIT_CREEP`` (least squares in F/Q, Nelder–Mead on log k) with k_S ≤ k_A, and checks that F rises
 monotonically from zero creep at every speed of ``MONOTONE_SPEEDS_KMH``.
@@ -64,6 +64,12 @@ def main() -> None:
           f"({(dev / adhesion(printed, FIT_CREEP)).max():.1%})")
     print(f"largest fall of F/Q below its running maximum from zero creep: printed {largest_fall(printed):.4f}, "
           f"stored {largest_fall(OIL_MONOTONE):.4f}")
+    creep = np.logspace(-7, -3, 400)
+    f = adhesion(printed, creep)
+    k = int(np.argmax(f))
+    low = k + int(np.argmin(f[k:]))
+    print(f"printed curve at 20 km/h: peak F/Q {f[k]:.3f} at creep {creep[k]:.2g}, falling to {f[low]:.4f} at "
+          f"{creep[low]:.2g}; at 30 % creep the refit is {1 - adhesion(OIL_MONOTONE, np.array([0.3]))[0] / adhesion(printed, np.array([0.3]))[0]:.1%} lower")
 
 
 if __name__ == "__main__":
