@@ -64,11 +64,12 @@ from tqdm import tqdm
 from loco_env.params import DRIVE_KINDS, PARAMETER_SETS
 from loco_env.rollout import steps_for
 from loco_env.scenarios import THESIS_CASES
-from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, FAMILY_NAMES, RANDOM, suite
+from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, FAMILY_NAMES, RANDOM, SUITES, suite
 from loco_env.task import DEFAULTS
 from loco_env.versions import FIRST, add_env_id_argument, version_kwargs
 
 # the building blocks both suites share (build_policy and parse_baseline_spec stay importable from here)
+from .reference import SUITE_V2_EPISODES
 from .benchmark_core import (GRINDING_REFERENCE, METRICS, PD_THRESHOLD, SuiteResult, add_grinding_columns,  # noqa: F401
                              build_policy, parse_baseline_spec, rate_note, run_scenario, summarise, throughput,
                              throughput_lines, write_csv, write_timing)
@@ -236,10 +237,12 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--baselines", nargs="*", default=None, help="baseline names, or NAME:KEY=VALUE,... with numeric parameters (e.g. "
                          "wear_pi:threshold=0.03,wear_threshold=25.5); default: all")
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
-    ap.add_argument("--suite", choices=("v0", "v1"), default=None,
+    ap.add_argument("--suite", choices=("v0", "v1", "v2"), default=None,
                     help="v1: the families of loco_env.suite.FAMILIES (default on LocoTraction-v1); v0: the five thesis "
-                         "scenarios and random ones (default on LocoTraction-v0)")
-    ap.add_argument("--family", nargs="+", default=None, choices=FAMILY_NAMES, help="suite v1: run only these families")
+                         "scenarios and random ones (default on LocoTraction-v0); v2: suite v2 on LocoTraction-v4 "
+                         "(frozen reference, two-level CIs, engineer figures; agents/benchmark_v2.py)")
+    ap.add_argument("--family", nargs="+", default=None, choices=sorted({*FAMILY_NAMES, *SUITES["v2"].names}),
+                    help="suite v1 / v2: run only these families")
     ap.add_argument("--reference", type=Path, default=None,
                     help="suite v1: stored reference CSV (default agents/references/<env id>.csv; agents.reference)")
     ap.add_argument("--bootstrap-reps", type=int, default=None, help="suite v1: bootstrap resamples of the CIs")
@@ -280,8 +283,10 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     threads = agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS if args.torch_threads is None
                                          else args.torch_threads)
     suite_name = args.suite or ("v0" if args.env_id == FIRST else "v1")
+    if suite_name == "v2" and not any(a.startswith("--env-id") for a in argv):
+        args.env_id = SUITES["v2"].env_id  # suite v2 is measured on its own version
     if args.episodes is None:
-        args.episodes = V1_EPISODES if suite_name == "v1" else 4
+        args.episodes = {"v1": V1_EPISODES, "v2": V2_EPISODES}.get(suite_name, 4)
     if args.quick:
         args.seconds, args.episodes, args.random = 5.0, 1, 2
     base_names = args.baselines if args.baselines is not None else list(baselines.NAMES)
@@ -293,6 +298,12 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = {**version_kwargs(args.env_id), **({"drive": args.drive} if args.drive else {}),
                   **({"parameter_set": args.parameter_set} if args.parameter_set else {})}
+    if suite_name == "v2":
+        if args.noise_draws or args.noise_floor or args.parameter_set or args.drive or args.scenarios:
+            raise ValueError("suite v2 takes no --noise-draws, --noise-floor, --parameter-set, --drive or --scenarios "
+                             "(yet): its frozen reference is for LocoTraction-v4 as published")
+        from .benchmark_v2 import main_v2
+        return report_throughput(main_v2(args, argv, names, n_baselines, env_kwargs, out, seed_groups), out, threads)
     if suite_name != "v1" and (args.noise_draws or args.noise_floor):
         raise ValueError("--noise-draws and --noise-floor belong to suite v1")
     if args.noise_draws < 0 or (args.noise_scale is not None and not 0.0 <= args.noise_scale < float("inf")):
@@ -338,6 +349,7 @@ def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:
 
 
 V1_EPISODES = 8  # episodes per family of suite v1 (agents.reference stores the same ones)
+V2_EPISODES = SUITE_V2_EPISODES  # suite v2: the episodes agents.reference stores per family
 
 
 def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwargs: dict, out: Path) -> SuiteResult:

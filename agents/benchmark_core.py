@@ -25,6 +25,10 @@ from loco_env.suite import RANDOM
 SLIP_CREEP = 0.15            # creep above which an axle slips (slip events)
 STALL_SPEED = 0.01           # m/s: a train whose speed falls to this (stopped or rolling back) has stalled
 PD_THRESHOLD = WearParams().type3_power_density  # W/mm², Type II/III boundary (thesis §3.4)
+SPIN_SPEED = 0.5 / 3.6       # m/s: below it the train is at a standstill for the wheel-spin figure
+SPEED_GAIN = 2.0 / 3.6       # m/s: "time to a speed" is the time to gain this over the initial speed
+MIN_DISTANCE = 1.0           # m: the distance the per-metre figures divide by at least (a stalled train)
+MIN_WORK = 1e-3              # MJ: the tractive work wear per MJ divides by at least
 
 # metric name -> (column header, format)
 METRICS: dict[str, tuple[str, str]] = {
@@ -41,6 +45,14 @@ METRICS: dict[str, tuple[str, str]] = {
     "stalled": ("stalls", ".2f"),
     "torque_rate_rms": ("torque rate RMS (kN·m/s)", ".1f"),
     "mean_reward": ("mean reward", ".4f"),
+}
+# the figures a traction engineer reads (suite v2's family tables; episodes.csv holds both sets)
+ENGINEER_METRICS: dict[str, tuple[str, str]] = {
+    "distance_m": ("distance (m)", ".1f"),
+    "time_to_speed_s": (f"time to +{SPEED_GAIN * 3.6:g} km/h (s)", ".1f"),
+    "friction_energy_kJ_per_m": ("frictional energy (kJ/m)", ".2f"),
+    "wear_per_MJ": ("mass loss / work (g/MJ)", ".4f"),
+    "spin_time_s": (f"spin at standstill (s, creep>15 %, v<{SPIN_SPEED * 3.6:g} km/h)", ".2f"),
 }
 HISTORY = ("time", "speed", "creep1", "force1", "pd1", "total_force")
 
@@ -63,7 +75,7 @@ def parse_baseline_spec(spec: str) -> tuple[str, dict[str, float]] | None:
     malformed or non-numeric parameter."""
     import baselines
     name, _, rest = spec.partition(":")
-    if name not in baselines.NAMES and name not in baselines.PLANNERS:
+    if name not in baselines.NAMES and name not in baselines.PLANNERS and name not in baselines.REFERENCE_VARIANTS:
         return None
     params: dict[str, float] = {}
     for item in filter(None, rest.split(",")):
@@ -96,9 +108,17 @@ def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarr
     above = creep > SLIP_CREEP
     onsets = (above[1:] & ~above[:-1]).sum(axis=(0, 2)) + above[0].sum(axis=1)
     rate = np.diff(torque, axis=0) / dt
+    n = len(speed)
+    distance = speed.sum(axis=0) * dt
+    reached = speed >= speed[0] + SPEED_GAIN  # (steps, copies)
+    # first step at the gained speed; never reached: censored at the episode's length
+    to_speed = np.where(reached.any(axis=0), (np.argmax(reached, axis=0) + 1) * dt, n * dt)
+    work = (force * speed).sum(axis=0) * dt / 1e6
+    friction = np.abs(rec["force"] * rec["slip_velocity"]).sum(axis=(0, 2)) * dt  # J: Σ_j |F_j v_slip,j| dt
+    standstill = (speed < SPIN_SPEED)[..., None]
     return {
         "mean_force_kN": force.mean(axis=0) / 1e3,
-        "work_MJ": (force * speed).sum(axis=0) * dt / 1e6,
+        "work_MJ": work,
         "mass_loss_g": rec["mass_loss_end"] * 1e3,
         "mean_pd": pd.mean(axis=(0, 2)),
         "peak_pd": pd.max(axis=(0, 2)),
@@ -109,11 +129,16 @@ def episode_metrics(rec: dict[str, np.ndarray], dt: float) -> dict[str, np.ndarr
         "stalled": (speed.min(axis=0) <= STALL_SPEED).astype(float),
         "torque_rate_rms": np.sqrt((rate ** 2).mean(axis=(0, 2))) / 1e3,
         "mean_reward": rec["reward"].mean(axis=0),
+        "distance_m": distance,
+        "time_to_speed_s": to_speed,
+        "friction_energy_kJ_per_m": friction / np.maximum(distance, MIN_DISTANCE) / 1e3,
+        "wear_per_MJ": rec["mass_loss_end"] * 1e3 / np.maximum(work, MIN_WORK),
+        "spin_time_s": ((creep > SLIP_CREEP) & standstill).mean(axis=2).sum(axis=0) * dt,  # axle-mean, as slip time
     }
 
 
 BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "axle_torque", "tractive_force",
-                    "time", "total_mass_loss")
+                    "time", "total_mass_loss", "slip_velocity")
 
 
 def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,

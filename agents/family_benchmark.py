@@ -20,19 +20,21 @@ from loco_env.rollout import steps_for
 from loco_env.suite import Family
 
 from . import scores as sc
-from .benchmark_core import (GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns, rate_note, run_scenario,
-                             summarise, write_csv)
+from .benchmark_core import (ENGINEER_METRICS, GRINDING_REFERENCE, METRICS, SuiteResult, add_grinding_columns,
+                             rate_note, run_scenario, summarise, write_csv)
 from .noise import Figures, NoiseFloor
 
 PROFILE_TAUS = np.linspace(-0.5, 1.0, 61)
+FORCE_REFERENCE = "oracle_force"  # the force-maximising reference (the oracle with wear_weight 0; suite v2)
 TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tuning seeds (baselines/tuned/v1/)
 
 
 def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwargs: dict | None = None,
                  split: str = "benchmark", progress: bool = True, seconds: float | None = None,
-                 after_reset=None, desc: str = "benchmark") -> SuiteResult:
+                 after_reset=None, desc: str = "benchmark", tuning: str = TUNING) -> SuiteResult:
     """Every policy on ``episodes`` episodes of each family (``seconds`` overrides the families' lengths;
-    ``after_reset``: ``loco_env.rollout``'s hook, e.g. ``agents.noise.perturbation``)."""
+    ``after_reset``: ``loco_env.rollout``'s hook, e.g. ``agents.noise.perturbation``; ``tuning``: the
+    baselines' tuned sets, ``baselines.make``)."""
     res = SuiteResult()
     t0 = time.perf_counter()
     total = sum(steps_for(seconds or f.seconds, env_kwargs) * len(f.by_scenario(split, episodes)) for f in fams)
@@ -41,16 +43,19 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
             kw = fam.env_kwargs(env_kwargs)
             for scenario, seeds in fam.by_scenario(split, episodes):
                 bar.set_postfix_str(f"{fam.name}: {scenario}" + rate_note(res, t0))
-                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, TUNING,
+                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, tuning,
                                              timing=res.timing, after_reset=after_reset)
                 res.histories.setdefault(fam.name, hist)
                 ref = metrics.get("oracle", {}).get("mean_force_kN")
+                force_max = metrics.get(FORCE_REFERENCE, {}).get("mean_force_kN")
                 for pol in policies:
                     m = metrics[pol]
                     m["utilisation"] = m["mean_force_kN"] / ref if ref is not None else np.full(len(seeds), np.nan)
+                    extra = {"force_vs_max": m["mean_force_kN"] / force_max} if force_max is not None else {}
                     for e, seed in enumerate(seeds):
                         res.episodes.append({"policy": pol, "family": fam.name, "scenario": scenario, "seed": seed,
-                                             **{k: float(m[k][e]) for k in METRICS}})
+                                             **{k: float(m[k][e]) for k in (*METRICS, *ENGINEER_METRICS)},
+                                             **{k: float(v[e]) for k, v in extra.items()}})
     res.wall_s = time.perf_counter() - t0
     return res
 

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 LOW_POLICY = "pi_creep_thesis"   # R_low: the thesis' creep controller with its printed gains
-PRIVILEGED = ("oracle", "planner")  # read the true friction or the simulator: references, not competitors
+PRIVILEGED = ("oracle", "oracle_force", "planner")  # read the true friction or the simulator: references, not competitors
 MIN_SPAN = 1e-3                  # mean reward per step; below it an episode cannot tell controllers apart
 BOOTSTRAP_REPS = 2000
 BOOTSTRAP_SEED = 0

@@ -16,6 +16,7 @@
 | mat_pno | max-adhesion tracking, perturb & observe | classical (not in thesis) |
 | mat_sg | max-adhesion tracking, steepest gradient | classical (not in thesis) |
 | oracle | privileged reward-optimal quasi-static creep | reference (ours) |
+| oracle_force | the oracle with wear_weight 0: the force-maximising reference | reference (ours) |
 | planner | privileged receding-horizon search on simulator copies | upper bound (ours) |
 """
 from __future__ import annotations
@@ -32,8 +33,12 @@ BASELINES: dict[str, type[Controller]] = {c.name: c for c in (
 # Named variants: (baseline, fixed parameters) — the benchmark's extra rows: the thesis' printed
 # gains, and wear_pi with its thresholds retuned for the env's reward.
 VARIANTS: dict[str, tuple[str, dict]] = {"pi_creep_thesis": ("pi_creep", {"gains": "thesis"}),
-                                         "wear_pi_retuned": ("wear_pi", {"threshold_scale": RETUNED_THRESHOLD_SCALE})}
-NAMES = (*BASELINES, *VARIANTS)
+                                         "wear_pi_retuned": ("wear_pi", {"threshold_scale": RETUNED_THRESHOLD_SCALE}),
+                                         "oracle_force": ("oracle", {"wear_weight": 0.0})}
+# Variants that are references, not competitors: built by ``make``, outside NAMES (suite v1's default
+# run stays as it was); suite v2's benchmark runs them for its engineer figures.
+REFERENCE_VARIANTS = ("oracle_force",)
+NAMES = (*BASELINES, *(v for v in VARIANTS if v not in REFERENCE_VARIANTS))
 # Privileged references far slower than real time, outside NAMES: built by ``make`` and run by
 # the benchmark only when named (``python -m agents.benchmark --baselines planner ...``).
 PLANNERS: dict[str, type] = {Planner.name: Planner}
@@ -78,4 +83,4 @@ def make(name: str, env, tuning: str | None = None, **params) -> Controller:
     return cls(env, **params)
 
 
-__all__ = ["BASELINES", "NAMES", "PLANNERS", "VARIANTS", "Controller", "has_gain_sets", "make"]
+__all__ = ["BASELINES", "NAMES", "PLANNERS", "REFERENCE_VARIANTS", "VARIANTS", "Controller", "has_gain_sets", "make"]

@@ -39,13 +39,17 @@ class Oracle(Controller):
 
     name = "oracle"
 
-    def __init__(self, env, tau: float = 0.05) -> None:
+    def __init__(self, env, tau: float = 0.05, wear_weight: float | None = None) -> None:
+        """``wear_weight``: the weight of the wear term it optimises (default the env's reward's;
+        0: the force-maximising reference of suite v2's engineer figures, ``oracle_force``)."""
         super().__init__(env)
         if not self.ctx.privileged:
             raise ValueError("oracle needs the privileged observation: make the env with privileged=True")
         task = getattr(getattr(env, "venv", env), "unwrapped", env).task
         self.physics = task.physics  # the privileged source: the rail under each axle
-        self.wear_weight = task.cfg.wear_weight
+        self.wear_weight = task.cfg.wear_weight if wear_weight is None else float(wear_weight)
+        if not (np.isfinite(self.wear_weight) and self.wear_weight >= 0.0):
+            raise ValueError(f"oracle wear_weight must be finite and >= 0, got {wear_weight!r}")
         # the earlier, period-unaware tracking rule: the oracle is not one of the period-designed
         # baselines (issue 16); with the designed tracker at its untuned τ it scored 1.3 % lower
         # (a development benchmark run: 0.8151 against 0.8262)

@@ -2,13 +2,16 @@
 
     python -m baselines.tune pi_creep [--trials 32] [--batch 8] [--seconds 20] [--write]
     python -m baselines.tune pi_creep --suite v1 --write     # suite v1's tuning seeds -> tuned/v1/
+    python -m baselines.tune pi_creep --suite v2 --write     # suite v2's (LocoTraction-v4) -> tuned/v2/
 
 ``--suite v1``: the objective is the mean over suite v1's headline families
 (``loco_env.suite.FAMILIES``, on LocoTraction-v1) of the family's mean reward per step, over
 ``--family-episodes`` episodes of each family's **tuning** seeds (never its benchmark seeds), with
 the family's env arguments and length; the result goes to ``baselines/tuned/v1/NAME.json``, which
 ``baselines.make(NAME, env, tuning="v1")`` (the suite v1 benchmark) reads.  ``wear_pi_retuned`` is
-tuned there as a variant: its threshold scale joins wear_pi's parameters.
+tuned there as a variant: its threshold scale joins wear_pi's parameters.  ``--suite v2`` does the
+same on suite v2's headline families and tuning seeds on its env (LocoTraction-v4), starting from
+the set tuned on suite v1, into ``baselines/tuned/v2/``.
 
 Objective: mean reward per step over an evaluation suite — every thesis scenario with seeds
 100 000 … (``--thesis-episodes``) and random scenarios with seeds 100 000 … (``--random-episodes``),
@@ -31,12 +34,12 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from loco_env.suite import EVAL_SEED  # the evaluation range; the benchmark's seeds stay unseen
+from loco_env.suite import EVAL_SEED, suite_spec  # EVAL_SEED: the evaluation range; the benchmark seeds stay unseen
 from loco_env.scenarios import THESIS_SUITE
 from loco_env.rollout import rollout, steps_for
 from loco_env.task import DEFAULTS
 
-from .tuned_params import TUNED_DIR, TUNINGS, load_tuned, tuned_path  # noqa: F401  (their old home)
+from .tuned_params import EARLIER, TUNED_DIR, TUNINGS, load_tuned, tuned_path  # noqa: F401  (their old home)
 
 # Parameters searched per baseline: name -> (low, high, log scale).  Time constants in s.
 SPACES: dict[str, dict[str, tuple[float, float, bool]]] = {
@@ -80,16 +83,16 @@ def evaluate(name: str, param_sets: list[dict], episodes: list[tuple[str | None,
 
 
 def evaluate_v1(name: str, param_sets: list[dict], family_episodes: int, tuning: str | None = "v1") -> np.ndarray:
-    """Mean over suite v1's headline families of each parameter set's mean reward per step on
-    ``family_episodes`` tuning episodes per family (LocoTraction-v1, the family's env arguments)."""
-    from loco_env.suite import FAMILIES, SUITE_ENV_ID
+    """Mean over the suite ``tuning``'s headline families (v1 or v2) of each parameter set's mean reward
+    per step on ``family_episodes`` tuning episodes per family (the suite's env, the family's arguments)."""
     from loco_env.versions import version_kwargs
 
     from . import make
+    spec = suite_spec(tuning or "v1")
     scores = np.zeros(len(param_sets))
-    fams = [f for f in FAMILIES if f.headline]
+    fams = [f for f in spec.families if f.headline]
     for fam in fams:
-        kw = fam.env_kwargs({**version_kwargs(SUITE_ENV_ID), "privileged": True})
+        kw = fam.env_kwargs({**version_kwargs(spec.env_id), "privileged": True})
         rewards = []
         for scenario, seeds in fam.by_scenario("tune", family_episodes):
             rec = rollout([lambda env, p=p: make(name, env, tuning=tuning, **p) for p in param_sets], seeds,
@@ -108,27 +111,26 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--thesis-episodes", type=int, default=2)
     ap.add_argument("--random-episodes", type=int, default=8)
     ap.add_argument("--seed", type=int, default=0, help="sampler seed")
-    ap.add_argument("--suite", choices=("v0", "v1"), default="v0",
-                    help="v0: the thesis + random evaluation episodes (tuned/NAME.json); v1: suite v1's tuning seeds "
-                         "(tuned/v1/NAME.json)")
-    ap.add_argument("--family-episodes", type=int, default=3, help="suite v1: tuning episodes per family")
+    ap.add_argument("--suite", choices=("v0", "v1", "v2"), default="v0",
+                    help="v0: the thesis + random evaluation episodes (tuned/NAME.json); v1 / v2: that suite's tuning "
+                         "seeds (tuned/v1/NAME.json, tuned/v2/NAME.json)")
+    ap.add_argument("--family-episodes", type=int, default=3, help="suite v1 / v2: tuning episodes per family")
     ap.add_argument("--write", action="store_true", help=f"store the result in {TUNED_DIR.name}/NAME.json")
     args = ap.parse_args(argv)
-    tuning = "v1" if args.suite == "v1" else None
+    tuning = None if args.suite == "v0" else args.suite
     if args.suite == "v0" and args.name not in BASELINES_TUNED_ON_V0:
         raise SystemExit(f"{args.name} is tuned on suite v1 only (--suite v1)")
     import optuna
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space = SPACES[args.name]
     episodes = suite(args.thesis_episodes, args.random_episodes)
-    if tuning == "v1":
-        from loco_env.suite import FAMILIES
-        episodes = [(f"{f.name}:{sc}", seed) for f in FAMILIES if f.headline for sc, seed in
+    if tuning is not None:
+        episodes = [(f"{f.name}:{sc}", seed) for f in suite_spec(tuning).families if f.headline for sc, seed in
                     f.episodes("tune", args.family_episodes)]
 
     def objective(params: list[dict]) -> np.ndarray:
-        if tuning == "v1":
-            return evaluate_v1(args.name, params, args.family_episodes)
+        if tuning is not None:
+            return evaluate_v1(args.name, params, args.family_episodes, tuning)
         return evaluate(args.name, params, episodes, args.seconds)
 
     study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=args.seed))
@@ -148,11 +150,11 @@ def main(argv: list[str] | None = None) -> None:
     default = study.trials[0].value
     result = {
         "params": study.best_params, "objective": study.best_value, "design_default_objective": default,
-        "objective_definition": ("mean over suite v1's headline families of the mean reward per step, "
-                                 "LocoTraction-v1 with each family's env arguments and length, episodes below"
-                                 if tuning == "v1" else "mean reward per step, env defaults, episodes below"),
+        "objective_definition": (f"mean over suite {tuning}'s headline families of the mean reward per step, "
+                                 f"{suite_spec(tuning).env_id} with each family's env arguments and length, episodes "
+                                 "below" if tuning is not None else "mean reward per step, env defaults, episodes below"),
         "episodes": [[sc or "random", s] for sc, s in episodes],
-        "seconds": "each family's" if tuning == "v1" else args.seconds,
+        "seconds": "each family's" if tuning is not None else args.seconds,
         "trials": args.trials, "sampler": f"optuna TPESampler(seed={args.seed}) {optuna.__version__}",
         "command": "python -m baselines.tune " + " ".join(sys.argv[1:] if argv is None else argv),
         "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}",
@@ -175,7 +177,9 @@ def _defaults(name: str, tuning: str | None = None) -> dict:
     out = {k: p.default for k, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
     out.update(VARIANTS.get(name, (None, {}))[1])
     if tuning is not None:
-        out.update(load_tuned(controller_of(name)))
+        out.update(load_tuned(controller_of(name), EARLIER[tuning]))
+        if EARLIER[tuning] is not None and name in VARIANTS:
+            out.update(load_tuned(name, EARLIER[tuning]))
     return out
 
 

@@ -6,7 +6,9 @@ import json
 from pathlib import Path
 
 TUNED_DIR = Path(__file__).with_name("tuned")
-TUNINGS = (None, "v1")  # None: tuned on the v0 evaluation suite (tuned/NAME.json); "v1": on suite v1 (tuned/v1/)
+# None: tuned on the v0 evaluation suite (tuned/NAME.json); "v1" / "v2": on that suite's tuning seeds (tuned/v1/, tuned/v2/)
+TUNINGS = (None, "v1", "v2")
+EARLIER = {"v1": None, "v2": "v1"}  # the tuned set a suite's search starts from
 
 
 def tuned_path(name: str, tuning: str | None = None) -> Path:

@@ -25,7 +25,7 @@ import numpy as np
 
 from .params import CONDITIONS, ContactCondition, ModelParams
 from .physics.drive import check_notch
-from .stretches import STRETCH_SCENARIOS, stretch_scenario_parts
+from .stretches import STRETCH_SCENARIOS, notch_schedule, stretch_scenario_parts
 from .track import FrictionMap
 
 KMH = 1.0 / 3.6
@@ -33,13 +33,16 @@ KMH = 1.0 / 3.6
 
 @dataclass(frozen=True)
 class CoreScenario:
-    """Initial speed (m/s), notch, duration (s) and friction map."""
+    """Initial speed (m/s), notch, duration (s), friction map and the driver's notch changes
+    (``notch_schedule``: (time s, notch) pairs, applied from the first control period that starts
+    at or after the time; empty: the notch stays)."""
 
     name: str
     initial_speed: float
     notch: int
     duration: float
     friction: FrictionMap
+    notch_schedule: tuple[tuple[float, int], ...] = ()
 
 
 def adhesion_limited_map(params: ModelParams, initial_speed: float, notch: int,
@@ -181,8 +184,9 @@ def scenario_from_options(options: dict | None, rng: np.random.Generator, defaul
     elif check_scenario_name(name) in RANDOM_FAMILIES:
         base = random_scenario(rng, duration, low_speed_mix=name == "random_low_speed_mix")
     elif name in STRETCH_SCENARIOS:
-        v0, notch, fmap = stretch_scenario_parts(rng, STRETCH_SCENARIOS[name], duration)
-        base = CoreScenario(name, v0, notch, duration, fmap)
+        spec = STRETCH_SCENARIOS[name]
+        v0, notch, fmap = stretch_scenario_parts(rng, spec, duration)
+        base = CoreScenario(name, v0, notch, duration, fmap, notch_schedule(rng, spec, duration, notch))
     else:
         base = thesis_scenario(name, params, duration)
     fmap = base.friction
@@ -198,4 +202,5 @@ def scenario_from_options(options: dict | None, rng: np.random.Generator, defaul
     if not (math.isfinite(v0) and 0.0 <= v0 <= params.drive.max_speed):
         raise ValueError(f"initial_speed must lie in [0, {params.drive.max_speed:.2f}] m/s, got {v0!r}")
     notch = check_notch(options.get("notch", base.notch))
-    return CoreScenario(base.name, v0, notch, base.duration, fmap)
+    schedule = () if "notch" in options else base.notch_schedule  # a notch given by the user holds
+    return CoreScenario(base.name, v0, notch, base.duration, fmap, schedule)

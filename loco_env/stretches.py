@@ -52,6 +52,9 @@ class StretchSpec:
     field_sigma: float = 0.45
     field_correlation_m: float = 25.0
     field_clip: tuple[float, float] = (0.05, 0.45)
+    notch_change_s: tuple[float, float] = (0.0, 0.0)
+    """With a positive range: the driver moves the notch every U(range) s to another of ``notches``
+    (``notch_schedule``); (0, 0), the default, keeps the initial notch and draws nothing more."""
 
     def __post_init__(self) -> None:
         if len(self.kinds) != len(self.weights) or not math.isclose(sum(self.weights), 1.0):
@@ -61,6 +64,10 @@ class StretchSpec:
             raise ValueError(f"StretchSpec kinds {unknown} are not conditions; valid: {[*CONDITIONS, 'leaf']}")
         if not (0.0 <= self.speed_kmh[0] <= self.speed_kmh[1]):
             raise ValueError(f"StretchSpec speed_kmh must be an ordered non-negative range, got {self.speed_kmh}")
+        lo, hi = self.notch_change_s
+        if not (lo == hi == 0.0 or 0.0 < lo <= hi) or (hi > 0.0 and len(self.notches) < 2):
+            raise ValueError(f"StretchSpec notch_change_s must be (0, 0) or an ordered positive range with two or "
+                             f"more notches, got {self.notch_change_s} with notches {self.notches}")
         if not (0.0 < self.stretch_m[0] <= self.stretch_m[1]) or self.transition_m > self.stretch_m[0]:
             raise ValueError(f"StretchSpec stretch_m {self.stretch_m} must be positive, ordered and "
                              f"longer than transition_m {self.transition_m}")
@@ -111,6 +118,21 @@ def stretch_scenario_parts(rng: np.random.Generator, spec: StretchSpec, duration
     return v0, notch, stretch_map(rng, spec, reach)
 
 
+def notch_schedule(rng: np.random.Generator, spec: StretchSpec, duration: float, notch: int
+                   ) -> tuple[tuple[float, int], ...]:
+    """(time s, notch) changes of one episode: every U(``notch_change_s``) s the notch moves to
+    another of ``notches``, uniformly; empty (and no draw) when the spec keeps its notch."""
+    if spec.notch_change_s[1] <= 0.0:
+        return ()
+    out, t = [], 0.0
+    while True:
+        t += float(rng.uniform(*spec.notch_change_s))
+        if t >= duration:
+            return tuple(out)
+        notch = int(rng.choice([n for n in spec.notches if n != notch]))
+        out.append((t, notch))
+
+
 # The v1 suite's generators (scenario names for reset(options={"scenario": NAME})).  Speeds: heavy-haul
 # running where adhesion limits at notch 8 (docs/model.md, interpretation 51).
 STRETCH_SCENARIOS: dict[str, StretchSpec] = {
@@ -127,4 +149,11 @@ STRETCH_SCENARIOS: dict[str, StretchSpec] = {
     # creep at crawl speed lies beyond it, so this family is model-dependent and labelled so
     "crawling_oil": StretchSpec(speed_kmh=(0.5, 10.0), kinds=("wet", "oil", "leaf"),
                                 weights=(0.3, 0.4, 0.3), stretch_m=(5.0, 40.0)),
+    # suite v2 (issue 40): part throttle, notch changes, adhesion below v1's range, blends, a long grade
+    "part_throttle": StretchSpec(speed_kmh=(10.0, 35.0), notches=(3, 4, 5, 6, 7)),
+    "notch_changes": StretchSpec(speed_kmh=(5.0, 30.0), notches=(2, 3, 4, 5, 6, 7, 8), notch_change_s=(2.0, 6.0)),
+    "very_low_adhesion": StretchSpec(speed_kmh=(0.5, 25.0), kinds=("wet", "leaf"), weights=(0.3, 0.7),
+                                     stretch_m=(10.0, 80.0), leaf_mu0=(0.02, 0.05)),
+    "blends": StretchSpec(speed_kmh=(10.0, 35.0), stretch_m=(20.0, 150.0), transition_m=20.0),
+    "long_grade": StretchSpec(speed_kmh=(3.0, 15.0)),
 }

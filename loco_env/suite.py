@@ -90,6 +90,11 @@ class Family:
     seconds: float = 20.0
     label: str = ""
     """A caveat shown beside the family's results (e.g. a model-dependent condition)."""
+    suite: str = "v1"
+    """The suite the family belongs to (``SUITES``): it fixes the family's seed blocks."""
+    group: str = ""
+    """Suite v2's aggregate (``GROUPS``): ``headline``, ``sensor``, ``model`` or ``check``; empty in
+    suite v1, whose ``headline`` flag alone splits the families."""
 
     def env_kwargs(self, base: dict | None = None) -> dict:
         """``base`` env arguments (e.g. a version's) with this family's sensor and train changes."""
@@ -106,15 +111,16 @@ class Family:
 
     def episodes(self, split: str, n: int) -> list[tuple[str, int]]:
         """(scenario, seed) of the first ``n`` episodes of ``split`` (``SPLITS``)."""
-        f = family_index(self.name)
+        spec = SUITES[self.suite]
+        f = family_index(self.name, self.suite)
         if split == "train":
             if n > FAMILY_TRAIN_BLOCK:
                 raise ValueError(f"family {self.name!r} has {FAMILY_TRAIN_BLOCK} training seeds, asked for {n}")
-            base = f * FAMILY_TRAIN_BLOCK
+            base = spec.train_seed + f * FAMILY_TRAIN_BLOCK
         elif split in ("tune", "benchmark"):
             if n > FAMILY_STRIDE:
                 raise ValueError(f"family {self.name!r} has {FAMILY_STRIDE} {split} seeds, asked for {n}")
-            base = (V1_TUNE_SEED if split == "tune" else V1_BENCHMARK_SEED) + f * FAMILY_STRIDE
+            base = (spec.tune_seed if split == "tune" else spec.benchmark_seed) + f * FAMILY_STRIDE
         else:
             raise ValueError(f"unknown split {split!r}; valid: {list(SPLITS)}")
         return [(self.scenarios[k % len(self.scenarios)], base + k) for k in range(n)]
@@ -157,18 +163,105 @@ FAMILIES: tuple[Family, ...] = (
            "where the notch envelope binds (thesis medium / high speed, random): a check, not scored",
            headline=False),
 )
+
+
+# -- suite v2: on LocoTraction-v4 (issue 40) ----------------------------------------------------------
+V2_TRAIN_SEED = 0             # training seeds of v2 family f: f·5000 + k (v1's blocks: the training range is shared)
+V2_TUNE_SEED = 300_000        # tuning and evaluation seeds of suite v2
+V2_BENCHMARK_SEED = 350_000   # benchmark seeds of suite v2
+SUITE_V2_ENV_ID = "LocoTraction-v4"
+GROUPS: dict[str, str] = {
+    "headline": "the headline: families whose best known return a measuring controller could reach",
+    "sensor": "measurement faults (late, biased or faulty sensors): the reference acts on the true state",
+    "model": "model-dependent (a friction preset used outside its fitted creep range): shown, not in the headline",
+    "check": "where the notch envelope binds: a check that nothing breaks there, not scored",
+}
+_DAVIS = {"resistance": "davis"}
+
+
+def _v2(fam: Family, group: str, **changes) -> Family:
+    """A family of suite v2 (``group`` of ``GROUPS``), from a v1 family or a new one."""
+    if group not in GROUPS:
+        raise ValueError(f"unknown group {group!r}; valid: {list(GROUPS)}")
+    return replace(fam, suite="v2", group=group, headline=group == "headline", **changes)
+
+
+def _v1(name: str) -> Family:
+    return next(f for f in FAMILIES if f.name == name)
+
+
+# Order fixes each family's seed block: append new families, never reorder.
+FAMILIES_V2: tuple[Family, ...] = (
+    *(_v2(_v1(n), "headline") for n in ("thesis", "low_adhesion_mixed", "frequent_changes", "mu0_field", "crawling",
+                                        "ruling_grade")),
+    *(_v2(_v1(n), "sensor") for n in ("latency", "radar_bias", "tacho_fault")),
+    _v2(_v1("crawling_oil"), "model"),
+    _v2(Family("part_throttle", ("part_throttle",),
+               "low_adhesion_mixed's rail at 10–35 km/h at notches 3–7, Davis resistance", train=_DAVIS), "headline"),
+    _v2(Family("notch_changes", ("notch_changes",),
+               "5–30 km/h on mixed low-adhesion rail, the driver moving the notch (2–8) every 2–6 s, Davis resistance",
+               train=_DAVIS), "headline"),
+    _v2(Family("very_low_adhesion", ("very_low_adhesion",),
+               "0.5–25 km/h on wet rail and leaf-like rail of μ0 0.02–0.05 (below suite v1's 0.05), Davis resistance",
+               train=_DAVIS), "headline"),
+    _v2(Family("blends", ("blends",),
+               "10–35 km/h, every change of rail blended over 20 m (a gradual change, not a step), Davis resistance",
+               train=_DAVIS), "headline"),
+    _v2(Family("long_grade", ("long_grade",),
+               "3–15 km/h on mixed low-adhesion rail up a 0.8 % grade with the full train; 60 s; a stall shows",
+               train={"resistance": "davis", "grade": 0.008}, seconds=60.0), "headline"),
+    _v2(_v1("envelope_check"), "check"),
+)
+
+
+@dataclass(frozen=True)
+class SuiteSpec:
+    """A benchmark suite: its families, the version it is measured on and its seed bases."""
+
+    version: str
+    env_id: str
+    families: tuple[Family, ...]
+    train_seed: int
+    tune_seed: int
+    benchmark_seed: int
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.families)
+
+    def group(self, group: str) -> tuple[str, ...]:
+        """Names of the families of aggregate ``group`` (suite v1: ``headline`` or ``check``)."""
+        return tuple(f.name for f in self.families if (f.group or ("headline" if f.headline else "check")) == group)
+
+
+SUITES: dict[str, SuiteSpec] = {
+    "v1": SuiteSpec("v1", SUITE_ENV_ID, FAMILIES, 0, V1_TUNE_SEED, V1_BENCHMARK_SEED),
+    "v2": SuiteSpec("v2", SUITE_V2_ENV_ID, FAMILIES_V2, V2_TRAIN_SEED, V2_TUNE_SEED, V2_BENCHMARK_SEED),
+}
+DEFAULT_SUITE = "v1"  # the suite of the shipped agents, tuned baselines and published tables
+
+
+def suite_spec(version: str = DEFAULT_SUITE) -> SuiteSpec:
+    """The suite called ``version``; ``ValueError`` names the valid ones."""
+    try:
+        return SUITES[version]
+    except KeyError:
+        raise ValueError(f"unknown suite {version!r}; valid: {list(SUITES)}") from None
+
+
 FAMILY_NAMES: tuple[str, ...] = tuple(f.name for f in FAMILIES)
 HEADLINE_FAMILIES: tuple[str, ...] = tuple(f.name for f in FAMILIES if f.headline)
 
 
-def family_index(name: str) -> int:
-    """Place of family ``name`` in ``FAMILIES`` (its seed block); ``ValueError`` names the valid ones."""
+def family_index(name: str, suite: str = "v1") -> int:
+    """Place of family ``name`` in its suite's families (its seed block); ``ValueError`` names the valid ones."""
+    names = suite_spec(suite).names
     try:
-        return FAMILY_NAMES.index(name)
+        return names.index(name)
     except ValueError:
-        raise ValueError(f"unknown family {name!r}; valid: {list(FAMILY_NAMES)}") from None
+        raise ValueError(f"unknown family {name!r} in suite {suite}; valid: {list(names)}") from None
 
 
-def family(name: str) -> Family:
-    """The family called ``name``."""
-    return FAMILIES[family_index(name)]
+def family(name: str, suite: str = "v1") -> Family:
+    """The family called ``name`` of suite ``suite``."""
+    return suite_spec(suite).families[family_index(name, suite)]

@@ -101,6 +101,8 @@ class TractionTask:
         self._comp = np.zeros((n, 6))
         self._all = np.ones(n, bool)
         self.steps = np.zeros(n, np.int64)
+        # the driver's notch changes per copy (CoreScenario.notch_schedule): control step -> notch
+        self._notch_plans: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.obs = np.zeros((n, len(self.names)), np.float32)
         self.block = np.zeros((n, tk.N_INFO))
         self.reward = np.zeros(n)
@@ -150,6 +152,7 @@ class TractionTask:
                 self._sync_stream(i, rng)
             sc = scenario_from_options(opt, rng, self.cfg.scenario, self.cfg.params, self.cfg.episode_duration)
             self.physics.reset_copy(i, sc.initial_speed, sc.notch, sc.friction)
+            self._set_notch_plan(i, sc.notch_schedule)
             names = list(sc.friction.names())
             if len(names) > self._names_table.shape[1]:
                 grown = np.full((self.n, max(len(names), 2 * self._names_table.shape[1])), "", dtype=object)
@@ -172,6 +175,23 @@ class TractionTask:
                                                 self.codes, self.scales, self.pa_col, self.hist, self.prev_action,
                                                 self.max_torque, self.obs, self.block)
             self.steps[i] = 0
+
+    def _set_notch_plan(self, i: int, schedule: tuple[tuple[float, int], ...]) -> None:
+        """Copy ``i``'s notch changes as (first control step of each change, notch): a change at time
+        t applies from the first control period starting at or after t."""
+        if not schedule:
+            self._notch_plans.pop(i, None)
+            return
+        times = np.array([t for t, _ in schedule], dtype=np.float64)
+        first = np.ceil(times / self.control_period - 1e-9).astype(np.int64)
+        self._notch_plans[i] = (first, np.array([n for _, n in schedule], dtype=np.int64))
+
+    def _apply_notch_plans(self) -> None:
+        """Set the notch of every copy with a schedule for the control period about to run."""
+        for i, (first, notches) in self._notch_plans.items():
+            k = int(np.searchsorted(first, self.steps[i], side="right")) - 1
+            if k >= 0:
+                self.physics.notch[i] = notches[k]
 
     # -- step --------------------------------------------------------------------
     def check_actions(self, actions) -> np.ndarray:
@@ -202,6 +222,8 @@ class TractionTask:
         (default all) draw sensor noise: the others are about to be reset.  Writes fresh
         ``obs``, ``block`` and ``reward`` arrays."""
         ph = self.physics
+        if self._notch_plans:
+            self._apply_notch_plans()
         head = (self.head + 1) % self.hist.shape[0]
         obs = np.empty_like(self.obs)
         block = np.empty_like(self.block)

@@ -68,7 +68,8 @@ def test_stretch_generators_are_seeded_and_cover_the_reachable_track(name):
         assert spec.speed_kmh[0] <= v0 * 3.6 <= spec.speed_kmh[1] and notch in spec.notches
         reach = v0 * duration + 0.5 * MAX_ACCELERATION * duration ** 2
         mu0 = [c.mu0 for c in fmap.conditions]
-        assert min(mu0) >= 0.05 - 1e-12 and max(mu0) <= CONDITIONS["dry"].mu0 * 1.2 + 1e-12
+        low = min(spec.leaf_mu0[0], spec.field_clip[0]) if "leaf" in spec.kinds else 0.05
+        assert min(mu0) >= low - 1e-12 and max(mu0) <= CONDITIONS["dry"].mu0 * 1.2 + 1e-12
         assert all(c != d for c, d in zip(fmap.conditions, fmap.conditions[1:]))  # a change at every boundary
         if spec.field_cell_m == 0.0 and len(fmap.positions) > 1:
             gaps = np.diff(fmap.positions[1:])
@@ -203,15 +204,31 @@ def test_reference_file_round_trip(tmp_path):
                     "LocoTraction-v1,crawling,crawling_low_adhesion,254000,20.0,0.3,0.31,0.312,24,3,50.0\n"
                     "LocoTraction-v0,crawling,crawling_low_adhesion,254000,20.0,0.1,0.1,0.1,24,3,50.0\n")
     ref = reference.load_reference(path, "LocoTraction-v1")
-    assert ref == {("crawling", "crawling_low_adhesion", 254000, 20.0):
-                   {"oracle": 0.3, "planner": 0.31, "planner_2x": 0.312, "wall_s": 50.0}}
-    assert reference.convergence([{"family": "x", "planner": "1.0", "planner_2x": "1.01"}])["x"] == pytest.approx(
-        0.01 / 1.01)
+    (key, row), = ref.items()
+    assert key == ("crawling", "crawling_low_adhesion", 254000, 20.0)
+    assert {k: row[k] for k in ("oracle", "planner", "planner_2x", "wall_s", "best")} == \
+        {"oracle": 0.3, "planner": 0.31, "planner_2x": 0.312, "wall_s": 50.0, "best": 0.312}
+    assert np.isnan(row["planner_2iter"]) and np.isnan(row["planner_2horizon"])  # columns suite v1 never ran
+    gain, n = reference.convergence([{"family": "x", "planner": "1.0", "planner_2x": "1.01"}])["x"]
+    assert gain == pytest.approx(0.01 / 1.01) and n == 1
     assert reference.load_reference(tmp_path / "none.csv") == {}
     rows = [{"family": "x", "oracle": "0.5", "planner": "0.6", "planner_2x": "", "wall_s": "60"},
             {"family": "x", "oracle": "0.5", "planner": "0.4", "planner_2x": "0.41", "wall_s": "60"}]
     text = reference.summary(rows)
-    assert "| x | 2 | 0.5000 | 0.5000 | +0.00 % | 1/2 | 2.439 % (1 ep.) | 2.0 |" in text
+    assert "| x | 2 | 0.5000 | 0.5000 | 0.5500 | +0.00 % | 1/2 | +2.439 % (1 ep.) | planner_2x | 2.0 |" in text
+
+
+def test_suite_v2_reference_is_a_folder_of_family_files(tmp_path):
+    from agents import reference
+    folder = tmp_path / "suite_v2"
+    folder.mkdir()
+    head = ",".join(reference.COLUMNS) + "\n"
+    (folder / "a.csv").write_text(head + "LocoTraction-v4,a,s,1,20.0,0.3,0.31,,0.33,0.29,24,3,20,10\n")
+    (folder / "b.csv").write_text(head + "LocoTraction-v4,b,s,2,60.0,0.5,0.49,,,,24,3,20,10\n")
+    ref = reference.load_reference(folder, "LocoTraction-v4")
+    assert ref[("a", "s", 1, 20.0)]["best"] == 0.33 and ref[("b", "s", 2, 60.0)]["best"] == 0.5
+    assert reference.reference_path("LocoTraction-v4", "v2").name == "suite_v2"
+    assert reference.needed_setting(reference._read_rows(folder), "a") == "planner_2iter"
 
 
 def test_stored_reference_covers_the_benchmark_episodes():
