@@ -18,6 +18,7 @@ nav:
       - How to: agents.md
       - Attempts: training.md
       - Benchmark suite v1: suite.md
+      - Benchmark suite v2: suite_v2.md
       - Noise floor (which digits reproduce): noise.md
       - Benchmark tables: benchmark/benchmark.md
       - Benchmark tables, suite v0: benchmark/suite_v0/benchmark.md

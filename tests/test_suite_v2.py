@@ -170,3 +170,14 @@ def test_quick_v2_benchmark_scores_against_the_given_reference_only(tmp_path):
         assert (out / name).is_file()
     with pytest.raises(ValueError, match="LocoTraction-v4"):
         benchmark.main(["--suite", "v2", "--env-id", "LocoTraction-v1", "--quick", "--output", str(out)])
+
+
+def test_front_moves_along_the_wear_weight(tmp_path):
+    from agents import front
+    rows = front.main(["--family", "blends", "--episodes", "1", "--seconds", "3", "--wear-weights", "0", "0.8",
+                       "--threshold-scales", "0.4", "1.0", "--agents", "--output", str(tmp_path), "--no-progress"])
+    by = {r["policy"]: r for r in rows if r["family"] == "blends"}
+    assert by["oracle:wear_weight=0"]["mass_loss_g"] > by["oracle:wear_weight=0.8"]["mass_loss_g"]
+    assert by["oracle:wear_weight=0"]["work_MJ"] >= by["oracle:wear_weight=0.8"]["work_MJ"]
+    assert {r["family"] for r in rows} == {"blends", "mean"} and "pi_creep_thesis" in by
+    assert (tmp_path / "front.png").is_file() and (tmp_path / "front.csv").is_file()
