@@ -156,10 +156,43 @@ def tables(episodes: list[dict], fams: list[Family], reference: dict, groups: di
             "comparisons": cmp}
 
 
+def figures(res, fams: list[Family], reference: dict, groups: dict[str, list[str]], reps: int,
+            seconds: float | None) -> Figures:
+    """Every figure of the tables of ``res`` (nothing written): what the noise floor compares."""
+    fig = Figures()
+    markdown(res.episodes, fams, "", tables(res.episodes, fams, reference, groups, reps, seconds), fig, "")
+    return fig
+
+
+def noise_floor(args, argv: list[str], res, policies: list[str], fams: list[Family], env_kwargs: dict, split: str,
+                reference: dict, groups: dict[str, list[str]], reps: int, seconds: float | None,
+                out: Path) -> NoiseFloor | None:
+    """As suite v1's (``agents.noise``): ``--noise-draws K`` reruns the episodes K times with the state's
+    last bits perturbed after every reset and writes noise.csv / noise.md; ``--noise-floor PATH`` reads
+    an earlier floor.  The floor the tables are rounded to, or None."""
+    from . import noise
+    floor = noise.NoiseFloor.load(args.noise_floor) if args.noise_floor else None
+    if not args.noise_draws:
+        return floor
+    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
+    runs = [figures(res, fams, reference, groups, reps, seconds)]
+    for d in range(1, args.noise_draws + 1):
+        rerun = run_families(policies, fams, args.episodes, env_kwargs, split, not args.no_progress, seconds,
+                             after_reset=noise.perturbation(scale, d), desc=f"noise draw {d}/{args.noise_draws}",
+                             tuning=TUNING)
+        runs.append(figures(rerun, fams, reference, groups, reps, seconds))
+    measured = noise.measure(runs, scale)
+    noise.write(out, measured, runs[0])
+    (out / "noise.md").write_text(noise.summary(measured, runs, " ".join(["python -m agents.benchmark", *argv])))
+    print("\n".join(noise.floor_lines(measured)))
+    return floor or measured
+
+
 def report(res, fams: list[Family], out: Path, header: str, reference: dict, groups: dict[str, list[str]],
            reference_summary: str, plots: bool = True, reps: int = sv.BOOTSTRAP_REPS,
            floor: NoiseFloor | None = None, seconds: float | None = None) -> str:
-    """Write benchmark.md, episodes.csv, summary.csv, scores.csv (and the plots) of a suite v2 run."""
+    """Write benchmark.md, episodes.csv, summary.csv, scores.csv (and the plots) of a suite v2 run;
+    ``floor``: every figure of benchmark.md rounded to the digits above its spread."""
     results = tables(res.episodes, fams, reference, groups, reps, seconds)
     text = markdown(res.episodes, fams, header, results, Figures(floor), reference_summary)
     (out / "benchmark.md").write_text(text)
@@ -209,8 +242,13 @@ def main_v2(args, argv: list[str], names: list[str], n_baselines: int, env_kwarg
               f"{os.path.relpath(ref_dir)}: {len(reference)} episodes stored, {missing} of this run's without one "
               f"(no score)); {platform.machine()} {os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
               f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
+    reps = args.bootstrap_reps or sv.BOOTSTRAP_REPS
+    floor = noise_floor(args, argv, res, policies, fams, env_kwargs, split, reference, groups, reps, seconds, out)
+    if floor is not None:
+        header += (f"\n\nFigures rounded to the digits above their noise floor ({floor.draws} reruns with the initial "
+                   f"state perturbed by a relative {floor.scale:g}; docs/noise.md).")
     text = report(res, fams, out, header, reference, groups, summary(ref_rows) if ref_rows else "(none stored)",
-                  plots=not args.no_plots, reps=args.bootstrap_reps or sv.BOOTSTRAP_REPS, seconds=seconds)
+                  plots=not args.no_plots, reps=reps, seconds=seconds, floor=floor)
     print(text)
     print(f"wrote {out}/")
     return res

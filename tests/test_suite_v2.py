@@ -157,7 +157,7 @@ def test_quick_v2_benchmark_scores_against_the_given_reference_only(tmp_path):
     out = tmp_path / "out"
     res = benchmark.main(["--suite", "v2", "--quick", "--family", "part_throttle", "notch_changes", "--agents",
                           "--baselines", "pi_creep_thesis", "wear_pi_retuned", "--output", str(out), "--no-progress",
-                          "--no-plots", "--bootstrap-reps", "50", "--reference", str(folder)])
+                          "--no-plots", "--bootstrap-reps", "50", "--reference", str(folder), "--noise-draws", "1"])
     assert {r["policy"] for r in res.episodes} == {"pi_creep_thesis", "wear_pi_retuned", "oracle_force"}
     scored = [r for r in res.episodes if r["family"] == "part_throttle"]
     assert all(r["reference"] == 0.95 for r in scored)  # the stored best known, not the run's best
@@ -166,7 +166,8 @@ def test_quick_v2_benchmark_scores_against_the_given_reference_only(tmp_path):
     text = (out / "benchmark.md").read_text()
     assert "two-level bootstrap" in text and "force / oracle_force" in text and "spin at standstill" in text
     assert "1 of this run's without one" in text
-    for name in ("episodes.csv", "summary.csv", "scores.csv", "timing.json"):
+    assert "noise floor" in text  # --noise-draws: the tables rounded to the measured spread (issue 43)
+    for name in ("episodes.csv", "summary.csv", "scores.csv", "timing.json", "noise.csv", "noise.md"):
         assert (out / name).is_file()
     with pytest.raises(ValueError, match="LocoTraction-v4"):
         benchmark.main(["--suite", "v2", "--env-id", "LocoTraction-v1", "--quick", "--output", str(out)])
