@@ -3,8 +3,8 @@
 The oracle knows the true μ0 under each axle and holds the creep s* that maximises the reward on
 the quasi-static Polach curve (``baselines/oracle.py``).  Driving the designed ``wear_pi_retuned``
 loop (suite v1 tuning) with s* as its per-axle creep threshold, P/A threshold unchanged, scores at
-the oracle's level on every family (docs/training.md, "Distillation"): the designed loop does the
-fast regulation, the only missing piece is s*.  The student learns s* from what it can observe:
+the oracle's level on every family of suite v1 (docs/training.md, "Distillation"): the designed loop
+does the fast regulation, the only missing piece is s*.  The student learns s* from what it can observe:
 
     ln s_j ≈ g_θ(features_j),   threshold_j = exp(low-pass(ln s_j)),
 
@@ -16,10 +16,13 @@ The labels are s* in the measured creep's frame (the radar bias and tachometer e
 episode, which the privileged rollout knows), so that the loop, regulating measured creep, holds
 the true creep at s*.  Training is
 DAgger (Ross et al., AISTATS 2011): round 0 rolls out the teacher-driven loop, later rounds the
-student-driven one, on the families' **training** seeds (``loco_env.suite``); the oracle labels
-every visited state; the net is refitted on all rounds (mean squared error on ln s*).
+student-driven one, on the families' **training** seeds of the config's ``suite`` (``loco_env.suite``:
+v1, the default, on ``LocoTraction-v1``; v2 on ``LocoTraction-v4``, issue 40), with the base loop tuned
+on that suite unless ``tuning`` says otherwise; the oracle labels every visited state; the net is
+refitted on all rounds (mean squared error on ln s*).
 
     python -m agents.distill -o runs/distill                 # the default config (DEFAULTS)
+    python -m agents.distill -o runs/distill_v2 -p suite=v2  # suite v2 (agents/distill_v2.yml)
     python -m agents.benchmark --agents runs/distill --eval-seeds
 
 A trained student is a directory with ``student.pt`` (weights and feature normalisation, loaded
@@ -44,19 +47,31 @@ HISTORY_LAGS = (5, 20)  # control periods: (creep, μ̂) of the axle 0.05 s and 
 SAMPLE_EVERY = 4  # control periods between recorded samples (neighbours are nearly equal)
 MIN_CREEP, MAX_CREEP = 1e-3, 0.5  # the threshold's range; the teacher's s* where the envelope binds → MAX
 DEFAULTS: dict[str, Any] = {
-    "base": "wear_pi_retuned", "tuning": "v1", "alpha": 0.5, "families": "all", "episodes_per_family": 8,
-    "rounds": 4, "epochs": 20, "batch_size": 8192, "learning_rate": 1e-3, "hidden": [64, 64], "seed": 0,
+    "base": "wear_pi_retuned", "tuning": "v1", "alpha": 0.5, "suite": "v1", "families": "all",
+    "episodes_per_family": 8, "rounds": 4, "epochs": 20, "batch_size": 8192, "learning_rate": 1e-3,
+    "hidden": [64, 64], "seed": 0,
 }
-"""The default config: base loop and its tuning, the low-pass of ln s per control period, the
-families and training episodes per family and DAgger round, the fit."""
+"""The default config: base loop and its tuning (when not given: the suite's, ``check_config``), the
+low-pass of ln s per control period, the suite (``loco_env.suite.SUITES``) and its families, training
+episodes per family and DAgger round, the fit."""
 
 
 def check_config(cfg: dict[str, Any] | None) -> dict[str, Any]:
-    """The config with defaults; ``ValueError`` naming a bad entry."""
-    cfg = {**DEFAULTS, **(cfg or {})}
+    """The config with defaults, ``tuning`` the ``suite``'s where not given; ``ValueError`` naming a bad entry."""
+    from loco_env.suite import family, suite_spec
+    given = cfg or {}
+    cfg = {**DEFAULTS, **given}
     unknown = set(cfg) - set(DEFAULTS)
     if unknown:
         raise ValueError(f"distill: unknown keys {sorted(unknown)}; valid: {sorted(DEFAULTS)}")
+    suite_spec(cfg["suite"])  # ValueError names the suites
+    if "tuning" not in given:
+        cfg["tuning"] = cfg["suite"]
+    if isinstance(cfg["families"], str) and cfg["families"] != "all":
+        raise ValueError(f"distill families {cfg['families']!r}: 'all' or a list of names")
+    if cfg["families"] != "all":
+        for name in cfg["families"]:
+            family(name, cfg["suite"])  # ValueError names the suite's families
     for key in ("episodes_per_family", "rounds", "epochs", "batch_size"):
         if isinstance(cfg[key], bool) or not isinstance(cfg[key], int) or cfg[key] < 1:
             raise ValueError(f"distill {key} {cfg[key]!r}: must be a positive integer")
@@ -224,14 +239,15 @@ def collect(cfg: dict[str, Any], student: Student | None, split: str, offset: in
     ``split`` (seeds from ``offset`` on within each family's block), driven by the teacher (``student``
     None) or the student."""
     from loco_env.rollout import rollout, steps_for
-    from loco_env.suite import FAMILIES, SUITE_ENV_ID
+    from loco_env.suite import suite_spec
     from loco_env.task import observation_names
     from loco_env.versions import version_kwargs
     names = observation_names(False)
-    fams = [f for f in FAMILIES if cfg["families"] == "all" or f.name in cfg["families"]]
+    spec = suite_spec(cfg["suite"])
+    fams = [f for f in spec.families if cfg["families"] == "all" or f.name in cfg["families"]]
     xs, ys, rewards = [], [], []
     for fam in fams:
-        kw = {**fam.env_kwargs(version_kwargs(SUITE_ENV_ID)), "privileged": True}
+        kw = {**fam.env_kwargs(version_kwargs(spec.env_id)), "privileged": True}
         eps = fam.episodes(split, offset + cfg["episodes_per_family"])[offset:]
         for scenario in dict.fromkeys(c for c, _ in eps):
             seeds = [s for c, s in eps if c == scenario]
@@ -251,13 +267,13 @@ def collect(cfg: dict[str, Any], student: Student | None, split: str, offset: in
     return np.concatenate(xs), np.concatenate(ys), float(np.mean(rewards))
 
 
-def observation_record() -> dict[str, Any]:
-    """What a student was trained on: the env arguments (suite v1's version) and the observation names and
-    scales it reads (``tests/test_agents.py`` checks them against today's env)."""
-    from loco_env.suite import SUITE_ENV_ID
+def observation_record(suite: str = "v1") -> dict[str, Any]:
+    """What a student was trained on: the env arguments (the version ``suite`` is measured on) and the
+    observation names and scales it reads (``tests/test_agents.py`` checks them against today's env)."""
+    from loco_env.suite import suite_spec
     from loco_env.vector import LocoTractionVectorEnv
     from loco_env.versions import version_kwargs
-    kw = version_kwargs(SUITE_ENV_ID)
+    kw = version_kwargs(suite_spec(suite).env_id)
     env = LocoTractionVectorEnv(num_envs=1, **kw)
     return {"env_kwargs": kw, "observation_names": list(env.observation_names),
             "observation_scales": [float(x) for x in env.observation_scales]}
@@ -286,7 +302,7 @@ def train(cfg: dict[str, Any], output: Path, progress: bool = True) -> Path:
         if progress:
             print(json.dumps(log[-1]), flush=True)
     torch.save(student.state(), output / "student.pt")
-    meta = {"algo": "distill", "config": cfg, "rounds": log, **observation_record(),
+    meta = {"algo": "distill", "config": cfg, "rounds": log, **observation_record(cfg["suite"]),
             "feature_size": feats.size, "history_lags": list(HISTORY_LAGS), "wall_time_s": round(time.perf_counter() - t0, 1),
             "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
             "machine": f"{platform.machine()}, {os.cpu_count()} cores"}

@@ -1,10 +1,14 @@
-"""Training on the families of suite v1 (``loco_env.suite.FAMILIES``): one SB3 VecEnv of many.
+"""Training on the families of a benchmark suite (``loco_env.suite.SUITES``): one SB3 VecEnv of many.
+
+Suite v1 (``FAMILIES``) runs on ``LocoTraction-v1``, suite v2 (``FAMILIES_V2``, issue 40) on
+``LocoTraction-v4`` (``SUITE_VERSIONS``); each family draws its own suite's seed blocks.
 
 A family changes env arguments (sensors, train, episode length) and its scenarios, so each
 (family, scenario) pair gets its own batched env (``loco_env.sb3.SB3VecEnv``, wrapped by the
 config's action mode); ``ConcatVecEnv`` puts them side by side behind one SB3 ``VecEnv``.
 The copies draw the family's **training** seeds (``Family.episodes("train", …)``): copy k of
-family f starts from seed f · ``FAMILY_TRAIN_BLOCK`` + offset + k, ``offset`` the run's
+family f (its place in its suite) starts from seed f · ``FAMILY_TRAIN_BLOCK`` + offset + k (both
+suites' training base is 0: the training range is shared), ``offset`` the run's
 ``--seed``, and autoresets continue its own scenario stream.  The evaluation env draws the
 families' **tuning** seeds, the same ones at every evaluation.
 
@@ -12,9 +16,9 @@ Config (``agents/ppo.yml``)::
 
     suite: {version: v1, families: all, weights: {}}
 
-``families``: ``all`` or a list of names; ``weights``: relative share of the copies per family
-(default 1 each); the copies of a family are split over its scenarios as its episodes are
-(episode k runs scenario k mod m).
+``version``: a suite of ``SUITE_VERSIONS`` (the env id follows it); ``families``: ``all`` or a list
+of that suite's names; ``weights``: relative share of the copies per family (default 1 each); the
+copies of a family are split over its scenarios as its episodes are (episode k runs scenario k mod m).
 """
 from __future__ import annotations
 
@@ -24,14 +28,14 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
 from loco_env.rollout import steps_for
-from loco_env.suite import FAMILIES, FAMILY_NAMES, FAMILY_TRAIN_BLOCK, SUITE_ENV_ID, Family, family
+from loco_env.suite import FAMILY_TRAIN_BLOCK, SUITES, Family, family, suite_spec
 
-SUITE_VERSIONS = {"v1": SUITE_ENV_ID}  # suite name -> the env version it is measured on
+SUITE_VERSIONS = {name: spec.env_id for name, spec in SUITES.items()}  # suite name -> the env version it is measured on
 
 
 def check_suite(cfg: dict[str, Any] | str | None) -> dict[str, Any] | None:
-    """``{"version": "v1", "families": [names], "weights": {name: w}}`` with defaults, or None;
-    ``ValueError`` names a bad entry."""
+    """``{"version": "v1" | "v2", "families": [names], "weights": {name: w}}`` with defaults (the
+    version's families), or None; ``ValueError`` names a bad entry."""
     if cfg is None:
         return None
     cfg = {"version": cfg} if isinstance(cfg, str) else dict(cfg)
@@ -42,7 +46,7 @@ def check_suite(cfg: dict[str, Any] | str | None) -> dict[str, Any] | None:
     if version not in SUITE_VERSIONS:
         raise ValueError(f"suite version {version!r}: must be one of {list(SUITE_VERSIONS)}")
     names = cfg.get("families", "all")
-    names = list(FAMILY_NAMES) if names == "all" else [family(n).name for n in names]
+    names = list(suite_spec(version).names) if names == "all" else [family(n, version).name for n in names]
     if not names:
         raise ValueError("suite families: empty")
     weights = {n: 1.0 for n in names}
@@ -73,8 +77,8 @@ def allocate(n_envs: int, weights: dict[str, float]) -> dict[str, int]:
 
 def family_groups(suite: dict[str, Any], n_envs: int, split: str) -> list[tuple[Family, str, list[int]]]:
     """(family, scenario, seeds relative to the run's offset) of every batched group: the family's
-    first episodes of ``split``, grouped per scenario."""
-    fams = {f.name: f for f in FAMILIES}
+    first episodes of ``split`` (its suite's seeds), grouped per scenario."""
+    fams = {f.name: f for f in suite_spec(suite["version"]).families}
     groups = []
     for name, n in allocate(n_envs, suite["weights"]).items():
         for scenario, seeds in fams[name].by_scenario(split, n):

@@ -263,15 +263,25 @@ def trained_settings(checkpoint: Path) -> dict[str, Any]:
     return {}
 
 
-def train_distilled(args: argparse.Namespace, cfg: dict[str, Any]) -> Path:
-    """``algo: distill`` (``agents/distill.py``): the config's ``distill`` block, the run's seed, its output."""
-    from agents.distill import train as distill_train
-    from loco_env.suite import SUITE_ENV_ID
+def check_distill_env(cfg: dict[str, Any]) -> str:
+    """The env id of an ``algo: distill`` config: its ``distill`` block's suite's (``loco_env.suite.SUITES``,
+    default v1); ``ValueError`` on other top-level keys or an ``env_id`` of another version."""
+    from agents.distill import DEFAULTS
+    from loco_env.suite import suite_spec
     unknown = set(cfg) - {"algo", "env_id", "distill"}
     if unknown:
         raise ValueError(f"algo 'distill' takes only the keys algo, env_id, distill; got {sorted(unknown)}")
-    if cfg.get("env_id", SUITE_ENV_ID) != SUITE_ENV_ID:
-        raise ValueError(f"algo 'distill' trains on suite v1's {SUITE_ENV_ID}, not {cfg['env_id']!r}")
+    suite = (cfg.get("distill") or {}).get("suite", DEFAULTS["suite"])
+    env_id = suite_spec(suite).env_id
+    if cfg.get("env_id", env_id) != env_id:
+        raise ValueError(f"algo 'distill' trains on suite {suite}'s {env_id}, not env_id {cfg['env_id']!r}")
+    return env_id
+
+
+def train_distilled(args: argparse.Namespace, cfg: dict[str, Any]) -> Path:
+    """``algo: distill`` (``agents/distill.py``): the config's ``distill`` block, the run's seed, its output."""
+    from agents.distill import train as distill_train
+    check_distill_env(cfg)
     if args.params or args.env_kwargs or args.resume or args.timesteps or args.n_envs:
         raise ValueError("algo 'distill': set its entries in the YAML's distill block (python -m agents.distill -p "
                          "KEY=VALUE for one-off changes); --params, --env-kwargs, --resume, -n and --n-envs are PPO's")

@@ -60,10 +60,42 @@ def test_the_oracles_creep_as_threshold_beats_the_designed_loop_where_it_crawls(
 
 
 @pytest.mark.parametrize("cfg, match", [({"rounds": 0}, "rounds"), ({"alpha": 0}, "alpha"), ({"base": "fuzzy"}, "fuzzy"),
-                                        ({"tuning": "v9"}, "v9"), ({"bogus": 1}, "bogus")])
+                                        ({"tuning": "v9"}, "v9"), ({"bogus": 1}, "bogus"), ({"suite": "v7"}, "v7"),
+                                        ({"families": ["part_throttle"]}, "part_throttle.*suite v1"),
+                                        ({"families": "thesis"}, "families")])
 def test_bad_distill_settings_raise(cfg, match):
     with pytest.raises(ValueError, match=match):
         check_config(cfg)
+
+
+def test_the_suite_picks_the_base_loops_tuning_unless_the_config_names_one():
+    assert check_config({})["suite"] == "v1" and check_config({})["tuning"] == "v1"
+    assert check_config({"suite": "v2"})["tuning"] == "v2"
+    assert check_config({"suite": "v2", "tuning": "v1"})["tuning"] == "v1"
+    assert check_config({"suite": "v2", "tuning": None})["tuning"] is None  # v0 tuning, asked for
+    assert check_config({"suite": "v2", "families": ["part_throttle"]})["families"] == ["part_throttle"]
+
+
+@pytest.mark.parametrize("suite, env_id", [(None, "LocoTraction-v1"), ("v1", "LocoTraction-v1"),
+                                           ("v2", "LocoTraction-v4")])
+def test_distill_configs_run_on_their_suites_env(suite, env_id):
+    from agents.training import check_distill_env
+    block = {} if suite is None else {"suite": suite}
+    assert check_distill_env({"algo": "distill", "distill": block}) == env_id
+    assert check_distill_env({"algo": "distill", "env_id": env_id, "distill": block}) == env_id
+    other = "LocoTraction-v1" if env_id == "LocoTraction-v4" else "LocoTraction-v4"
+    with pytest.raises(ValueError, match=f"{env_id}.*{other}"):
+        check_distill_env({"algo": "distill", "env_id": other, "distill": block})
+
+
+def test_shipped_distill_configs_name_their_suites():
+    import yaml
+    from agents.training import ROOT, check_distill_env
+    v1, v2 = (yaml.safe_load((ROOT / "agents" / name).read_text()) for name in ("distill.yml", "distill_v2.yml"))
+    assert check_distill_env(v1) == "LocoTraction-v1" and check_config(v1["distill"])["suite"] == "v1"
+    assert check_distill_env(v2) == "LocoTraction-v4"
+    assert check_config(v2["distill"]) == {**check_config(v1["distill"]), "suite": "v2", "tuning": "v2"}
+    assert {**v2, "distill": None} == {**v1, "env_id": "LocoTraction-v4", "distill": None}
 
 
 def test_tiny_distillation_trains_loads_and_acts_deterministically(tmp_path):
@@ -87,6 +119,18 @@ def test_tiny_distillation_trains_loads_and_acts_deterministically(tmp_path):
     assert np.all(np.abs(acts[0]) <= 1) and set(DEFAULTS) == set(a.cfg)
     with pytest.raises(ValueError, match="bind"):
         DistilledAgent(out).predict(obs)
+
+
+def test_tiny_distillation_on_suite_v2_records_its_env(tmp_path):
+    cfg = {"suite": "v2", "families": ["part_throttle"], "episodes_per_family": 2, "rounds": 2, "epochs": 1,
+           "hidden": [8]}
+    a = agents.load(train(cfg, tmp_path / "d2", progress=False))
+    assert a.metadata["env_kwargs"] == version_kwargs("LocoTraction-v4") and a.cfg["tuning"] == "v2"
+    import gymnasium as gym
+    env = gym.make("LocoTraction-v4")
+    obs, _ = env.reset(seed=1, options={"scenario": "part_throttle"})
+    act, _ = a.bind(env).predict(obs, episode_start=np.array([True]))
+    assert env.action_space.contains(act)
 
 
 def test_train_py_default_is_the_distillation(tmp_path):

@@ -1,4 +1,4 @@
-"""Training on suite v1's families (agents/suite_env.py): allocation, seeds, one VecEnv of many."""
+"""Training on a suite's families (agents/suite_env.py): allocation, seeds, one VecEnv of many."""
 import numpy as np
 import pytest
 
@@ -6,9 +6,10 @@ pytest.importorskip("stable_baselines3")
 
 import agents
 import train
-from agents.suite_env import ConcatVecEnv, allocate, check_suite, family_groups, suite_vec_env
+from agents.suite_env import SUITE_VERSIONS, ConcatVecEnv, allocate, check_suite, family_groups, suite_vec_env
 from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
-from loco_env.suite import FAMILY_NAMES, FAMILY_TRAIN_BLOCK, V1_TUNE_SEED, family
+from loco_env.suite import (FAMILY_NAMES, FAMILY_TRAIN_BLOCK, V1_TUNE_SEED, V2_TUNE_SEED, family, family_index,
+                            suite_spec)
 from loco_env.versions import version_kwargs
 from agents.training import PPO_HYPERPARAMS
 
@@ -49,6 +50,24 @@ def test_groups_use_each_familys_own_seeds_and_scenarios():
     thesis = [(sc, s) for f, sc, s in train_groups if f.name == "thesis"]
     assert {sc for sc, _ in thesis} == set(family("thesis").scenarios)  # both thesis cases are trained on
     assert all(s >= V1_TUNE_SEED for *_, seeds in tune_groups for s in seeds)
+
+
+def test_suite_v2_trains_on_its_own_families_and_seeds():
+    assert SUITE_VERSIONS == {"v1": "LocoTraction-v1", "v2": "LocoTraction-v4"}
+    assert check_suite("v2")["families"] == list(suite_spec("v2").names)
+    suite = check_suite({"version": "v2", "families": ["thesis", "part_throttle"]})
+    assert suite == {"version": "v2", "families": ["thesis", "part_throttle"],
+                     "weights": {"thesis": 1.0, "part_throttle": 1.0}}
+    with pytest.raises(ValueError, match="part_throttle.*suite v1.*'thesis'.*'envelope_check'"):
+        check_suite({"version": "v1", "families": ["part_throttle"]})  # names v1's families
+    f = family_index("part_throttle", "v2")
+    assert f == 10
+    train_seeds: dict[str, list[int]] = {}
+    for fam, _, seeds in family_groups(suite, 4, "train"):
+        assert fam.suite == "v2"
+        train_seeds[fam.name] = sorted(train_seeds.get(fam.name, []) + seeds)
+    assert train_seeds == {"thesis": [0, 1], "part_throttle": [f * FAMILY_TRAIN_BLOCK, f * FAMILY_TRAIN_BLOCK + 1]}
+    assert all(s >= V2_TUNE_SEED for *_, seeds in family_groups(suite, 4, "tune") for s in seeds)
 
 
 def test_concat_env_steps_each_family_with_its_own_arguments_and_seeds():

@@ -1,0 +1,20 @@
+# The distilled creep-target student on suite v2 (issue 40): the method of agents/distill.yml (DAgger
+# distillation of the privileged oracle's creep targets into the creep threshold of the designed
+# wear_pi_retuned loop), trained on suite v2's families (their training seeds) on LocoTraction-v4, the
+# loop with suite v2 tuning (design defaults until baselines/tuned/v2/ is shipped).  It becomes train.py's
+# default (replacing agents/distill.yml) once suite v2 is published.
+# python train.py --hyperparams agents/distill_v2.yml
+algo: distill
+env_id: LocoTraction-v4
+distill:
+  base: wear_pi_retuned
+  suite: v2
+  tuning: v2
+  alpha: 0.5
+  families: all
+  episodes_per_family: 8
+  rounds: 4
+  epochs: 20
+  batch_size: 8192
+  learning_rate: 1.0e-3
+  hidden: [64, 64]
