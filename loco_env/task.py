@@ -19,6 +19,7 @@ from .physics.loco import SERIAL_BELOW, LocoPhysics
 from .reward import DEFAULT_WEAR_WEIGHT
 from .reward import pack as pack_reward_params
 from .scenarios import check_scenario_name, scenario_from_options
+from .threads import ThreadChooser
 from .sensors import SensorParams, SensorState
 from .sensors import pack as pack_sensor_params
 from . import task_kernel as tk
@@ -110,6 +111,7 @@ class TractionTask:
         self._names_table = np.full((n, 8), "", dtype=object)
         self._step_fn = tk.task_step if n < SERIAL_BELOW else tk.task_step_parallel
         self._step_entry = None  # the compiled overload for this task's argument types (skips dispatch)
+        self._threads = ThreadChooser() if self._step_fn is tk.task_step_parallel else None
         self._names_list: list[list[str]] = [[] for _ in range(n)]
 
     @property
@@ -207,7 +209,7 @@ class TractionTask:
         overload for these argument types is called directly (every argument is an array this
         task owns, or C-contiguous float64 actions, so the types never change)."""
         if self._step_entry is not None:
-            return self._step_entry(*args)
+            return self._threads.run(self._step_entry, *args) if self._threads else self._step_entry(*args)
         rc = self._step_fn(*args)
         overloads = getattr(self._step_fn, "overloads", None)  # None under NUMBA_DISABLE_JIT
         if overloads is not None:

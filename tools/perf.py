@@ -34,6 +34,7 @@ import numpy as np
 from loco_env.params import ModelParams
 from loco_env.physics.loco import LocoPhysics
 from loco_env.task import DEFAULTS
+from loco_env.threads import fixed_threads
 from loco_env.versions import BENCHMARK_ENV_ID, NEWEST, VERSIONS
 from loco_env.physics.reference.multibody import simulate_reference
 from loco_env.scenarios import thesis_low_speed
@@ -146,7 +147,6 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
              f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads; issue 39, v4: single ≥ "
              f"{TARGETS_V4['single']:,}, vector ≥ {TARGETS_V4['vector']:,})", "",
              "| version | env | actions | numba threads | steps/s | real-time factor |", "|---|---|---|---|---|---|"]
-    default = numba.get_num_threads()
     for v, (env_id, kw) in (plants or {"v0": ("LocoTraction-v0", {})}).items():
         for pol in (None, "pi_creep"):
             r = single_env_rate(steps, policy=pol, env_id=env_id, env_kwargs=kw)
@@ -155,11 +155,10 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
         for t in threads:
             if t > numba.config.NUMBA_NUM_THREADS:
                 continue
-            numba.set_num_threads(t)
-            for n in copies:
-                r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id, env_kwargs=kw)
-                lines.append(f"| {v} | vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
-        numba.set_num_threads(default)
+            with fixed_threads(t):  # a fixed count: the adaptive choice (loco_env/threads.py) off
+                for n in copies:
+                    r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id, env_kwargs=kw)
+                    lines.append(f"| {v} | vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
     return lines
 
 

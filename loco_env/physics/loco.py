@@ -29,6 +29,7 @@ from .layout import (N_OUT, OUT_CREEP, OUT_ENVELOPE, OUT_FORCE, OUT_MASS_LOSS_RA
 from .multibody import (BODY_THETA, BODY_X, BODY_Z, BOGIE_THETA_DOFS, BOGIE_X_DOFS, BOGIE_Z_DOFS, SPIN_DOFS,
                         WHEEL_Z_DOFS)
 from .wear import wear_regime
+from ..threads import ThreadChooser
 
 ENERGY_NAMES = ("motor", "creep", "damper", "resistance", "grade", "lift")
 SERIAL_BELOW = 8  # batches smaller than this step copy by copy; larger ones in parallel (same arithmetic)
@@ -54,6 +55,7 @@ class LocoPhysics:
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"LocoPhysics needs n >= 1 copies, got {n!r}")
         self.n = int(n)
+        self._threads = ThreadChooser()  # used from SERIAL_BELOW copies on
         self.params = params or ModelParams()
         control_period = DEFAULT_CONTROL_PERIOD if control_period is None else control_period
         self.n_sub = substeps_per_period(self.params, control_period)
@@ -119,8 +121,11 @@ class LocoPhysics:
         comp = np.ascontiguousarray(compensation, dtype=np.float64).reshape(self.n, 6)
         if not np.all(np.isfinite(comp)):
             raise ValueError(f"compensation contains non-finite values: {comp.tolist()}")
-        step = kernel.advance if self.n < SERIAL_BELOW else kernel.advance_parallel
-        step(self.X, comp, self.notch, self.n_sub, self.model, self.track, self.out)
+        args = (self.X, comp, self.notch, self.n_sub, self.model, self.track, self.out)
+        if self.n < SERIAL_BELOW:
+            kernel.advance(*args)
+        else:  # the thread count measured fastest on this machine now (loco_env/threads.py)
+            self._threads.run(kernel.advance_parallel, *args)
 
     # -- named accessors (copy axis first) ------------------------------------
     def _velocity(self, dofs) -> np.ndarray:
