@@ -191,11 +191,15 @@ def noise_floor(args, argv: list[str], res, policies: list[str], fams: list[Fami
 def report(res, fams: list[Family], out: Path, header: str, reference: dict, groups: dict[str, list[str]],
            reference_summary: str, plots: bool = True, reps: int = sv.BOOTSTRAP_REPS,
            floor: NoiseFloor | None = None, seconds: float | None = None) -> str:
-    """Write benchmark.md, episodes.csv, summary.csv, scores.csv (and the plots) of a suite v2 run;
+    """Write benchmark.md, figures.csv (each figure of it unrounded), episodes.csv, summary.csv, scores.csv
+    (and the plots) of a suite v2 run;
     ``floor``: every figure of benchmark.md rounded to the digits above its spread."""
     results = tables(res.episodes, fams, reference, groups, reps, seconds)
-    text = markdown(res.episodes, fams, header, results, Figures(floor), reference_summary)
+    fig = Figures(floor)
+    text = markdown(res.episodes, fams, header, results, fig, reference_summary)
     (out / "benchmark.md").write_text(text)
+    write_csv(out / "figures.csv", [{"table": t, "row": r, "column": c, "value": repr(v)}  # every figure, full precision
+                                    for (t, r, c), v in fig.values.items()])
     write_csv(out / "episodes.csv", res.episodes)
     write_csv(out / "summary.csv", family_rows(res.episodes))
     rows = [{"aggregate": n, "policy": a["policy"], "seeds": a["seeds"], "runs": a["runs"], "iqm": a["iqm"],
