@@ -86,7 +86,9 @@ class LocoTractionEnv(gym.Env):
     §4.3.2), ``thesis_*_speed_spatial`` (the §4.2 cases with spatial patches), ``random``,
     ``random_low_speed_mix`` (the random generator with half its starts at 1–30 km/h), the
     benchmark suite v1's stretch generators ``low_adhesion_mixed``, ``frequent_changes``,
-    ``mu0_field``, ``crawling_low_adhesion``, ``crawling_oil`` (``loco_env/stretches.py``); or
+    ``mu0_field``, ``crawling_low_adhesion``, ``crawling_oil`` and suite v2's ``part_throttle``,
+    ``notch_changes`` (the driver moves the notch during the episode), ``very_low_adhesion``,
+    ``blends``, ``long_grade`` (``loco_env/stretches.py``); or
     a custom case ``{"friction": [(position_m, condition), ...], "initial_speed": m_per_s,
     "notch": n}`` (positions from the leading axle at reset, dry before the first;
     ``"transition_length"`` optional; a ``FrictionMap`` also takes ``trigger="time"`` or
