@@ -81,7 +81,7 @@ def markdown(episodes: list[dict], fams: list[Family], header: str, results: dic
     lines = [header, "", "### Headline: normalized score over the headline families", "",
              f"Families: {', '.join(fam_groups['headline'])}.  Score per episode (R − R_low) / span: 0 = `{LOW_POLICY}`, "
              "1 = the frozen best known value (agents/references/suite_v2/; above 1: the policy beat it); span, "
-             "stall and floor rules in agents/scores_v2.py (docs/suite.md).  IQM over training seeds × episodes "
+             "stall and floor rules in agents/scores_v2.py (docs/suite_v2.md).  IQM over training seeds × episodes "
              "with its 95 % two-level bootstrap CI (seeds, and the episodes they share); against "
              f"`{best}` (the best baseline): the paired IQM difference and P(X > {best}) on the same episodes.", "",
              f"| policy | seeds | IQM [95 % CI] | mean score | beats best known | IQM − {best} [CI] | "

@@ -65,9 +65,17 @@ def read_figures(path: Path) -> dict[tuple[str, str, str], float]:
 
 def write(out: Path = SMALL_DIR) -> None:
     """Run the small benchmark with its noise floor into ``out`` and record the machine."""
+    import os
+
     from . import benchmark
     out.mkdir(parents=True, exist_ok=True)
-    benchmark.main([*SMALL_ARGS, "--noise-draws", str(NOISE_DRAWS), "--output", str(out)])
+    shown = os.path.relpath(out, SMALL_DIR.parent.parent.parent)  # the command in the header: no machine path
+    cwd = os.getcwd()
+    os.chdir(SMALL_DIR.parent.parent.parent)
+    try:
+        benchmark.main([*SMALL_ARGS, "--noise-draws", str(NOISE_DRAWS), "--output", shown])
+    finally:
+        os.chdir(cwd)
     (out / "timing.json").unlink(missing_ok=True)  # timings differ with every run: not published
     (out / "machine.json").write_text(json.dumps(fingerprint(), indent=1) + "\n")
 
