@@ -11,7 +11,10 @@ output of its algorithm (PPO, RecurrentPPO with its LSTM state, TQC: ``agents/al
 maps it to env actions with the action parameterisation it was trained with (``agents/wrappers.py``).
 Agents with memory (frame stack, LSTM, residual) forget it where ``episode_start`` is true.  ``bind(env)`` lets it read
 observations of an env whose layout differs (e.g. ``privileged=True``, as the benchmark
-uses for the oracle): it picks its own columns by observation name.
+uses for the oracle): it picks its own columns by observation name.  A run trained with an asymmetric critic
+(``asymmetric_critic``, ``agents/asymmetric.py``) on the privileged env reads only its actor's inputs
+(``actor_observation_names`` of its metadata), so it runs on a non-privileged env too: its actor alone, on
+those columns normalised with the run's statistics of them.
 
 **Model and normalisation files are pickles, which can run code when loaded: load only files
 you trust.**  The shipped agents' files are listed with their SHA-256 in ``agents/zoo/SHA256SUMS``
@@ -159,8 +162,26 @@ class PPOAgent:
         if self.action_mode == "residual":
             from .residual import check_residual
             self.residual_config = check_residual(self.metadata.get("residual"))
-        else:
-            self._mode_columns = mode_columns(self.observation_names or observation_names(False), self.action_mode)
+        self._actor = None  # asymmetric critic: agents.asymmetric.MeasuredPredictor, the actor on its own columns
+        self._reads = self.observation_names  # the env observations it reads, by name (None: the env's all)
+        if self.metadata.get("actor_observation_names") is not None:
+            self._actor, self._reads = self._measured_actor(list(self.metadata["actor_observation_names"]), stack)
+        if self.action_mode != "residual":
+            self._mode_columns = mode_columns(self._reads or observation_names(False), self.action_mode)
+
+    def _measured_actor(self, actor: list[str], stack: int):
+        """(the actor of an asymmetric-critic run on its inputs ``actor``, the env observations among them);
+        ``ValueError`` unless the model's actor columns are those names' places in its observation."""
+        from .asymmetric import actor_columns, measured_predictor, policy_observation_names
+        names = policy_observation_names(self.observation_names or [], self.action_mode,
+                                         self.action_mode == "residual" and self.residual_config["shared_axles"], stack)
+        if actor_columns(names, actor) != list(getattr(self.model.policy, "actor_columns", [])):
+            raise ValueError(f"{self.directory}: the model's actor columns are not those of its metadata's "
+                             "actor_observation_names")
+        vn = self.vecnormalize
+        return (measured_predictor(self.model, actor, obs_rms=vn.obs_rms if vn.norm_obs else None,
+                                   clip_obs=vn.clip_obs, epsilon=vn.epsilon),
+                [n for n in actor if n in (self.observation_names or [])])
 
     def bind(self, env) -> "PPOAgent":
         """Read observations of ``env`` (single, vector or SB3 adapter): select this agent's
@@ -168,7 +189,7 @@ class PPOAgent:
         base = getattr(env, "venv", env)
         base = getattr(base, "unwrapped", base)
         names = list(getattr(base, "observation_names"))
-        mine = self.observation_names or names
+        mine = self._reads or names
         missing = [n for n in mine if n not in names]
         if missing:
             raise ValueError(f"agent {self.name} needs observations {missing} that the env does not provide")
@@ -189,24 +210,34 @@ class PPOAgent:
             if self._layout is None:
                 self._layout = layout_for(self.observation_names or observation_names(False))
             want = len(self.observation_names or observation_names(False))
+        elif self._actor is not None:
+            want = len(self._reads)
         else:
             want = self.model.observation_space.shape[0] // self._stacker.k - (12 if residual else 0)
         if obs.shape[-1] != want:
             raise ValueError(f"agent {self.name} expects {want} observation entries, got {obs.shape[-1]}; "
                              "use agent.bind(env) for an env with a different layout")
         if residual:
-            if self._residual is None:  # not bound: the env it was trained on
+            if self._residual is None:  # not bound: the env it was trained on (an asymmetric critic's: measured)
                 from loco_env.env import LocoTractionEnv
-                self.bind(LocoTractionEnv(**self.trained_env_kwargs()))
+                kw = {**self.trained_env_kwargs(), **({"privileged": False} if self._actor else {})}
+                self.bind(LocoTractionEnv(**kw))
             single = full.ndim == 1
             aug = self._residual.observe(full, episode_start, policy_obs=obs)
             if shared:  # one row per axle, then back to (B, 6)
                 aug = self._layout.split(aug)
-            u = self._policy(self.vecnormalize.normalize_obs(aug), episode_start, deterministic)
+            u = self._act(aug, episode_start, deterministic)
             act = self._residual.act(np.asarray(u).reshape(-1, 6))
             return (act[0] if single else act), state
-        u = self._policy(self.vecnormalize.normalize_obs(obs), episode_start, deterministic)
+        u = self._act(obs, episode_start, deterministic)
         return to_env_action(u, obs, self.action_mode, self._mode_columns), state
+
+    def _act(self, obs: np.ndarray, episode_start, deterministic: bool) -> np.ndarray:
+        """The policy's output for the raw policy observations ``obs``: the asymmetric actor on them (it
+        normalises its own columns), else the model on the normalised observation."""
+        if self._actor is not None:
+            return self._actor.predict(obs, deterministic=deterministic)[0]
+        return self._policy(self.vecnormalize.normalize_obs(obs), episode_start, deterministic)
 
     def _policy(self, norm: np.ndarray, episode_start, deterministic: bool) -> np.ndarray:
         """The model's output for normalised observations (B, n) or (n,), through the frame stack and
@@ -255,3 +286,20 @@ def load(name_or_path: str | Path):
     if path.resolve().parent == ZOO.resolve():
         verify_shipped(path.resolve())
     return PPOAgent(path)
+
+
+def student_directory(name: str) -> Path:
+    """The directory of the distilled student ``name`` (``agents.distill``): a directory holding its files
+    (``DISTILLED_FILES``) or a shipped student's name, as ``load`` resolves them; ``ValueError`` for any other."""
+    for d in ([Path(name), ZOO / name] if name else []):
+        if all((d / f).is_file() for f in DISTILLED_FILES):
+            return d
+    students = [a for a in available() if (ZOO / a / "student.pt").is_file()]
+    raise ValueError(f"unknown student {name!r}: not a directory with a distilled student "
+                     f"({', '.join(DISTILLED_FILES)}), nor a shipped one of {students}")
+
+
+# a residual base "student:<agent>" (agents/residual.py, which agents.distill imports) is found and loaded here
+from . import residual as _residual  # noqa: E402
+
+_residual.find_student, _residual.load_student = student_directory, load

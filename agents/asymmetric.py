@@ -7,8 +7,10 @@ Train on the privileged env (``LocoTraction-v4``, ``privileged=True``) with
 ``PPO(AsymmetricActorCriticPolicy, venv, policy_kwargs={"actor_columns": actor_columns(privileged_names,
 measured_names), ...})``.  The critic is thrown away at deployment, so its extra inputs only sharpen the
 advantage estimates during training; ``measured_predictor`` then runs the actor on the observations of a
-non-privileged env.  The idea is Pinto et al., "Asymmetric Actor Critic for Image-Based Robot Learning",
-RSS 2018 (arXiv:1710.06542).
+non-privileged env.  ``train.py`` does this for a config with ``asymmetric_critic: true`` (``agents/ppo_v2.yml``,
+``agents/training.py``: the actor's columns by name, ``policy_observation_names`` / ``measured_names``), and
+``agents.load`` runs such a run's actor on any env.  The idea is Pinto et al., "Asymmetric Actor Critic for
+Image-Based Robot Learning", RSS 2018 (arXiv:1710.06542).
 
 The split: SB3's ``ActorCriticPolicy`` with ``share_features_extractor=False``; the actor's features extractor is
 ``ColumnSelect(actor_columns)``, the critic's the full flattened observation.  SB3's ``MlpExtractor`` takes
@@ -141,3 +143,28 @@ def measured_predictor(model, measured_names: Sequence[str], obs_rms=None, clip_
     ``obs_rms``: the training ``VecNormalize``'s ``obs_rms`` (``mean``/``var`` of the full privileged
     observation; give its ``clip_obs`` and ``epsilon`` too), or None for unnormalised training."""
     return MeasuredPredictor(model, measured_names, obs_rms, clip_obs, epsilon)
+
+
+def policy_observation_names(env_names: Sequence[str], action_mode: str = "absolute", shared_axles: bool = False,
+                             frame_stack: int = 1) -> list[str]:
+    """Names of the columns of a policy's observation: the env's, then the action mode's own (``residual``:
+    ``agents.residual.extra_names()``); ``ValueError`` where the layout has no name per column (a frame stack,
+    residual ``shared_axles``: one row per axle)."""
+    if frame_stack > 1 or shared_axles:
+        raise ValueError("asymmetric_critic needs the name of every observation column, which a frame stack "
+                         "(frame_stack > 1) or residual shared_axles (one row per axle) does not give")
+    from .residual import extra_names
+    return list(env_names) + (extra_names() if action_mode == "residual" else [])
+
+
+def measured_names(names: Sequence[str], power_density_estimate: bool = True) -> list[str]:
+    """``names`` without the privileged ones (``true_mu0_1..6``: the privileged env's names that the measured
+    env lacks), in their order; ``ValueError`` where there is no privileged one (not a privileged env)."""
+    from loco_env.task import observation_names
+    pde = power_density_estimate
+    hidden = set(observation_names(True, pde)) - set(observation_names(False, pde))
+    out = [n for n in names if n not in hidden]
+    if len(out) == len(names):
+        raise ValueError(f"asymmetric_critic: the observation has no privileged column ({sorted(hidden)}): "
+                         "train it on the privileged env (privileged=True)")
+    return out

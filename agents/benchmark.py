@@ -298,19 +298,10 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = {**version_kwargs(args.env_id), **({"drive": args.drive} if args.drive else {}),
                   **({"parameter_set": args.parameter_set} if args.parameter_set else {})}
-    if args.noise_draws < 0 or (args.noise_scale is not None and not 0.0 <= args.noise_scale < float("inf")):
-        raise ValueError(f"--noise-draws must be >= 0 and --noise-scale finite and >= 0, got {args.noise_draws}, "
-                         f"{args.noise_scale}")
-    if args.noise_floor is not None and not args.noise_floor.is_file():
-        raise FileNotFoundError(f"--noise-floor {args.noise_floor}: no such file")
+    check_suite_args(args, suite_name)
     if suite_name == "v2":
-        if args.parameter_set or args.drive or args.scenarios:
-            raise ValueError("suite v2 takes no --parameter-set, --drive or --scenarios: its frozen reference is for "
-                             "LocoTraction-v4 as published")
         from .benchmark_v2 import main_v2
         return report_throughput(main_v2(args, argv, names, n_baselines, env_kwargs, out, seed_groups), out, threads)
-    if suite_name == "v0" and (args.noise_draws or args.noise_floor):
-        raise ValueError("--noise-draws and --noise-floor belong to suite v1 and v2")
     if suite_name == "v1":
         return report_throughput(_main_v1(args, argv, names, n_baselines, env_kwargs, out), out, threads)
     pairs = suite(args.episodes, args.random, args.scenarios, seed=EVAL_SEED if args.eval_seeds else BENCHMARK_SEED)
@@ -337,6 +328,20 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     print(markdown(rows, header))
     print(f"wrote {out}/")
     return report_throughput(res, out, threads)
+
+
+def check_suite_args(args, suite_name: str) -> None:
+    """``ValueError`` (``FileNotFoundError``) naming an option the suite does not take or a bad value."""
+    if args.noise_draws < 0 or (args.noise_scale is not None and not 0.0 <= args.noise_scale < float("inf")):
+        raise ValueError(f"--noise-draws must be >= 0 and --noise-scale finite and >= 0, got {args.noise_draws}, "
+                         f"{args.noise_scale}")
+    if args.noise_floor is not None and not args.noise_floor.is_file():
+        raise FileNotFoundError(f"--noise-floor {args.noise_floor}: no such file")
+    if suite_name == "v2" and (args.parameter_set or args.drive or args.scenarios):
+        raise ValueError("suite v2 takes no --parameter-set, --drive or --scenarios: its frozen reference is for "
+                         "LocoTraction-v4 as published")
+    if suite_name == "v0" and (args.noise_draws or args.noise_floor):
+        raise ValueError("--noise-draws and --noise-floor belong to suite v1 and v2")
 
 
 def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:

@@ -15,9 +15,13 @@ axle works, the loop does the fast regulation.  ``target: log_thresholds`` scale
 exp(scale · r) instead (``scale`` ln 12 ≈ 2.5: 1/12–12 ×, i.e. 0.18–27 % creep for a 2.2 % base
 threshold), a range that reaches both the 6–26 % creep that is reward-optimal at crawl speed and the
 1.2–1.4 % at 20–50 km/h on low adhesion (issue 30).  ``tuning`` picks the base's parameter set
-(``baselines.make(..., tuning=)``: None the v0 set, "v1" suite v1's).  The policy observes the env's observation followed by
-``base_action_1..6`` (b_k; b_{k−1} for the thresholds target, whose base acts after the policy)
-and ``residual_1..6`` (r_{k−1}).  A fresh PPO policy outputs u ≈ 0
+(``baselines.make(..., tuning=)``: None the v0 set, "v1" suite v1's).  ``base: "student:<agent>"`` (issue 41)
+is a distilled student (``agents/distill.py``: a shipped agent's name or a directory with ``student.pt``) driving
+its designed loop: with target ``log_thresholds`` (the only one it takes) the residual scales the creep
+threshold the student sets per axle, exp(low-pass(ln s)) × exp(scale · r), and leaves the P/A threshold as the
+student's loop has it (its tuned value); ``tuning`` is the student's own.  The policy observes the env's
+observation followed by ``base_action_1..6`` (b_k; b_{k−1} for the thresholds targets, whose base acts after
+the policy) and ``residual_1..6`` (r_{k−1}).  A fresh PPO policy outputs u ≈ 0
 (SB3 initialises the action layer with gain 0.01), so training starts at the baseline and the
 search is over corrections to it (residual policy learning: Johannink et al., "Residual
 Reinforcement Learning for Robot Control", ICRA 2019; Silver et al., "Residual Policy
@@ -29,7 +33,8 @@ agent (``agents.load``) runs the same object, so training and deployment share o
 """
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
+from typing import Any, Callable
 
 import gymnasium as gym
 import numpy as np
@@ -44,6 +49,11 @@ TARGETS = ("torque", "thresholds", "log_thresholds")
 THRESHOLD_TARGETS = ("thresholds", "log_thresholds")
 MAX_SCALE = {"torque": 2.0, "thresholds": 2.0, "log_thresholds": 4.0}  # log: up to e^4 ≈ 55 ×
 THRESHOLD_BASES = ("pi_creep", "wear_pi")  # designed creep loops with a creep (and P/A) threshold
+STUDENT = "student:"  # base "student:<agent>": a distilled student's loop (agents/distill.py)
+# How a student base is found and loaded: set by agents/__init__.py, which holds the zoo and ``load`` (this module
+# sits below agents.distill, which imports it, so it cannot import them itself)
+find_student: Callable[[str], Path] | None = None  # "<agent>" -> the student's directory; ValueError if none
+load_student: Callable[[Path], Any] | None = None  # that directory -> its agents.distill.DistilledAgent
 
 
 def extra_names() -> list[str]:
@@ -71,10 +81,8 @@ def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
     shared = cfg.get("shared_axles", False)
     if not isinstance(shared, bool):
         raise ValueError(f"residual shared_axles {shared!r}: must be true or false")
-    import baselines
     base = cfg.get("base", DEFAULT_BASE)
-    if base not in baselines.NAMES or base == "oracle":
-        raise ValueError(f"residual base {base!r}: must be a non-privileged baseline of {list(baselines.NAMES)}")
+    _check_base(base, target, cfg.get("tuning"))
     scale = float(cfg.get("scale", DEFAULT_SCALE))
     if not (np.isfinite(scale) and 0.0 < scale <= MAX_SCALE[target]):
         raise ValueError(f"residual scale {scale!r}: must lie in (0, {MAX_SCALE[target]}] for target {target!r}")
@@ -85,11 +93,68 @@ def check_residual(cfg: dict[str, Any] | None) -> dict[str, Any]:
     alpha = float(cfg.get("alpha", LOWPASS_ALPHA))
     if not (np.isfinite(alpha) and 0.0 < alpha <= 1.0):
         raise ValueError(f"residual alpha {alpha!r}: must lie in (0, 1]")
+    return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha,
+            "tuning": tuning}
+
+
+def is_student(base) -> bool:
+    """Whether a residual base names a distilled student (``"student:<agent>"``)."""
+    return isinstance(base, str) and base.startswith(STUDENT)
+
+
+def student_directory(base: str) -> Path:
+    """The directory of the student that base ``"student:<agent>"`` names (``agents.student_directory``: a
+    directory holding a distilled student or a shipped one's name); ``ValueError`` naming the base otherwise."""
+    try:
+        return find_student(base[len(STUDENT):])
+    except ValueError as exc:
+        raise ValueError(f"residual base {base!r}: {exc}") from None
+
+
+def _check_base(base, target: str, tuning) -> None:
+    """``ValueError`` unless ``base`` is a non-privileged baseline (with creep thresholds for the thresholds
+    targets) or a distilled student (target ``log_thresholds``, no ``tuning`` of its own)."""
+    import baselines
+    if is_student(base):
+        student_directory(base)
+        if target != "log_thresholds":
+            raise ValueError(f"residual base {base!r} (a distilled student) takes target 'log_thresholds' (the "
+                             f"student's creep threshold x exp(scale r)), not {target!r}")
+        if tuning is not None:
+            raise ValueError(f"residual base {base!r}: a student's loop has its own tuning; drop tuning {tuning!r}")
+        return
+    if base not in baselines.NAMES or base == "oracle":
+        raise ValueError(f"residual base {base!r}: must be a non-privileged baseline of {list(baselines.NAMES)} "
+                         f"or {STUDENT}<distilled agent>")
     if target in THRESHOLD_TARGETS and baselines.controller_of(base) not in THRESHOLD_BASES:
         raise ValueError(f"residual target {target!r} needs a base with creep thresholds {list(THRESHOLD_BASES)}, "
                          f"got {base!r}")
-    return {"base": base, "scale": scale, "shared_axles": shared, "target": target, "alpha": alpha,
-            "tuning": tuning}
+
+
+class ScaledThreshold:
+    """Between a distilled student's ``ThresholdLoop`` and the designed loop it drives: the loop's base, which
+    applies the creep threshold the student sets (``threshold``) × ``scale`` (per axle; 1: the student's own)."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.threshold = inner.threshold
+        self.scale = 1.0
+
+    def predict(self, *args, **kwargs):
+        self.inner.threshold = self.threshold * self.scale
+        return self.inner.predict(*args, **kwargs)
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+
+def student_loop(env, base: str):
+    """(the student's ``ThresholdLoop`` on ``env``, its ``ScaledThreshold``) for base ``"student:<agent>"``."""
+    agent = load_student(student_directory(base))
+    agent.bind(getattr(env, "venv", env))  # an SB3 adapter: the vector env it holds (the loop reads its names)
+    loop = agent._loop
+    loop.base = scaled = ScaledThreshold(loop.base)
+    return loop, scaled
 
 
 def residual_args(cfg: dict[str, Any] | None) -> dict[str, Any]:
@@ -113,9 +178,15 @@ class Residual:
         import baselines
         cfg = check_residual({"base": base, "scale": scale, "target": target, "alpha": alpha, "tuning": tuning})
         self.base_name, self.scale, self.target, self.alpha = cfg["base"], cfg["scale"], cfg["target"], cfg["alpha"]
-        self.base = baselines.make(self.base_name, env, tuning=cfg["tuning"])
-        # thresholds target: the base's own thresholds, scaled per axle by m = 1 + scale · r
-        self.thresholds = {k: getattr(self.base, k) for k in ("threshold", "wear_threshold") if hasattr(self.base, k)}
+        self.student: ScaledThreshold | None = None  # a student base: what scales the creep threshold it sets
+        if is_student(self.base_name):
+            self.base, self.student = student_loop(env, self.base_name)
+            self.thresholds: dict[str, Any] = {}
+        else:
+            self.base = baselines.make(self.base_name, env, tuning=cfg["tuning"])
+            # thresholds target: the base's own thresholds, scaled per axle by m = 1 + scale · r
+            self.thresholds = {k: getattr(self.base, k) for k in ("threshold", "wear_threshold")
+                               if hasattr(self.base, k)}
         self.r: np.ndarray | None = None
         self.b: np.ndarray | None = None
         self._raw: np.ndarray | None = None
@@ -161,6 +232,8 @@ class Residual:
             return np.clip(self.b + self.scale * self.r, -1.0, 1.0).astype(np.float32)
         r = self.r.astype(np.float64)
         m = np.exp(self.scale * r) if self.target == "log_thresholds" else 1.0 + self.scale * r
+        if self.student is not None:
+            self.student.scale = m
         for k, v in self.thresholds.items():
             setattr(self.base, k, v * m)
         self.b = self._base_action(self._raw, self._start)

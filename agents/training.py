@@ -31,7 +31,7 @@ def recorded_path(path) -> str:
 OUTPUT_DEFAULT = "runs/train"
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
-                "hyperparams_file", "algo", "frame_stack", "bc", "suite")
+                "hyperparams_file", "algo", "frame_stack", "bc", "suite", "asymmetric_critic")
 
 
 def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
@@ -78,7 +78,49 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
             raise ValueError("bc warm-starts PPO without a frame stack")
     if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
         raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
+    check_asymmetric(cfg)
     return cfg
+
+
+def check_asymmetric(cfg: dict[str, Any]) -> None:
+    """``asymmetric_critic`` (default false; ``agents/asymmetric.py``): PPO whose actor reads the measured
+    columns and the action mode's own (the residual's ``extra_names()``), by name, and whose critic reads the
+    privileged observation too; sets ``env_kwargs["privileged"]`` (training and evaluation envs).  ``ValueError``
+    for a setting it cannot honour (another algorithm or policy, behaviour cloning, a layout without a name per
+    column: ``agents.asymmetric.policy_observation_names``)."""
+    flag = cfg.get("asymmetric_critic", False)
+    if not isinstance(flag, bool):
+        raise ValueError(f"asymmetric_critic {flag!r}: must be true or false")
+    if not flag:
+        return
+    if cfg["algo"] != "ppo":
+        raise ValueError(f"asymmetric_critic: PPO's policy (AsymmetricActorCriticPolicy), not algo {cfg['algo']!r}")
+    if cfg.get("policy") not in (None, "MlpPolicy"):
+        raise ValueError(f"asymmetric_critic brings its own policy (AsymmetricActorCriticPolicy); drop policy "
+                         f"{cfg['policy']!r}")
+    if cfg.get("bc") is not None:
+        raise ValueError("asymmetric_critic with bc (behaviour cloning): not supported")
+    _policy_names(cfg, [])  # ValueError where the layout has no name per column
+    if cfg["env_kwargs"].get("privileged", True) is not True:
+        raise ValueError("asymmetric_critic trains on the privileged env (its critic reads true_mu0_1..6): drop "
+                         f"env_kwargs privileged={cfg['env_kwargs']['privileged']!r}")
+    cfg["env_kwargs"]["privileged"] = True
+
+
+def _policy_names(cfg: dict[str, Any], env_names) -> list[str]:
+    """``agents.asymmetric.policy_observation_names`` of a config's policy on an env observing ``env_names``."""
+    from agents.asymmetric import policy_observation_names
+    mode = cfg.get("action_mode", "absolute")
+    shared = mode == "residual" and bool((cfg.get("residual") or {}).get("shared_axles"))
+    return policy_observation_names(env_names, mode, shared, cfg.get("frame_stack", 1))
+
+
+def asymmetric_names(cfg: dict[str, Any], venv) -> tuple[list[str], list[str]]:
+    """(names of the policy's observation columns, names of the actor's inputs among them) of an
+    ``asymmetric_critic`` run on ``venv``."""
+    from agents.asymmetric import measured_names
+    names = _policy_names(cfg, venv.get_attr("observation_names")[0])
+    return names, measured_names(names, cfg["env_kwargs"].get("power_density_estimate", True))
 
 
 def resolve_env(cfg: dict[str, Any]) -> dict[str, Any]:
@@ -153,7 +195,13 @@ def build_model(cfg: dict[str, Any], venv, verbose: int = 0, tensorboard_log: st
     from agents.algorithms import algorithm_class, default_policy, settings
     algo = settings(cfg)[0]
     kwargs = {k: v for k, v in cfg.items() if k not in NON_PPO_KEYS and k != "seed"}
-    return algorithm_class(algo)(cfg.get("policy", default_policy(algo)), venv, seed=cfg["seed"], verbose=verbose,
+    policy = cfg.get("policy", default_policy(algo))
+    if cfg.get("asymmetric_critic"):  # the actor on its columns of the (privileged) observation, chosen by name
+        from agents.asymmetric import AsymmetricActorCriticPolicy, actor_columns
+        policy = AsymmetricActorCriticPolicy
+        kwargs["policy_kwargs"] = {**(kwargs.get("policy_kwargs") or {}),
+                                   "actor_columns": actor_columns(*asymmetric_names(cfg, venv))}
+    return algorithm_class(algo)(policy, venv, seed=cfg["seed"], verbose=verbose,
                                  tensorboard_log=tensorboard_log, device="cpu", **kwargs)
 
 
@@ -170,13 +218,16 @@ def config_callbacks(cfg: dict[str, Any], per: int) -> list:
 
 def run_metadata(cfg: dict[str, Any], venv) -> dict[str, Any]:
     """What ``agents.load`` needs besides the model: observation names and scales, action mode,
-    algorithm and frame stack."""
+    algorithm and frame stack; with ``asymmetric_critic`` the names of the actor's inputs (the loader reads
+    them by name on any env)."""
     from agents.algorithms import settings
+    asym = {"asymmetric_critic": True, "actor_observation_names": asymmetric_names(cfg, venv)[1]} \
+        if cfg.get("asymmetric_critic") else {}
     return {"env_kwargs": cfg["env_kwargs"], "observation_names": list(venv.get_attr("observation_names")[0]),
             "observation_scales": [float(s) for s in venv.get_attr("observation_scales")[0]],
             "action_mode": cfg.get("action_mode", "absolute"),
             **dict(zip(("algo", "frame_stack"), settings(cfg))),
-            **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {})}
+            **({"residual": cfg["residual"]} if cfg.get("action_mode") == "residual" else {}), **asym}
 
 
 def _atomic(save, path: Path) -> None:
@@ -392,7 +443,7 @@ def train(args: argparse.Namespace) -> Path:
         "resumed_from": str(resume) if resume is not None else None,
         **({"bc": bc_summary} if bc_summary else {}),
         "action_mode": run["action_mode"], "algo": run["algo"], "frame_stack": run["frame_stack"],
-        **({"residual": run["residual"]} if "residual" in run else {}),
+        **{k: run[k] for k in ("residual", "asymmetric_critic", "actor_observation_names") if k in run},
     }
     (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
     venv.close()
