@@ -92,12 +92,19 @@ def test_gain_switch_and_bad_parameters():
 def test_tuned_data_is_complete_and_used(tuning):
     """Every tuned file records its command and machine, lies inside its search space, and is what
     ``make`` builds with; the tuning episodes are never the benchmark's (v0: below the benchmark's
-    seeds; v1: suite v1's tuning range, below its benchmark range)."""
-    from loco_env.suite import V1_BENCHMARK_SEED, V1_TUNE_SEED
-    env = gym.make("LocoTraction-v0" if tuning is None else "LocoTraction-v1", privileged=True)
+    seeds; a suite's: its tuning range, below its benchmark range).  The sets of the published suites
+    (v0, v1 and the default suite) hold every tuned baseline; a later suite's set fills baseline by
+    baseline before it is published (suite v2: docs/suite_v2.md)."""
+    from loco_env.suite import DEFAULT_SUITE, suite_spec
+    spec = suite_spec(tuning) if tuning is not None else None
+    env = gym.make("LocoTraction-v0" if tuning is None else spec.env_id, privileged=True)
     directory = tuned_path("x", tuning).parent
     files = sorted(directory.glob("*.json"))
-    assert {f.stem for f in files} == (set(BASELINES_TUNED_ON_V0) if tuning is None else set(SPACES))
+    stems = {f.stem for f in files}
+    if tuning in (None, "v1", DEFAULT_SUITE):
+        assert stems == (set(BASELINES_TUNED_ON_V0) if tuning is None else set(SPACES))
+    else:
+        assert stems <= set(SPACES) and "wear_pi_retuned" in stems
     for f in files:
         data = json.loads(f.read_text())
         assert data["command"].startswith(f"python -m baselines.tune {f.stem}")
@@ -105,8 +112,8 @@ def test_tuned_data_is_complete_and_used(tuning):
         if tuning is None:
             assert all(seed < BENCHMARK_SEED for _, seed in data["episodes"])
         else:
-            assert "--suite v1" in data["command"]
-            assert all(V1_TUNE_SEED <= seed < V1_BENCHMARK_SEED for _, seed in data["episodes"])
+            assert f"--suite {tuning}" in data["command"]
+            assert all(spec.tune_seed <= seed < spec.benchmark_seed for _, seed in data["episodes"])
         for k, v in data["params"].items():
             lo, hi, _ = SPACES[f.stem][k]
             assert lo <= v <= hi, (f.stem, k, v)
