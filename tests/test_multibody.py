@@ -88,3 +88,16 @@ def test_kernel_impulse_matches_input_matrix():
                     np.empty(6, np.int64), out, True)
     dv = (y - x)[:42]
     np.testing.assert_allclose(dv, p.substep * input_matrix(p) @ out[1], rtol=1e-9, atol=1e-12)
+
+
+def test_transition_matrices_do_not_depend_on_the_blas_threads():
+    """Φ(h) bit for bit under one or several BLAS threads (expm's products would otherwise split their
+    sums by thread count, and every trajectory would change with OMP_NUM_THREADS or the core count)."""
+    from threadpoolctl import threadpool_limits
+    m = assemble(le.ModelParams())
+    out = []
+    for threads in (1, 2, 4):
+        with threadpool_limits(limits=threads, user_api="blas"):
+            out.append(transition_matrices(m, 5e-3))
+    for phi in out[1:]:
+        assert all(np.array_equal(a, b) for a, b in zip(out[0], phi))

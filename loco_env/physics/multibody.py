@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from threadpoolctl import threadpool_limits
 
 from ..params import GRAVITY, ModelParams
 
@@ -152,7 +153,8 @@ def static_wheel_loads(p: ModelParams, m: Matrices | None = None) -> np.ndarray:
     f[1] = -lo.body_mass * GRAVITY
     f[4] = f[7] = -lo.bogie_mass * GRAVITY
     f[list(WHEEL_Z_DOFS)] = -lo.wheelset_mass * GRAVITY
-    z = np.linalg.solve(m.K[np.ix_(vert, vert)], f[vert])
+    with threadpool_limits(limits=1, user_api="blas"):  # bit for bit whatever the BLAS threads (transition_matrices)
+        z = np.linalg.solve(m.K[np.ix_(vert, vert)], f[vert])
     z_full = np.zeros(m.n_dof)
     z_full[vert] = z
     return -lo.contact_stiffness * z_full[list(WHEEL_Z_DOFS)]
@@ -228,9 +230,13 @@ def body_acceleration_row(m: Matrices) -> np.ndarray:
 
 
 def transition_matrices(m: Matrices, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discretisation Φ(h) = exp(A h) and Φ(h/2) of the spring–damper flow."""
+    """Exact discretisation Φ(h) = exp(A h) and Φ(h/2) of the spring–damper flow.
+
+    On one BLAS thread: expm's matrix products split their sums by the BLAS thread count, so Φ's last
+    bits (and every trajectory after them) would change with OMP_NUM_THREADS or the number of cores."""
     A = state_matrix(m)
-    return scipy.linalg.expm(A * h), scipy.linalg.expm(A * (0.5 * h))
+    with threadpool_limits(limits=1, user_api="blas"):
+        return scipy.linalg.expm(A * h), scipy.linalg.expm(A * (0.5 * h))
 
 
 @dataclass(frozen=True)
