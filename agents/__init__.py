@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from loco_env.task import observation_names
-from loco_env.versions import BENCHMARK_ENV_ID
+from loco_env.versions import UNNAMED_RUN_ENV_ID
 
 from .wrappers import check_action_mode, mode_columns, to_env_action
 
@@ -120,13 +120,14 @@ class PPOAgent:
         import yaml
         cfg_path = self.directory / "config.yaml"
         cfg = yaml.safe_load(cfg_path.read_text()) if cfg_path.exists() else {}
-        env_id = (cfg or {}).get("env_id") or BENCHMARK_ENV_ID
+        env_id = (cfg or {}).get("env_id") or UNNAMED_RUN_ENV_ID
         return {"version": env_id, **self.metadata.get("env_kwargs", {})}
 
     def __init__(self, directory: Path) -> None:
         from stable_baselines3.common.vec_env import VecNormalize
 
-        from .algorithms import FrameStacker, algorithm_class, check_algorithm, is_recurrent, settings
+        from .algorithms import (FrameStacker, algorithm_class, check_algorithm, deterministic_actor, is_recurrent,
+                                 settings)
         self.directory = Path(directory)
         self.name = self.directory.name
         zip_path, pkl_path = self.directory / "model.zip", self.directory / "vecnormalize.pkl"
@@ -153,6 +154,7 @@ class PPOAgent:
             raise ValueError(f"{zip_path}: not a loadable SB3 {self.algo} model ({type(exc).__name__}: {exc})") from exc
         self._stacker = FrameStacker(stack)
         self._recurrent = is_recurrent(self.algo)
+        self._fast = None if self._recurrent else deterministic_actor(self.model)  # predict(deterministic=True)
         self._lstm_state = None  # RecurrentPPO: the LSTM's (hidden, cell), each (layers, copies, units)
         self.observation_names: list[str] | None = self.metadata.get("observation_names")
         self.action_mode = check_action_mode(self.metadata.get("action_mode", "absolute"))
@@ -252,6 +254,8 @@ class PPOAgent:
                 self._lstm_state, start = None, np.ones(n, bool)
             u, self._lstm_state = self.model.predict(x, state=self._lstm_state, episode_start=start,
                                                      deterministic=deterministic)
+        elif deterministic and self._fast is not None:
+            u = self._fast(x)
         else:
             u, _ = self.model.predict(x, deterministic=deterministic)
         return u[0] if single else u

@@ -102,3 +102,29 @@ class FrameStacker:
 
     def reset(self) -> None:
         self._stack = None
+
+
+def deterministic_actor(model):
+    """``x (B, n) -> actions (B, ...)``: ``model.predict(x, deterministic=True)`` bit for bit, without its
+    per-call overhead (switching every module's training mode, building a distribution and validating
+    its arguments: ≈ 0.5 ms a call, most of an agent's time in the benchmark, issue 39), or ``None``
+    where the policy is not a plain ``ActorCriticPolicy`` with a Gaussian head on a Box (then predict).
+    The Gaussian's mode is its mean, the action net's output (SB3 ``get_distribution``)."""
+    import torch as th
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+    from stable_baselines3.common.policies import ActorCriticPolicy, BaseModel
+    pol = model.policy
+    if (type(pol) is not ActorCriticPolicy or not isinstance(pol.action_dist, DiagGaussianDistribution)
+            or not isinstance(model.action_space, spaces.Box) or pol.squash_output):
+        return None
+    pol.set_training_mode(False)
+    low, high, shape = model.action_space.low, model.action_space.high, model.action_space.shape
+    obs_shape = model.observation_space.shape
+
+    def act(x: np.ndarray) -> np.ndarray:
+        with th.no_grad():
+            obs = th.as_tensor(np.asarray(x).reshape((-1, *obs_shape)), device=pol.device)
+            features = BaseModel.extract_features(pol, obs, pol.pi_features_extractor)
+            mean = pol.action_net(pol.mlp_extractor.forward_actor(features))
+        return np.clip(mean.cpu().numpy().reshape((-1, *shape)), low, high)
+    return act

@@ -1,13 +1,19 @@
 """Benchmark: agents against the baselines on a fixed scenario suite.
 
-    python -m agents.benchmark                       # suite v1: shipped agents + every baseline -> runs/benchmark/
-    python -m agents.benchmark --output docs/benchmark   # regenerate the published tables (the README's)
-    python -m agents.benchmark --family crawling latency # suite v1, two families
+    python -m agents.benchmark                       # suite v2 on LocoTraction-v4, 8 episodes a family -> runs/benchmark/
+    python -m agents.benchmark --episodes 32 --noise-draws 2 --output docs/benchmark_v2   # the published tables
+    python -m agents.benchmark --family part_throttle long_grade # two families
     python -m agents.benchmark --quick               # CI size: 5 s, 1 episode per family
+    python -m agents.benchmark --suite v1            # suite v1 on LocoTraction-v1 (docs/benchmark/)
     python -m agents.benchmark --suite v0            # the earlier suite: thesis scenarios + random ones
     python -m agents.benchmark --agents ppo runs/ppo --baselines pi_creep wear_pi oracle
 
-**Suite v1** (the default on LocoTraction-v1; docs/suite.md): the families of
+**Suite v2** (the default, on LocoTraction-v4; docs/suite_v2.md, ``agents/benchmark_v2.py``): the
+families of ``loco_env.suite.FAMILIES_V2``, scored against the frozen reference of
+``agents/references/suite_v2/`` (32 episodes a family; the main job runs the first ``--episodes``, 8),
+two-level bootstrap CIs, paired comparisons, the engineer's figures.
+
+**Suite v1** (``--suite v1``, on LocoTraction-v1; docs/suite.md): the families of
 ``loco_env.suite.FAMILIES``, ``--episodes`` (8) episodes each from the family's benchmark seeds,
 each family with its own env arguments and length; baselines with their parameters tuned on the
 suite's tuning seeds; normalized scores against ``pi_creep_thesis`` and the best known return (the
@@ -238,16 +244,18 @@ def main(argv: list[str] | None = None) -> SuiteResult:
                          "wear_pi:threshold=0.03,wear_threshold=25.5); default: all")
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
     ap.add_argument("--suite", choices=("v0", "v1", "v2"), default=None,
-                    help="v1: the families of loco_env.suite.FAMILIES (default on LocoTraction-v1); v0: the five thesis "
-                         "scenarios and random ones (default on LocoTraction-v0); v2: suite v2 on LocoTraction-v4 "
-                         "(frozen reference, two-level CIs, engineer figures; agents/benchmark_v2.py)")
+                    help="v2 (the default, on LocoTraction-v4): frozen reference, two-level CIs, engineer figures "
+                         "(agents/benchmark_v2.py); v1: the families of loco_env.suite.FAMILIES on LocoTraction-v1; "
+                         "v0: the five thesis scenarios and random ones.  Without --env-id a suite runs on its own "
+                         "version (v0 and v1: LocoTraction-v1); without --suite, the suite of --env-id's version")
     ap.add_argument("--family", nargs="+", default=None, choices=sorted({*FAMILY_NAMES, *SUITES["v2"].names}),
                     help="suite v1 / v2: run only these families")
     ap.add_argument("--reference", type=Path, default=None,
                     help="suite v1: stored reference CSV (default agents/references/<env id>.csv; agents.reference)")
     ap.add_argument("--bootstrap-reps", type=int, default=None, help="suite v1: bootstrap resamples of the CIs")
     ap.add_argument("--episodes", type=int, default=None,
-                    help="episodes per family (suite v1, default 8) or per thesis scenario (v0, default 4)")
+                    help=f"episodes per family (suite v2, default {V2_EPISODES}, published {V2_PUBLISHED_EPISODES}; suite v1, default "
+                         f"{V1_EPISODES}) or per thesis scenario (v0, default 4)")
     ap.add_argument("--random", type=int, default=16, help="randomised scenarios (one episode each)")
     ap.add_argument("--seconds", type=float, default=DEFAULTS.episode_duration, help="episode length, s")
     ap.add_argument("--quick", action="store_true", help="CI size: 5 s, 1 episode (per family, or per thesis "
@@ -256,7 +264,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
                     help=f"draw the episodes from the evaluation seeds ({EVAL_SEED} + k) instead of the benchmark's "
                          f"({BENCHMARK_SEED} + k): for choosing between training variants without seeing the benchmark")
     ap.add_argument("--output", default=None, help="output directory (default runs/benchmark, quick: runs/benchmark_quick; "
-                                                    "docs/benchmark: the published tables)")
+                                                    "docs/benchmark_v2: the published suite v2 tables, docs/benchmark: suite v1's)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--torch-threads", type=int, default=None,
@@ -268,13 +276,19 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--drive", default=None, choices=DRIVE_KINDS,
                     help="traction drive model of the env (default: the env's, 'envelope'; docs/model.md §8)")
     ap.add_argument("--noise-draws", type=int, default=0,
-                    help="suite v1: rerun the episodes K times with the initial state perturbed in its last bits, "
+                    help="suite v1 / v2: rerun the episodes K times with the initial state perturbed in its last bits, "
                          "write noise.csv and noise.md (the spread of every table entry) and round the tables to it "
                          "(default 0: off; docs/noise.md)")
     ap.add_argument("--noise-scale", type=float, default=None,
                     help="relative size of the perturbation of --noise-draws (default agents.noise.DEFAULT_SCALE, 1e-12)")
+    ap.add_argument("--noise-draw", type=int, default=0, metavar="D",
+                    help="suite v2: run as perturbed draw D only (writes figures.csv and noise_draw.json for a later "
+                         "--noise-runs): the draws of a noise floor in parallel processes")
+    ap.add_argument("--noise-runs", type=Path, nargs="+", default=None, metavar="DIR",
+                    help="suite v2: --noise-draw runs of the same command whose figures join this run's noise floor "
+                         "(as --noise-draws, with the draws run beforehand)")
     ap.add_argument("--noise-floor", type=Path, default=None,
-                    help="suite v1: round every figure of benchmark.md to the digits above its spread in this "
+                    help="suite v1 / v2: round every figure of benchmark.md to the digits above its spread in this "
                          "noise.csv (from an earlier --noise-draws run)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
@@ -282,9 +296,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     import baselines
     threads = agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS if args.torch_threads is None
                                          else args.torch_threads)
-    suite_name = args.suite or ("v0" if args.env_id == FIRST else "v1")
-    if suite_name == "v2" and not any(a.startswith("--env-id") for a in argv):
-        args.env_id = SUITES["v2"].env_id  # suite v2 is measured on its own version
+    suite_name, args.env_id = suite_and_env(args.suite, args.env_id, any(a.startswith("--env-id") for a in argv))
     if args.episodes is None:
         args.episodes = {"v1": V1_EPISODES, "v2": V2_EPISODES}.get(suite_name, 4)
     if args.quick:
@@ -342,6 +354,11 @@ def check_suite_args(args, suite_name: str) -> None:
                          "LocoTraction-v4 as published")
     if suite_name == "v0" and (args.noise_draws or args.noise_floor):
         raise ValueError("--noise-draws and --noise-floor belong to suite v1 and v2")
+    if (args.noise_draw or args.noise_runs) and suite_name != "v2":
+        raise ValueError("--noise-draw and --noise-runs belong to suite v2")
+    if args.noise_draw < 0 or (args.noise_draw and (args.noise_draws or args.noise_runs)):
+        raise ValueError(f"--noise-draw D (>= 1, got {args.noise_draw}) runs one perturbed draw alone: without "
+                         "--noise-draws or --noise-runs")
 
 
 def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:
@@ -354,7 +371,20 @@ def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:
 
 
 V1_EPISODES = 8  # episodes per family of suite v1 (agents.reference stores the same ones)
-V2_EPISODES = SUITE_V2_EPISODES  # suite v2: the episodes agents.reference stores per family
+V2_EPISODES = 8  # suite v2's main job: the first 8 of each family's frozen-reference episodes (fast: issue 40 item 5)
+V2_PUBLISHED_EPISODES = SUITE_V2_EPISODES  # suite v2's published tables: every stored episode (--episodes 32)
+
+
+def suite_and_env(suite_arg: str | None, env_id: str, env_given: bool) -> tuple[str, str]:
+    """(suite, env id) of a run: ``--suite`` without ``--env-id`` runs on the suite's own version (suite v0,
+    like v1, on LocoTraction-v1, as its published tables); without ``--suite``, the suite of the version
+    (v0 on LocoTraction-v0, v2 on v4, else v1)."""
+    if suite_arg is not None:
+        own = SUITES["v1" if suite_arg == "v0" else suite_arg].env_id
+        return suite_arg, (env_id if env_given else own)
+    if env_id == FIRST:
+        return "v0", env_id
+    return next((name for name, spec in SUITES.items() if spec.env_id == env_id), "v1"), env_id
 
 
 def _main_v1(args, argv: list[str], names: list[str], n_baselines: int, env_kwargs: dict, out: Path) -> SuiteResult:

@@ -168,17 +168,20 @@ def noise_floor(args, argv: list[str], res, policies: list[str], fams: list[Fami
                 reference: dict, groups: dict[str, list[str]], reps: int, seconds: float | None,
                 out: Path) -> NoiseFloor | None:
     """As suite v1's (``agents.noise``): ``--noise-draws K`` reruns the episodes K times with the state's
-    last bits perturbed after every reset and writes noise.csv / noise.md; ``--noise-floor PATH`` reads
-    an earlier floor.  The floor the tables are rounded to, or None."""
+    last bits perturbed after every reset and writes noise.csv / noise.md; ``--noise-runs DIR ...`` joins
+    the figures of draws run beforehand in other processes (``--noise-draw D``: the same floor, in
+    parallel); ``--noise-floor PATH`` reads an earlier floor.  The floor the tables are rounded to, or None."""
     from . import noise
     floor = noise.NoiseFloor.load(args.noise_floor) if args.noise_floor else None
-    if not args.noise_draws:
+    if not (args.noise_draws or args.noise_runs) or args.noise_draw:
         return floor
     scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
     runs = [figures(res, fams, reference, groups, reps, seconds)]
-    for d in range(1, args.noise_draws + 1):
+    runs += noise.load_draws(args.noise_runs or [], scale, " ".join(["python -m agents.benchmark", *argv]))
+    for d in range(len(runs), len(runs) + args.noise_draws):
         rerun = run_families(policies, fams, args.episodes, env_kwargs, split, not args.no_progress, seconds,
-                             after_reset=noise.perturbation(scale, d), desc=f"noise draw {d}/{args.noise_draws}",
+                             after_reset=noise.perturbation(scale, d),
+                             desc=f"noise draw {d}/{len(runs) - 1 + args.noise_draws}",
                              tuning=TUNING)
         runs.append(figures(rerun, fams, reference, groups, reps, seconds))
     measured = noise.measure(runs, scale)
@@ -231,8 +234,11 @@ def main_v2(args, argv: list[str], names: list[str], n_baselines: int, env_kwarg
         raise ValueError(f"suite v2 scores need {LOW_POLICY} (R_low) among the baselines")
     split = "tune" if args.eval_seeds else "benchmark"
     seconds = args.seconds if args.quick else None  # --quick: 5 s episodes (no stored reference matches them)
+    from . import noise
+    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
     res = run_families(policies, fams, args.episodes, env_kwargs, split, progress=not args.no_progress,
-                       tuning=TUNING, seconds=seconds)
+                       tuning=TUNING, seconds=seconds,
+                       after_reset=noise.perturbation(scale, args.noise_draw) if args.noise_draw else None)
     ref_dir = args.reference or reference_path(spec.env_id, "v2")
     reference = load_reference(ref_dir, spec.env_id) if split == "benchmark" else {}
     from .reference import _read_rows
@@ -246,6 +252,10 @@ def main_v2(args, argv: list[str], names: list[str], n_baselines: int, env_kwarg
               f"{os.path.relpath(ref_dir)}: {len(reference)} episodes stored, {missing} of this run's without one "
               f"(no score)); {platform.machine()} {os.cpu_count()} cores, {time.strftime('%Y-%m-%d', time.gmtime())}; "
               f"wall time {res.wall_s:.0f} s.  Command: `" + " ".join(["python -m agents.benchmark", *argv]) + "`")
+    if args.noise_draw:
+        noise.write_draw(out, args.noise_draw, scale, " ".join(["python -m agents.benchmark", *argv]))
+        header += (f"\n\n**Perturbed draw {args.noise_draw}** (initial state perturbed by a relative {scale:g}): not "
+                   "the benchmark's tables; joins a later run's noise floor (--noise-runs).")
     reps = args.bootstrap_reps or sv.BOOTSTRAP_REPS
     floor = noise_floor(args, argv, res, policies, fams, env_kwargs, split, reference, groups, reps, seconds, out)
     if floor is not None:

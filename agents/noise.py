@@ -199,6 +199,39 @@ class Figures:
 
 
 # -- measuring ---------------------------------------------------------------------------------------
+DRAW_FILE = "noise_draw.json"  # beside a --noise-draw run's tables: its draw, scale and command
+
+
+def write_draw(out: Path, draw: int, scale: float, command: str) -> None:
+    """Mark ``out`` as perturbed draw ``draw`` (``--noise-draw``; its figures.csv joins a later floor)."""
+    import json
+    (Path(out) / DRAW_FILE).write_text(json.dumps({"draw": draw, "scale": scale, "command": command}) + "\n")
+
+
+def load_draws(folders: list[Path], scale: float, command: str) -> list["Figures"]:
+    """The figures of earlier ``--noise-draw`` runs (their figures.csv), checked to be distinct draws of
+    ``scale`` run with ``command`` except for their --noise-draw and --output (``ValueError`` naming the
+    folder otherwise)."""
+    import json
+    out, seen = [], set()
+    strip = re.compile(r"\s--(noise-draw|noise-runs|output)(\s+[^-]\S*)+")
+    for folder in map(Path, folders):
+        meta_path, fig_path = folder / DRAW_FILE, folder / "figures.csv"
+        if not meta_path.is_file() or not fig_path.is_file():
+            raise ValueError(f"{folder}: not a --noise-draw run (no {DRAW_FILE} or figures.csv)")
+        meta = json.loads(meta_path.read_text())
+        if meta["scale"] != scale or meta["draw"] in seen or strip.sub("", meta["command"]) != strip.sub("", command):
+            raise ValueError(f"{folder}: draw {meta['draw']} at scale {meta['scale']} of `{meta['command']}` does not "
+                             f"join `{command}` at scale {scale} (draws distinct, the same command otherwise)")
+        seen.add(meta["draw"])
+        fig = Figures()
+        with open(fig_path, newline="") as fh:
+            for r in csv.DictReader(fh):
+                fig.values[(r["table"], r["row"], r["column"])] = float(r["value"])
+        out.append(fig)
+    return out
+
+
 def measure(runs: list[Figures], scale: float) -> NoiseFloor:
     """The spread of every figure of ``runs[0]`` (the unperturbed run) over all ``runs`` (it and the
     K perturbed draws): max − min; infinite where the entry is missing or NaN in some runs only."""

@@ -1,4 +1,4 @@
-"""RL Baselines3 Zoo hyperparameters for LocoTraction-v1, derived from ``agents/ppo.yml`` (their
+"""RL Baselines3 Zoo hyperparameters for ``agents/ppo.yml``'s version (LocoTraction-v1), derived from ``agents/ppo.yml`` (their
 one home) in rl_zoo3's python-config format (a ``hyperparams`` dict keyed by env id):
 
     python -m rl_zoo3.train --algo ppo --env LocoTraction-v1 --gym-packages loco_env \\
@@ -17,8 +17,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import yaml
-
-from loco_env.versions import BENCHMARK_ENV_ID
 
 
 def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict:
@@ -47,5 +45,5 @@ def zoo_hyperparams(ppo_yml: Path = Path(__file__).with_name("ppo.yml")) -> dict
     return cfg
 
 
-ENV_ID = BENCHMARK_ENV_ID
+ENV_ID = yaml.safe_load(Path(__file__).with_name("ppo.yml").read_text())["env_id"]  # the version ppo.yml is for
 hyperparams = {ENV_ID: zoo_hyperparams()}

@@ -1,11 +1,13 @@
 """LocoTraction: heavy-haul locomotive traction and rail-wear simulation (Tian 2015 thesis model).
 
-``import loco_env`` registers every version of ``loco_env.versions.VERSIONS`` (v0 … v3;
+``import loco_env`` registers every version of ``loco_env.versions.VERSIONS`` (v0 … v4;
 single env ``loco_env.env``, native batched env ``loco_env.vector``).
 """
 from ._cache_guard import clear_stale_caches
 
 clear_stale_caches()  # before any numba function is compiled or loaded from its cache
+
+from . import threads  # noqa: E402,F401  (sets OMP_WAIT_POLICY before numba's thread pool starts)
 
 from gymnasium.envs.registration import register, registry  # noqa: E402
 

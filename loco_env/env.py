@@ -144,9 +144,12 @@ class LocoTractionEnv(gym.Env):
       5 ms default substep (2 per 10 ms period; any control period: the largest substep ≤ 5 ms that
       divides it), and the monotone oil (``condition_set="monotone_oil"``: the thesis' oil curve refitted
       within k_S ≤ k_A ≤ 1, without its micro-slip spike; ``params.OIL_MONOTONE``).  Every accuracy case,
-      uniform and friction-switch, within 0.7 % at 5 ms (docs/validation/order.md).  Use v4 for new work;
-      the suite v1 benchmark, its reference and the shipped agents stay on v1 until suite v2 moves them
-      to v4 together; v2 is superseded by v3/v4, v3 by v4.
+      uniform and friction-switch, within 0.7 % at 5 ms (docs/validation/order.md).  **Use v4**: the
+      benchmark (suite v2), its frozen reference, the tuned baselines and the README run on it.  v1 stays
+      for suite v1's published tables and the agents trained there (each agent records its version);
+      v0 for the goldens and Table 1 read literally; v2 is superseded by v3/v4, v3 by v4.
+    * All versions (issue 39; last bits only): the transition matrices are computed on one BLAS thread,
+      so a trajectory no longer changes in its last bits with ``OMP_NUM_THREADS`` or the core count.
     * All versions (issue 38; no trajectory changes, goldens replay unchanged): an env class built
       directly is the newest version (it was v0's defaults: pass ``version="LocoTraction-v0"`` for
       those); a control period that the integrator's default substep does not divide, once an error,

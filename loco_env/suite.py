@@ -30,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from .scenarios import THESIS_CASES, THESIS_SUITE
+from .versions import BENCHMARK_ENV_ID
 
 TRAIN_SEED_LIMIT = 100_000   # training copies use seeds seed .. seed + n_envs - 1 < this
 EVAL_SEED = 100_000          # evaluation episodes: 100_000 + k
@@ -238,7 +239,8 @@ SUITES: dict[str, SuiteSpec] = {
     "v1": SuiteSpec("v1", SUITE_ENV_ID, FAMILIES, 0, V1_TUNE_SEED, V1_BENCHMARK_SEED),
     "v2": SuiteSpec("v2", SUITE_V2_ENV_ID, FAMILIES_V2, V2_TRAIN_SEED, V2_TUNE_SEED, V2_BENCHMARK_SEED),
 }
-DEFAULT_SUITE = "v1"  # the suite of the shipped agents, tuned baselines and published tables
+DEFAULT_SUITE = next(s.version for s in SUITES.values() if s.env_id == BENCHMARK_ENV_ID)
+"""The suite of the benchmark's version (``versions.BENCHMARK_ENV_ID``): its tuned baselines and published tables."""
 
 
 def suite_spec(version: str = DEFAULT_SUITE) -> SuiteSpec:

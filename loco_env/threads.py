@@ -19,9 +19,17 @@ setting does.
 """
 from __future__ import annotations
 
+import os
 import time
 
-import numba
+# numba's OpenMP workers spin after each parallel step by default (OMP_WAIT_POLICY unset: GNU OpenMP's
+# active wait), taking the cores from whatever runs next in the process — a torch policy's
+# inference above all: measured on 2 busy cores, the distilled student's step 9.9 ms with both
+# threads spinning, 2.6 ms passive, 1.9 ms on one thread.  Passive unless the user chose; it must be set
+# before numba starts its thread pool (the first parallel call), so here, at import.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numba  # noqa: E402
 
 PROBE_EVERY = 400   # calls between two probes ...
 MAX_BACKOFF = 8     # ... up to this many times more while the loser stays clearly slower

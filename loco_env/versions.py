@@ -35,8 +35,11 @@ LATEST = list(VERSIONS)[-1]
 """The newest registered version: what an env class built directly (no id) is."""
 NEWEST = LATEST
 """= ``LATEST`` (the name the performance harness used)."""
-BENCHMARK_ENV_ID = "LocoTraction-v1"
-"""The version the README, the benchmark, the stored reference, the shipped agents and the figures use."""
+BENCHMARK_ENV_ID = "LocoTraction-v4"
+"""The version the README, the benchmark (suite v2), its frozen reference, the tuned baselines and the figures
+use (issue 39; suite v1 stays on LocoTraction-v1).  A shipped agent records the version it was trained on."""
+UNNAMED_RUN_ENV_ID = "LocoTraction-v1"
+"""The version of a training run whose config names none (runs recorded before configs named their version)."""
 FIRST = "LocoTraction-v0"
 """The first published version (the goldens in tests/golden/ are recorded on it)."""
 

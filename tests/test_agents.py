@@ -103,10 +103,9 @@ def test_quick_benchmark_numbers_come_from_real_rollouts(tmp_path, trained):
     for name in ("benchmark.md", "episodes.csv", "summary.csv", "pareto.png", "history_thesis_low_speed.png"):
         assert (tmp_path / name).is_file(), name
     row = next(r for r in res.episodes if r["policy"] == "notch" and r["scenario"] == "thesis_low_speed")
-    # the same episode in a plain single env of the benchmark's default version, zero compensation, read from info
-    from loco_env.versions import BENCHMARK_ENV_ID
+    # the same episode in a plain single env of suite v0's version (LocoTraction-v1), zero compensation, read from info
     assert "LocoTraction-v1 defaults" in (tmp_path / "benchmark.md").read_text()
-    env = gym.make(BENCHMARK_ENV_ID, privileged=True, max_episode_steps=10_000)
+    env = gym.make("LocoTraction-v1", privileged=True, max_episode_steps=10_000)
     env.reset(seed=BENCHMARK_SEED, options={"scenario": "thesis_low_speed"})
     forces, mass = [], 0.0
     for _ in range(500):
@@ -197,7 +196,7 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     of train.py's default config (agents/distill.yml), three seeds each."""
     import yaml
     from agents.distill import DistilledAgent
-    from loco_env.versions import BENCHMARK_ENV_ID, version_kwargs
+    from loco_env.versions import BENCHMARK_ENV_ID, VERSIONS, version_kwargs
     assert {"ppo", "ppo_seed1000", "ppo_seed2000"} <= set(agents.available())  # >= 3 seeds of the PPO config
     assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(agents.available())  # and of the default
     env = gym.make(BENCHMARK_ENV_ID)
@@ -205,11 +204,11 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     for name in agents.available():
         a = agents.load(name)
         cfg = yaml.safe_load((a.directory / "config.yaml").read_text())
-        assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] == BENCHMARK_ENV_ID, name  # trained on v1
+        assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] in VERSIONS, name
         if not isinstance(a, DistilledAgent):
             assert a.metadata["timesteps"] >= cfg["n_timesteps"]
             # recorded before each version's arguments named it: the config's env_id completes them
-            assert a.trained_env_kwargs() == version_kwargs(BENCHMARK_ENV_ID), name
+            assert a.trained_env_kwargs() == version_kwargs(cfg["env_id"]), name
         act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
@@ -369,13 +368,14 @@ def test_training_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
 
 def test_training_config_names_its_env_version():
     """A config trains on its env_id (default the benchmark's); --env-kwargs and --params add to it."""
-    from loco_env.versions import BENCHMARK_ENV_ID
+    import yaml
+    env_id = yaml.safe_load(PPO_HYPERPARAMS.read_text())["env_id"]
     args = train.make_parser().parse_args([*PPO, "--seed", "0"])
     cfg = training.resolve_config(args)
-    assert cfg["env_id"] == BENCHMARK_ENV_ID
-    assert cfg["env_kwargs"] == {"version": BENCHMARK_ENV_ID, "parameter_set": "realistic"}
+    assert cfg["env_id"] == env_id == "LocoTraction-v1"  # ppo.yml names its version
+    assert cfg["env_kwargs"] == {"version": env_id, "parameter_set": "realistic"}
     args = train.make_parser().parse_args([*PPO, "--seed", "0", "--env-kwargs", "parameter_set=modal"])
-    assert training.resolve_config(args)["env_kwargs"] == {"version": BENCHMARK_ENV_ID, "parameter_set": "modal"}
+    assert training.resolve_config(args)["env_kwargs"] == {"version": env_id, "parameter_set": "modal"}
     args = train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v0"])
     assert training.resolve_config(args)["env_kwargs"] == {"version": "LocoTraction-v0"}
     with pytest.raises(ValueError, match="unknown env version"):
@@ -389,3 +389,23 @@ def test_runs_record_repository_paths_relative():
     for name in agents.available():
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
         assert not str(cfg.get("hyperparams_file", "")).startswith("/"), name
+
+
+def test_the_fast_deterministic_actor_is_predict_bit_for_bit():
+    """agents.algorithms.deterministic_actor (the benchmark's inference path) = SB3 predict(deterministic=True)
+    on every shipped SB3 agent, on observations inside and far outside the normalised range."""
+    from agents.algorithms import deterministic_actor
+    rng = np.random.default_rng(3)
+    checked = 0
+    for name in agents.available():
+        a = agents.load(name)
+        model = getattr(a, "model", None)
+        if model is None:
+            continue
+        fast = deterministic_actor(model)
+        if fast is None:
+            continue
+        x = (rng.standard_normal((64, *model.observation_space.shape)) * 4).astype(np.float32)
+        np.testing.assert_array_equal(fast(x), model.predict(x, deterministic=True)[0])
+        checked += 1
+    assert checked >= 3

@@ -15,7 +15,7 @@ from loco_env.versions import BENCHMARK_ENV_ID, FIRST, LATEST, VERSIONS
 
 
 def test_latest_is_the_newest_registered_and_the_benchmark_has_its_own_name():
-    assert LATEST == list(VERSIONS)[-1] != BENCHMARK_ENV_ID
+    assert LATEST == list(VERSIONS)[-1] == BENCHMARK_ENV_ID  # the benchmark is on the newest (issue 39)
     assert all(gym.spec(v).kwargs["version"] == v for v in VERSIONS)
 
 

@@ -26,8 +26,20 @@ SMOKE_STEPS = 100
 TRAINING_STACK = ("torch", "stable_baselines3", "sb3_contrib", "agents", "train")
 
 
+def test_the_benchmarks_version_is_the_newest_and_gymnasium_says_nothing_about_it():
+    """Issue 39: no gymnasium notice tells a README user to upgrade (an older id still gets one)."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        gym.make(ENV_ID)
+    assert not [w for w in seen if "out of date" in str(w.message)], [str(w.message) for w in seen]
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        gym.make("LocoTraction-v1")
+    assert any("out of date" in str(w.message) for w in seen)  # the check can see a notice
+
+
 def test_gymnasium_checker_passes():
-    env = gym.make(ENV_ID).unwrapped  # outside: gymnasium notes that a higher version (v2) is registered
+    env = gym.make(ENV_ID).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env)

@@ -152,7 +152,7 @@ def test_benchmark_cli_measures_the_floor_and_rounds_to_a_given_one(tmp_path):
     floor = tmp_path / "floor.csv"
     floor.write_text("table,row,column,value,shown,spread,robust,K,scale\n"
                      "headline,oracle,mean_reward,0.6,0.6,0.02,0.01,3,1e-12\n")
-    benchmark.main(["--family", "thesis", "--episodes", "1", "--seconds", str(SECONDS), "--agents", "--baselines",
+    benchmark.main(["--suite", "v1", "--family", "thesis", "--episodes", "1", "--seconds", str(SECONDS), "--agents", "--baselines",
                     "pi_creep_thesis", "oracle", "--no-plots", "--no-progress", "--bootstrap-reps", str(REPS),
                     "--noise-draws", "1", "--noise-floor", str(floor), "--output", str(out)])
     text = (out / "benchmark.md").read_text()

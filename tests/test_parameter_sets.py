@@ -36,13 +36,16 @@ def test_table1_is_the_default_and_v0():
 
 
 def test_v1_is_registered_with_the_realistic_set_and_the_bogie_pitch_of_papers_c_d():
-    assert BENCHMARK_ENV_ID == le.ENV_ID == "LocoTraction-v1"
-    assert version_kwargs(BENCHMARK_ENV_ID) == {"version": BENCHMARK_ENV_ID, "parameter_set": "realistic"}
-    env = gym.make(BENCHMARK_ENV_ID)
+    assert BENCHMARK_ENV_ID == le.ENV_ID == "LocoTraction-v4"  # the benchmark's version carries v1's plant
+    v1 = "LocoTraction-v1"
+    assert version_kwargs(v1) == {"version": v1, "parameter_set": "realistic"}
+    assert version_kwargs(BENCHMARK_ENV_ID)["parameter_set"] == "realistic"
+    env = gym.make(v1)
     loco = env.unwrapped.config.params.loco
     assert loco == LocomotiveParams.preset("realistic") and loco != LocomotiveParams()
-    venv = gym.make_vec(BENCHMARK_ENV_ID, num_envs=2)
-    assert venv.unwrapped.config.params.loco == loco
+    for env_id in (v1, BENCHMARK_ENV_ID):
+        venv = gym.make_vec(env_id, num_envs=2)
+        assert venv.unwrapped.config.params.loco == loco
     lam = modal_analysis(ModelParams(loco=loco)).families()["bogie pitch"][0]
     assert lam.imag / (2 * np.pi) == pytest.approx(3.31, abs=0.01)  # Papers C/D: 3.3 Hz, −1.7 ± 20.8i
     assert -lam.real / abs(lam) == pytest.approx(0.081, abs=0.002)

@@ -27,11 +27,11 @@ def test_accessors_units():
 def test_validation_quick_writes_every_case(tmp_path):
     from tools import validation
     runs = validation.main(["--quick", "--output", str(tmp_path / "validation.md")])
-    # every claim under the benchmark's, the newest and the first version, and the Paper F cases on Paper F's
-    # own Table 3 (issue 42)
-    assert list(runs) == ["LocoTraction-v1", "LocoTraction-v4", "LocoTraction-v0", "paper_f"]
+    # every claim under the benchmark's (= the newest, issue 39) and the first version, and the Paper F cases on
+    # Paper F's own Table 3 (issue 42)
+    assert list(runs) == ["LocoTraction-v4", "LocoTraction-v0", "paper_f"]
     text = (tmp_path / "validation.md").read_text()
-    assert "| LocoTraction-v1: ours | LocoTraction-v1: agrees, class | LocoTraction-v4: ours |" in text
+    assert "| LocoTraction-v4: ours | LocoTraction-v4: agrees, class | LocoTraction-v0: ours |" in text
     assert "| tolerance (why) |" in text and "| paper_f: ours | paper_f: agrees, class |" in text
     for version, cases in runs.items():
         numbers = [str(i) for i in range(1, 13)] if version != "paper_f" else ["4", "9", "12"]

@@ -248,7 +248,7 @@ def test_stored_reference_covers_the_benchmark_episodes():
 def test_quick_v1_benchmark_writes_scores_and_headroom(tmp_path):
     pytest.importorskip("rliable")
     from agents import benchmark
-    res = benchmark.main(["--quick", "--family", "crawling", "latency", "--agents", "--baselines", "pi_creep_thesis",
+    res = benchmark.main(["--suite", "v1", "--quick", "--family", "crawling", "latency", "--agents", "--baselines", "pi_creep_thesis",
                           "wear_pi", "oracle", "--output", str(tmp_path), "--no-progress", "--bootstrap-reps", "100"])
     for name in ("benchmark.md", "episodes.csv", "summary.csv", "scores.csv", "headroom.csv", "scores.png",
                  "pareto.png", "history_crawling.png", "timing.json"):

@@ -182,3 +182,20 @@ def test_front_moves_along_the_wear_weight(tmp_path):
     assert by["oracle:wear_weight=0"]["work_MJ"] >= by["oracle:wear_weight=0.8"]["work_MJ"]
     assert {r["family"] for r in rows} == {"blends", "mean"} and "pi_creep_thesis" in by
     assert (tmp_path / "front.png").is_file() and (tmp_path / "front.csv").is_file()
+
+
+def test_noise_draws_run_in_other_processes_give_the_same_floor(tmp_path):
+    """--noise-draw D runs one perturbed draw alone; --noise-runs joins such draws to a later run: the
+    floor equals --noise-draws K's in one process (the draws in parallel processes, issue 43)."""
+    from agents import benchmark
+    common = ["--suite", "v2", "--quick", "--family", "thesis", "--agents", "--baselines", "pi_creep_thesis",
+              "wear_pi_retuned", "--no-progress", "--no-plots", "--bootstrap-reps", "50"]
+    benchmark.main([*common, "--noise-draw", "1", "--output", str(tmp_path / "d1")])
+    assert "Perturbed draw 1" in (tmp_path / "d1" / "benchmark.md").read_text()
+    benchmark.main([*common, "--noise-runs", str(tmp_path / "d1"), "--output", str(tmp_path / "joined")])
+    benchmark.main([*common, "--noise-draws", "1", "--output", str(tmp_path / "inline")])
+    assert (tmp_path / "joined" / "noise.csv").read_text() == (tmp_path / "inline" / "noise.csv").read_text()
+    with pytest.raises(ValueError, match="does not join"):
+        benchmark.main([*common, "--episodes", "2", "--noise-runs", str(tmp_path / "d1"), "--output", str(tmp_path / "x")])
+    with pytest.raises(ValueError, match="runs one perturbed draw alone"):
+        benchmark.main([*common, "--noise-draw", "1", "--noise-draws", "1", "--output", str(tmp_path / "x")])

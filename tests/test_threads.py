@@ -52,3 +52,17 @@ def test_vector_env_is_bit_identical_whatever_the_thread_count():
                 obs, *_ = env.step(a)
             out.append(obs.copy())
     assert np.array_equal(out[0], out[1])
+
+
+def test_openmp_workers_wait_passively_unless_the_user_chose():
+    """import loco_env sets OMP_WAIT_POLICY=PASSIVE (numba's spinning workers slowed a torch policy's
+    inference 4-5x on a busy machine) and keeps a value the user set."""
+    import os
+    import subprocess
+    import sys
+    code = "import loco_env, os; print(os.environ['OMP_WAIT_POLICY'])"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    assert subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          check=True).stdout.strip() == "PASSIVE"
+    assert subprocess.run([sys.executable, "-c", code], env={**env, "OMP_WAIT_POLICY": "ACTIVE"}, capture_output=True,
+                          text=True, check=True).stdout.strip() == "ACTIVE"
