@@ -199,3 +199,17 @@ def test_noise_draws_run_in_other_processes_give_the_same_floor(tmp_path):
         benchmark.main([*common, "--episodes", "2", "--noise-runs", str(tmp_path / "d1"), "--output", str(tmp_path / "x")])
     with pytest.raises(ValueError, match="runs one perturbed draw alone"):
         benchmark.main([*common, "--noise-draw", "1", "--noise-draws", "1", "--output", str(tmp_path / "x")])
+
+
+def test_the_readme_headline_is_the_published_suite_v2_table():
+    """Every table row of the README's suite v2 headline is a row of docs/benchmark_v2/benchmark.md (the
+    command's output), so the README shows no number the published run did not print."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    start = readme.index("### Headline results: benchmark suite v2")
+    section = readme[start:readme.index("\n## ", start)]
+    published = set((root / "docs" / "benchmark_v2" / "benchmark.md").read_text().splitlines())
+    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| policy")]
+    assert len(rows) >= 10
+    assert [r for r in rows if r not in published] == []
