@@ -236,7 +236,8 @@ def markdown(rows: list[dict[str, Any]], header: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> SuiteResult:
+def make_parser() -> argparse.ArgumentParser:
+    """The benchmark's command line (``main``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--agents", nargs="*", default=None, help="agents (shipped names or train.py dirs); default: shipped")
@@ -290,8 +291,12 @@ def main(argv: list[str] | None = None) -> SuiteResult:
     ap.add_argument("--noise-floor", type=Path, default=None,
                     help="suite v1 / v2: round every figure of benchmark.md to the digits above its spread in this "
                          "noise.csv (from an earlier --noise-draws run)")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> SuiteResult:
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = ap.parse_args(argv)
+    args = make_parser().parse_args(argv)
     import agents
     import baselines
     threads = agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS if args.torch_threads is None

@@ -98,6 +98,14 @@ def test_memory_agent_acts_as_in_training(memory_run):
         return out
 
     a.model.predict = spy
+    if a._fast is not None:  # the agent's deterministic path (agents.algorithms.deterministic_actor), spied alike
+        fast = a._fast
+
+        def fast_spy(x):
+            out = fast(x)
+            seen.append((np.array(x), np.array(out)))
+            return out
+        a._fast = fast_spy
     obs, raw = chain.reset(), env.reset()
     state, start = None, np.ones(2, bool)
     ends = 0

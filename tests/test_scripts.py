@@ -45,7 +45,7 @@ def test_validation_quick_writes_every_case(tmp_path):
         figs = ("polach_curves.png", "envelopes.png", "acceleration.png", "pi_vs_fuzzy.png", "threshold_sweep.png",
                 "oil_transients.png", "drives.png", "response.png") if version != "paper_f" else ("response.png",)
         for fig in figs:
-            sub = "" if version == "LocoTraction-v1" else version
+            sub = "" if version == "LocoTraction-v4" else version  # the first version's figures: the main ones
             assert (tmp_path / "validation" / sub / fig).is_file(), (version, fig)
     assert "](validation/LocoTraction-v0/" in text  # the v0 sections point at the v0 figures
     # Paper F's Table 3 is Table 1: the paper_f run is v0's, claim for claim
@@ -53,8 +53,8 @@ def test_validation_quick_writes_every_case(tmp_path):
           for c in case.claims}
     assert {c.claim: (c.ours, c.agrees) for case in runs["paper_f"] for c in case.claims if c.claim in v0} == \
         {k: v for k, v in v0.items() if any(k == c.claim for case in runs["paper_f"] for c in case.claims)}
-    # on v1, whose set is not Paper F's, Paper F's mechanical results are another model's, never reproductions
-    v1_f = [c for case in runs["LocoTraction-v1"] if case.title[:2] in ("9.", "12") for c in case.claims
+    # on v4 (v1's realistic set, not Paper F's), Paper F's mechanical results are another model's, never reproductions
+    v1_f = [c for case in runs["LocoTraction-v4"] if case.title[:2] in ("9.", "12") for c in case.claims
             if "Paper F" in c.thesis]
     assert v1_f and all(c.kind == validation.OTHER_MODEL for c in v1_f)
 
