@@ -1,7 +1,8 @@
-"""Train the learned controller: by default the distilled creep-target student (agents/distill.yml), or PPO.
+"""Train the learned controller: by default the distilled creep-target student (agents/distill_v2.yml), or PPO.
 
-    python train.py                                   # agents/distill.yml -> runs/train (the shipped `distilled`)
-    python train.py --seed 1000 -o runs/distilled_s1000
+    python train.py                                   # agents/distill_v2.yml -> runs/train (the shipped `distilled_v2`)
+    python train.py --seed 1000 -o runs/distilled_v2_s1000
+    python train.py --hyperparams agents/ppo_v2.yml   # PPO residual on the student, asymmetric critic (issue 41)
     python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
     python train.py --hyperparams agents/ppo.yml --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
     python train.py --hyperparams agents/ppo.yml --env-kwargs wear_weight=0.5 --params learning_rate=1e-4
@@ -9,7 +10,7 @@
     python train.py --resume runs/train               # after a crash: continue the run to its target
 
 The default (``algo: distill``, ``agents/distill.py``): DAgger distillation of the privileged oracle's
-creep targets on suite v1's training seeds into a per-axle student that sets the designed loop's
+creep targets on suite v2's training seeds (LocoTraction-v4) into a per-axle student that sets the designed loop's
 creep threshold; ``--seed`` offsets the training episodes in each family's seed block.  The rest of
 this text is PPO's (``--hyperparams agents/ppo.yml`` and its relatives).
 
@@ -41,7 +42,7 @@ from agents.training import DEFAULT_HYPERPARAMS, OUTPUT_DEFAULT, train
 def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill.yml; PPO: agents/ppo.yml)")
+    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill_v2.yml; PPO: agents/ppo_v2.yml, agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

@@ -110,6 +110,19 @@ def available() -> list[str]:
         if ZOO.is_dir() else []
 
 
+def superseded_by(name: str) -> str | None:
+    """The shipped agent that replaces ``name`` (its ``metadata.json``'s ``superseded_by``: retrained with the
+    same method on the benchmark's version), or ``None``.  A superseded agent stays loadable, for the tables it
+    was published in."""
+    meta = ZOO / name / "metadata.json"
+    return json.loads(meta.read_text()).get("superseded_by") if meta.is_file() else None
+
+
+def current() -> list[str]:
+    """The shipped agents that nothing supersedes: what the suite v2 benchmark runs by default."""
+    return [n for n in available() if superseded_by(n) is None]
+
+
 class PPOAgent:
     """A trained SB3 policy (PPO by default; the run's ``algo``) with frozen observation
     normalisation (predictor protocol)."""

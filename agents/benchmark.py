@@ -11,7 +11,9 @@
 **Suite v2** (the default, on LocoTraction-v4; docs/suite_v2.md, ``agents/benchmark_v2.py``): the
 families of ``loco_env.suite.FAMILIES_V2``, scored against the frozen reference of
 ``agents/references/suite_v2/`` (32 episodes a family; the main job runs the first ``--episodes``, 8),
-two-level bootstrap CIs, paired comparisons, the engineer's figures.
+two-level bootstrap CIs, paired comparisons, the engineer's figures.  Its default agents are the shipped ones that
+nothing supersedes (``agents.current()``: the students retrained on v4 replace the suite v1 ones); suites v0 and v1
+run every shipped agent, as their published tables did.
 
 **Suite v1** (``--suite v1``, on LocoTraction-v1; docs/suite.md): the families of
 ``loco_env.suite.FAMILIES``, ``--episodes`` (8) episodes each from the family's benchmark seeds,
@@ -26,8 +28,8 @@ differs), and ``--random`` randomised scenarios (seeds 201 000 + k, never used b
 evaluation during training, see ``loco_env/suite.py``).
 
 Every policy meets the same episodes: one batched env per scenario holds policies × episodes
-copies, reset with the same seeds for every policy.  The env is ``--env-id`` (default the latest,
-LocoTraction-v1; 10 ms, sensors on) with ``privileged=True`` so that the oracle can run; agents
+copies, reset with the same seeds for every policy.  The env is ``--env-id`` (default the suite's version:
+suite v2 LocoTraction-v4, v1 LocoTraction-v1, v0 LocoTraction-v0) with ``privileged=True`` so that the oracle can run; agents
 read their own observation columns by name and baselines decode theirs, so nobody else sees the
 privileged entries.
 
@@ -240,7 +242,7 @@ def make_parser() -> argparse.ArgumentParser:
     """The benchmark's command line (``main``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--agents", nargs="*", default=None, help="agents (shipped names or train.py dirs); default: shipped")
+    ap.add_argument("--agents", nargs="*", default=None, help="agents (shipped names or train.py dirs); default: shipped (suite v2: agents.current())")
     ap.add_argument("--baselines", nargs="*", default=None, help="baseline names, or NAME:KEY=VALUE,... with numeric parameters (e.g. "
                          "wear_pi:threshold=0.03,wear_threshold=25.5); default: all")
     ap.add_argument("--scenarios", nargs="*", default=None, help=f"subset of {[*THESIS_CASES, RANDOM]}")
@@ -308,7 +310,8 @@ def main(argv: list[str] | None = None) -> SuiteResult:
         args.seconds, args.episodes, args.random = 5.0, 1, 2
     base_names = args.baselines if args.baselines is not None else list(baselines.NAMES)
     n_baselines = len(base_names)
-    names = (args.agents if args.agents is not None else agents.available()) + base_names
+    shipped = agents.current() if suite_name == "v2" else agents.available()  # v0/v1: the agents of their tables
+    names = (args.agents if args.agents is not None else shipped) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
     out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))

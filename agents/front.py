@@ -7,7 +7,8 @@ The env's reward weighs traction against wear with one ``wear_weight`` (0.2 by d
 front the weight moves: the privileged ``oracle`` re-optimised for each ``--wear-weights`` value
 (0 = ``oracle_force``, the force-maximising reference) and ``wear_pi_retuned`` with its thresholds
 scaled by each ``--threshold-scales`` value (its own front: the classical controller's knob), with
-the learned agents (``--agents``, default the shipped ones) and ``pi_creep_thesis`` as single points
+the learned agents (``--agents``, default the shipped ones nothing supersedes, ``agents.current()``)
+and ``pi_creep_thesis`` as single points
 — trained or designed for the default weight.  Per family and over the families (mean of the family
 means): tractive work ∫F dx (MJ) against the mass loss (g) and the frictional energy per metre.
 
@@ -109,7 +110,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     agents.limit_torch_threads(agents.INFERENCE_TORCH_THREADS)
     fronts = front_policies(args.wear_weights, args.threshold_scales)
     policies = [p for specs in fronts.values() for p in specs] + ["pi_creep_thesis"] + \
-        (args.agents if args.agents is not None else agents.available())
+        (args.agents if args.agents is not None else agents.current())
     fams = [f for f in spec.families if f.name in args.family]
     res = run_families(policies, fams, args.episodes, version_kwargs(spec.env_id), "benchmark",
                        progress=not args.no_progress, tuning=TUNING, desc="front", seconds=args.seconds)

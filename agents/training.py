@@ -19,7 +19,8 @@ import yaml
 from agents.kv import parse_kv
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
-DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # train.py's default: the shipped learned controller
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill_v2.yml"  # train.py's default: the shipped learned controller
+DISTILL_V1_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # the suite v1 students it supersedes
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
 
 

@@ -193,7 +193,7 @@ def test_a_loaded_agent_infers_on_the_inference_thread_count(name):
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students
-    of train.py's default config (agents/distill.yml), three seeds each."""
+    of agents/distill.yml (three seeds) and of train.py's default config (agents/distill_v2.yml, five)."""
     import yaml
     from agents.distill import DistilledAgent
     from loco_env.versions import BENCHMARK_ENV_ID, VERSIONS, version_kwargs
@@ -211,8 +211,10 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
             assert a.trained_env_kwargs() == version_kwargs(cfg["env_id"]), name
         act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
+    v2_students = ("distilled_v2", *(f"distilled_v2_seed{s}" for s in (1000, 2000, 3000, 4000)))
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
-                         (training.DEFAULT_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000"))):
+                         (training.DISTILL_V1_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000")),
+                         (training.DEFAULT_HYPERPARAMS, v2_students)):
         default = yaml.safe_load(open(hyper))
         default = training.resolve_env(default) if default.get("algo") != "distill" else default
         for name in names:  # the config, trained as shipped
@@ -225,6 +227,20 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
                 "-o", str(tmp_path / "repro")])
     assert (tmp_path / "repro" / "model.zip").is_file()
+
+
+def test_superseded_agents_name_a_shipped_successor_and_leave_the_v2_benchmark():
+    """A superseded student stays loadable (its suite v1 tables) but names a shipped successor trained on the
+    benchmark's version, and the suite v2 benchmark's default agents (agents.current()) leave it out."""
+    import yaml
+    from loco_env.versions import BENCHMARK_ENV_ID
+    old = [n for n in agents.available() if agents.superseded_by(n)]
+    assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(old)
+    for name in old:
+        new = agents.superseded_by(name)
+        assert new in agents.current() and name not in agents.current(), name
+        assert yaml.safe_load((agents.ZOO / new / "config.yaml").read_text())["env_id"] == BENCHMARK_ENV_ID
+    assert set(agents.current()) | set(old) == set(agents.available())
 
 
 def test_shipped_agent_acts_deterministically():
@@ -384,7 +400,7 @@ def test_training_config_names_its_env_version():
 
 def test_runs_record_repository_paths_relative():
     """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
-    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/distill.yml"
+    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/distill_v2.yml"
     assert training.recorded_path("/elsewhere/x.yml") == "/elsewhere/x.yml"
     for name in agents.available():
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())

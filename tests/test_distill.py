@@ -136,7 +136,7 @@ def test_tiny_distillation_on_suite_v2_records_its_env(tmp_path):
 def test_train_py_default_is_the_distillation(tmp_path):
     import train
     from agents import training
-    assert training.DEFAULT_HYPERPARAMS.name == "distill.yml"
+    assert training.DEFAULT_HYPERPARAMS.name == "distill_v2.yml"
     with pytest.raises(ValueError, match="distill"):
         train.main(["-p", "rounds=1", "-o", str(tmp_path / "x")])
 
