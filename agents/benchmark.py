@@ -1,7 +1,7 @@
 """Benchmark: agents against the baselines on a fixed scenario suite.
 
     python -m agents.benchmark                       # suite v2 on LocoTraction-v4, 8 episodes a family -> runs/benchmark/
-    python -m agents.benchmark --episodes 32 --noise-draws 2 --output docs/benchmark_v2   # the published tables
+    python -m agents.benchmark --episodes 32 --noise-draws 3 --output docs/benchmark_v2   # the published tables (docs/suite_v2.md: in parallel)
     python -m agents.benchmark --family part_throttle long_grade # two families
     python -m agents.benchmark --quick               # CI size: 5 s, 1 episode per family
     python -m agents.benchmark --suite v1            # suite v1 on LocoTraction-v1 (docs/benchmark/)

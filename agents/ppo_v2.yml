@@ -2,7 +2,7 @@
 # candidate default learned controller -- NOT yet the default (train.py's default stays agents/distill.yml).
 #   python train.py --hyperparams agents/ppo_v2.yml -o runs/ppo_v2
 # * The policy supervises the distilled student on suite v2 (agents/distill_v2.yml, shipped as `distilled_v2`;
-#   until it is, point the base at a distill output directory: -p "residual={base: 'student:runs/distill_v2'}").
+#   another student: -p "residual={base: 'student:runs/distill_v2_s1000'}", a shipped name or a train.py dir).
 #   The student sets each axle's creep threshold of its designed wear_pi_retuned loop (suite v2 tuning) to
 #   exp(low-pass(ln s)); the residual multiplies it by exp(0.5 r) (0.61-1.65 x), r the policy's output low-passed
 #   with alpha 0.1 (r += 0.1 (u - r)); the P/A threshold stays the student loop's.  r = 0 is the student exactly,
