@@ -1,5 +1,5 @@
 # PPO on suite v2 (issue 41), warm-started from the distilled student, with an asymmetric critic: issue 41's
-# candidate default learned controller -- NOT yet the default (train.py's default stays agents/distill.yml).
+# candidate default learned controller -- NOT yet the default (train.py's default is agents/distill_v2.yml).
 #   python train.py --hyperparams agents/ppo_v2.yml -o runs/ppo_v2
 # * The policy supervises the distilled student on suite v2 (agents/distill_v2.yml, shipped as `distilled_v2`;
 #   another student: -p "residual={base: 'student:runs/distill_v2_s1000'}", a shipped name or a train.py dir).
@@ -12,14 +12,10 @@
 #   the ordinary env (agents.load(...).bind(env) reads its actor's columns by name).
 # * Everything else is agents/ppo.yml's (its comments give the reasons), on the suite's families (their training
 #   seeds; evaluation on their tuning seeds).
-# * n_timesteps 8 M: <= 60 min on 2 cores, an estimate, not a measured run.  Suite v1 PPO with the same
-#   hyperparameters ran 3 M steps in 364 s (8,200 steps/s with its evaluations; docs/training.md, issue 30 row A)
-#   and PPO's own work on v4 is ~8.3 ms per 128-copy step (docs/performance.md).  Stepping the suite v2 training
-#   env (128 copies in 20 (family, scenario) groups) with the student as base took 1.6-2.6 x as long as suite v1's
-#   with the wear_pi_retuned base, measured side by side on this (busy) machine: ~13-21 ms per step unloaded,
-#   so 21-29 ms with PPO's work, 4,400-6,100 steps/s, 1,300-1,800 s for 8 M.  An evaluation (>= 32 episodes,
-#   up to 6,000 steps: long_grade is 60 s) with the student costs ~45-70 s; 16 of them at the default
-#   --eval-freq 500000 add 700-1,100 s: 34-49 min in all.
+# * n_timesteps 8 M: ~40 min alone on the 2-core machine, measured on half of it (docs/training.md, issue 41
+#   row G: 4 M steps in 1153 s, 3,470 steps/s with four evaluations).  At 4 M the held-out return had fallen
+#   monotonically below the warm start and the benchmark IQM was 0.950 against the student's 0.957: hence not
+#   the default.
 n_envs: 128
 n_timesteps: 8_000_000
 suite:
