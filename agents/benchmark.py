@@ -77,6 +77,7 @@ from loco_env.task import DEFAULTS
 from loco_env.versions import FIRST, add_env_id_argument, version_kwargs
 
 # the building blocks both suites share (build_policy and parse_baseline_spec stay importable from here)
+from .noise import DEFAULT_SCALE as NOISE_SCALE
 from .reference import SUITE_V2_EPISODES
 from .benchmark_core import (GRINDING_REFERENCE, METRICS, PD_THRESHOLD, SuiteResult, add_grinding_columns,  # noqa: F401
                              build_policy, parse_baseline_spec, rate_note, run_scenario, summarise, throughput,
@@ -282,8 +283,8 @@ def make_parser() -> argparse.ArgumentParser:
                     help="suite v1 / v2: rerun the episodes K times with the initial state perturbed in its last bits, "
                          "write noise.csv and noise.md (the spread of every table entry) and round the tables to it "
                          "(default 0: off; docs/noise.md)")
-    ap.add_argument("--noise-scale", type=float, default=None,
-                    help="relative size of the perturbation of --noise-draws (default agents.noise.DEFAULT_SCALE, 1e-12)")
+    ap.add_argument("--noise-scale", type=float, default=NOISE_SCALE,
+                    help=f"relative size of the perturbation of --noise-draws (default {NOISE_SCALE:g}, agents.noise.DEFAULT_SCALE)")
     ap.add_argument("--noise-draw", type=int, default=0, metavar="D",
                     help="suite v2: run as perturbed draw D only (writes figures.csv and noise_draw.json for a later "
                          "--noise-runs): the draws of a noise floor in parallel processes")
@@ -310,8 +311,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
         args.seconds, args.episodes, args.random = 5.0, 1, 2
     base_names = args.baselines if args.baselines is not None else list(baselines.NAMES)
     n_baselines = len(base_names)
-    shipped = agents.current() if suite_name == "v2" else agents.available()  # v0/v1: the agents of their tables
-    names = (args.agents if args.agents is not None else shipped) + base_names
+    names = (args.agents if args.agents is not None else default_agents(suite_name)) + base_names
     if not names:
         raise ValueError("no policies to benchmark")
     out = Path(args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT))
@@ -352,7 +352,7 @@ def main(argv: list[str] | None = None) -> SuiteResult:
 
 def check_suite_args(args, suite_name: str) -> None:
     """``ValueError`` (``FileNotFoundError``) naming an option the suite does not take or a bad value."""
-    if args.noise_draws < 0 or (args.noise_scale is not None and not 0.0 <= args.noise_scale < float("inf")):
+    if args.noise_draws < 0 or not 0.0 <= args.noise_scale < float("inf"):
         raise ValueError(f"--noise-draws must be >= 0 and --noise-scale finite and >= 0, got {args.noise_draws}, "
                          f"{args.noise_scale}")
     if args.noise_floor is not None and not args.noise_floor.is_file():
@@ -381,6 +381,13 @@ def report_throughput(res: SuiteResult, out: Path, threads: int) -> SuiteResult:
 V1_EPISODES = 8  # episodes per family of suite v1 (agents.reference stores the same ones)
 V2_EPISODES = 8  # suite v2's main job: the first 8 of each family's frozen-reference episodes (fast: issue 40 item 5)
 V2_PUBLISHED_EPISODES = SUITE_V2_EPISODES  # suite v2's published tables: every stored episode (--episodes 32)
+
+
+def default_agents(suite_name: str) -> list[str]:
+    """The shipped agents a suite runs without ``--agents``: suite v2 those nothing supersedes
+    (``agents.current()``), v0 / v1 every shipped one, as their published tables did."""
+    import agents
+    return agents.current() if suite_name == "v2" else agents.available()
 
 
 def suite_and_env(suite_arg: str | None, env_id: str, env_given: bool) -> tuple[str, str]:
@@ -444,7 +451,7 @@ def _noise_floor(args, argv, res, names, fams, env_kwargs, split, reference, gro
     floor = noise.NoiseFloor.load(args.noise_floor) if args.noise_floor else None
     if not args.noise_draws:
         return floor
-    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
+    scale = args.noise_scale
     runs = noise_runs(res, names, fams, args.episodes, env_kwargs, split, reference, groups, args.noise_draws, scale,
                       reps, seconds, progress=not args.no_progress)
     measured = noise.measure(runs, scale)

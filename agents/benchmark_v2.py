@@ -175,7 +175,7 @@ def noise_floor(args, argv: list[str], res, policies: list[str], fams: list[Fami
     floor = noise.NoiseFloor.load(args.noise_floor) if args.noise_floor else None
     if not (args.noise_draws or args.noise_runs) or args.noise_draw:
         return floor
-    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
+    scale = args.noise_scale
     runs = [figures(res, fams, reference, groups, reps, seconds)]
     runs += noise.load_draws(args.noise_runs or [], scale, " ".join(["python -m agents.benchmark", *argv]))
     for d in range(len(runs), len(runs) + args.noise_draws):
@@ -235,7 +235,7 @@ def main_v2(args, argv: list[str], names: list[str], n_baselines: int, env_kwarg
     split = "tune" if args.eval_seeds else "benchmark"
     seconds = args.seconds if args.quick else None  # --quick: 5 s episodes (no stored reference matches them)
     from . import noise
-    scale = noise.DEFAULT_SCALE if args.noise_scale is None else args.noise_scale
+    scale = args.noise_scale
     res = run_families(policies, fams, args.episodes, env_kwargs, split, progress=not args.no_progress,
                        tuning=TUNING, seconds=seconds,
                        after_reset=noise.perturbation(scale, args.noise_draw) if args.noise_draw else None)

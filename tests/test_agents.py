@@ -241,6 +241,8 @@ def test_superseded_agents_name_a_shipped_successor_and_leave_the_v2_benchmark()
         assert new in agents.current() and name not in agents.current(), name
         assert yaml.safe_load((agents.ZOO / new / "config.yaml").read_text())["env_id"] == BENCHMARK_ENV_ID
     assert set(agents.current()) | set(old) == set(agents.available())
+    from agents.benchmark import default_agents
+    assert default_agents("v2") == agents.current() and set(old) <= set(default_agents("v1"))
 
 
 def test_shipped_agent_acts_deterministically():
