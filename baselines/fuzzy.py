@@ -63,6 +63,15 @@ class Mamdani:
         self.rules = rules  # int array over the input-label grid: index of the output set
         self.z = np.linspace(-out_range, out_range, resolution)
         self.out_mf = membership(self.z, output_sets).T  # (n_out_sets, resolution)
+        # the rules grouped by output set (their firing strengths max-reduced group by group) and the centroid's
+        # constant intervals
+        flat_rules = rules.reshape(-1)
+        self.rule_order = np.argsort(flat_rules, kind="stable")
+        self.fired_outputs = np.unique(flat_rules)
+        self.group_starts = np.searchsorted(flat_rules[self.rule_order], self.fired_outputs)
+        self.z0, self.z1 = self.z[:-1], self.z[1:]
+        self.h = self.z1 - self.z0
+        self.h6 = self.h / 6
 
     def __call__(self, *inputs: np.ndarray) -> np.ndarray:
         degs = [membership(x, s) for x, s in zip(inputs, self.input_sets)]
@@ -70,19 +79,19 @@ class Mamdani:
         fire = degs[0]
         for d in degs[1:]:
             fire = np.minimum(fire[..., :, None], d[..., None, :]).reshape(*fire.shape[:-1], -1)
-        flat_rules = self.rules.reshape(-1)
+        # each output set's strength: the max over its rules (max is exact: any grouping gives the same bits)
         n_out = self.out_mf.shape[0]
         strength = np.zeros(fire.shape[:-1] + (n_out,))
-        for k in range(n_out):
-            sel = flat_rules == k
-            if sel.any():
-                strength[..., k] = fire[..., sel].max(axis=-1)
-        agg = np.max(np.minimum(strength[..., :, None], self.out_mf), axis=-2)  # (..., resolution)
+        strength[..., self.fired_outputs] = np.maximum.reduceat(fire[..., self.rule_order], self.group_starts, axis=-1)
+        # max over the output sets of each set clipped at its strength, (..., resolution); accumulated set by set
+        # (max and min are exact, so this equals one reduction over a (..., sets, resolution) array, ~10x faster)
+        agg = np.minimum(strength[..., 0, None], self.out_mf[0])
+        for k in range(1, n_out):
+            np.maximum(agg, np.minimum(strength[..., k, None], self.out_mf[k]), out=agg)
         # eq. 3.21, exact for the piecewise-linear aggregate (as scikit-fuzzy's centroid)
-        m0, m1, z0, z1 = agg[..., :-1], agg[..., 1:], self.z[:-1], self.z[1:]
-        h = z1 - z0
-        area = (h * (m0 + m1) / 2).sum(axis=-1)
-        moment = (h / 6 * (z0 * (2 * m0 + m1) + z1 * (m0 + 2 * m1))).sum(axis=-1)
+        m0, m1, z0, z1 = agg[..., :-1], agg[..., 1:], self.z0, self.z1
+        area = (self.h * (m0 + m1) / 2).sum(axis=-1)
+        moment = (self.h6 * (z0 * (2 * m0 + m1) + z1 * (m0 + 2 * m1))).sum(axis=-1)
         return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 

@@ -55,6 +55,7 @@ class Oracle(Controller):
         # (a development benchmark run: 0.8151 against 0.8262)
         self.tracker = CreepTracker(self.ctx, tau, designed=False)
         self._tables: dict[tuple[ContactCondition, int], Targets] = {}
+        self._stacked: dict[tuple[ContactCondition, int], np.ndarray] = {}
         self.copies: np.ndarray | None = None  # the env copies its observations come from (None: all)
 
     def use_copies(self, rows) -> None:
@@ -76,7 +77,9 @@ class Oracle(Controller):
         return [self.physics.rail_under_axle(int(i)) for i in rows]
 
     def creep_targets(self, x) -> Targets:
-        """(s* (B, 6), its force N, whether the envelope binds) for decoded privileged observations ``x``."""
+        """(s* (B, 6), its force N, whether the envelope binds) for decoded privileged observations ``x``.
+        The axles on one (condition, notch) table are interpolated together (``interp_rows``: bit for bit
+        the per-axle ``np.interp`` it replaces, tested); a blend's axles one by one (``_blend_targets``)."""
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
         p = self.ctx.params
@@ -84,18 +87,25 @@ class Oracle(Controller):
                                        static_loads=self.ctx.static_load) / (p.loco.weight / 6)
         s_star = np.zeros_like(x["creep"])
         force = np.zeros_like(s_star)
-        bound = np.zeros(s_star.shape, bool)
+        binds = np.zeros_like(s_star)
+        groups: dict[tuple[ContactCondition, int], list[tuple[int, int]]] = {}
         for i, rails in enumerate(self.rails(s_star.shape[0])):
             for j, rail in enumerate(rails):
                 if rail.blended:
-                    s_star[i, j], force[i, j], b = _blend_targets(p, self.wear_weight, rail, int(notch[i]),
-                                                                  load[i, j], v[i])
+                    s_star[i, j], force[i, j], binds[i, j] = _blend_targets(p, self.wear_weight, rail,
+                                                                            int(notch[i]), load[i, j], v[i])
                 else:
-                    cell = _load_cell(load[i, j])  # once for the three tables
-                    tables = self._table(rail.condition, int(notch[i]))
-                    s_star[i, j], force[i, j], b = (_bilinear(t, cell, v[i]) for t in tables)
-                bound[i, j] = b > 0.5
-        return s_star, force, bound
+                    groups.setdefault((rail.condition, int(notch[i])), []).append((i, j))
+        for key, axles in groups.items():
+            i, j = np.array(axles).T
+            lo, w = load_cells(load[i, j])
+            stacked = self._stacked_table(*key)  # (3 targets, LOAD_GRID, SPEED_GRID)
+            speed = np.tile(v[i], 3)
+            below = interp_rows(speed, SPEED_GRID, stacked[:, lo].reshape(-1, SPEED_GRID.size)).reshape(3, -1)
+            above = interp_rows(speed, SPEED_GRID, stacked[:, lo + 1].reshape(-1, SPEED_GRID.size)).reshape(3, -1)
+            for out, lower, upper in zip((s_star, force, binds), below, above):
+                out[i, j] = (1 - w) * lower + w * upper
+        return s_star, force, binds > 0.5
 
     def _control(self, x):
         s_star, force, bound = self.creep_targets(x)
@@ -112,6 +122,13 @@ class Oracle(Controller):
             self._tables[key] = _optimum_table(self.ctx.params, self.wear_weight, condition, notch)
         return self._tables[key]
 
+    def _stacked_table(self, condition: ContactCondition, notch: int) -> np.ndarray:
+        """``_table``'s three targets as one (3, LOAD_GRID, SPEED_GRID) array (one interpolation for all three)."""
+        key = (condition, notch)
+        if key not in self._stacked:
+            self._stacked[key] = np.stack(self._table(condition, notch)).astype(np.float64)
+        return self._stacked[key]
+
 
 @lru_cache(maxsize=1024)
 def _optimum_table(params, wear_weight: float, condition: ContactCondition, notch: int) -> Targets:
@@ -126,11 +143,44 @@ def _optimum(params, wear_weight: float, rail, notch: int, loads: np.ndarray, sp
     return opt.creep, opt.force, opt.binds
 
 
+def load_cells(load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(row below, weight of the row above) of load fractions on LOAD_GRID, clamped; ``_load_cell`` per entry."""
+    load = np.asarray(load, dtype=np.float64)
+    if not np.all(np.isfinite(load)):
+        raise ValueError(f"oracle: non-finite axle load fraction {load[~np.isfinite(load)][0]!r}")
+    k = np.minimum(np.maximum(interp_rows(load, LOAD_GRID, np.broadcast_to(LOAD_INDEX, (load.size, LOAD_INDEX.size))),
+                              0.0), LOAD_GRID.size - 1.0)
+    lo = np.minimum(k.astype(np.int64), LOAD_GRID.size - 2)
+    return lo, k - lo
+
+
 def _load_cell(load: float) -> tuple[int, float]:
     """(row below, weight of the row above) of a load fraction on LOAD_GRID, clamped."""
     k = min(max(float(np.interp(load, LOAD_GRID, LOAD_INDEX)), 0.0), LOAD_GRID.size - 1.0)
     lo = min(int(k), LOAD_GRID.size - 2)
     return lo, k - lo
+
+
+def interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(x[n], xp, fp[n])`` for every n at once (x (N,), xp (M,) increasing, fp (N, M)), bit for bit:
+    NumPy's compiled loop (``arr_interp``, numpy/_core/src/multiarray/compiled_base.c) — fp's end values
+    outside xp, the node's value on a node, otherwise slope (x − xp[j]) + fp[j] with
+    slope = (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]), retried from the right node where that is NaN."""
+    x = np.asarray(x, dtype=np.float64)
+    n = np.arange(x.size)
+    j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j+1]
+    jc = np.minimum(np.maximum(j, 0), xp.size - 2)
+    x0, x1, y0, y1 = xp[jc], xp[jc + 1], fp[n, jc], fp[n, jc + 1]
+    slope = (y1 - y0) / (x1 - x0)
+    with np.errstate(invalid="ignore"):
+        out = slope * (x - x0) + y0
+        retry = np.isnan(out)
+        if retry.any():
+            out[retry] = (slope * (x - x1) + y1)[retry]
+            out[np.isnan(out) & (y0 == y1)] = y0[np.isnan(out) & (y0 == y1)]
+    out = np.where(x == x0, y0, out)
+    out = np.where(j < 0, fp[:, 0], np.where(j >= xp.size - 1, fp[:, -1], out))
+    return np.where(np.isnan(x), x, out)
 
 
 def _bilinear(table: np.ndarray, cell: tuple[int, float], speed: float, speeds: np.ndarray = SPEED_GRID) -> float:

@@ -10,7 +10,7 @@ import pytest
 
 import baselines
 import loco_env  # registers the env
-from baselines.fuzzy import LABELS4, LABELS5, Mamdani, table3_rules, triangles
+from baselines.fuzzy import LABELS4, LABELS5, Mamdani, membership, table3_rules, triangles
 from baselines.rollout import side_by_side
 from loco_env.params import THESIS_CONTROL_PERIOD
 from loco_env.scenarios import KMH
@@ -221,3 +221,22 @@ def test_oracle_scores_highest_reward(scenario, all_baselines):
     total = {n: v["reward"].sum() for n, v in all_baselines(scenario).items()}
     best_other = max(v for n, v in total.items() if n != "oracle")
     assert total["oracle"] >= best_other - 1e-3 * abs(best_other), total
+
+
+def test_mamdani_aggregate_equals_the_single_reduction():
+    """The set-by-set aggregation and the grouped rule strengths give the bits of the plain formulation:
+    strengths max over each output's rules, aggregate max over (sets, resolution), centroid eq. 3.21."""
+    engine = Mamdani([triangles(5, 0.5), triangles(5, 5.0)], triangles(5, 1.0), table3_rules(), 1.0)
+    rng = np.random.default_rng(2)
+    a, b = rng.normal(0, 0.4, (16, 6)), rng.normal(0, 4.0, (16, 6))
+    da, db = membership(a, triangles(5, 0.5)), membership(b, triangles(5, 5.0))
+    fire = np.minimum(da[..., :, None], db[..., None, :]).reshape(16, 6, 25)
+    rules = table3_rules().reshape(-1)
+    strength = np.stack([fire[..., rules == k].max(axis=-1) for k in range(5)], axis=-1)
+    agg = np.max(np.minimum(strength[..., :, None], engine.out_mf), axis=-2)
+    m0, m1, z0, z1 = agg[..., :-1], agg[..., 1:], engine.z[:-1], engine.z[1:]
+    h = z1 - z0
+    area = (h * (m0 + m1) / 2).sum(axis=-1)
+    moment = (h / 6 * (z0 * (2 * m0 + m1) + z1 * (m0 + 2 * m1))).sum(axis=-1)
+    want = np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
+    assert np.array_equal(engine(a, b), want)

@@ -125,3 +125,43 @@ def test_oracle_on_a_slice_of_a_shared_env_reads_its_own_copies():
     shared = rollout([lambda env: baselines.make("notch", env), make], [3, 4], 150, options=opts, env_kwargs=kw)
     alone = rollout([make], [3, 4], 150, options=opts, env_kwargs=kw)
     np.testing.assert_array_equal(shared["reward"][:, 1], alone["reward"][:, 0])
+
+
+def test_interp_rows_is_np_interp_bit_for_bit():
+    """The oracle's batched interpolation against NumPy's own, element by element: off the grid, on its
+    nodes, at and beyond both ends, between equal values, NaN."""
+    from baselines.oracle import SPEED_GRID, interp_rows
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(-2.0, 40.0, 500), SPEED_GRID[::7], [SPEED_GRID[0], SPEED_GRID[-1], -1e-300,
+                                                                          36.0 + 1e-12, np.nan, 1e-17]])
+    fp = rng.normal(size=(x.size, SPEED_GRID.size)) * 10.0 ** rng.integers(-6, 6, (x.size, 1))
+    fp[::5, 40:60] = 0.25  # flat stretches
+    got = interp_rows(x, SPEED_GRID, fp)
+    want = np.array([np.interp(x[n], SPEED_GRID, fp[n]) for n in range(x.size)])
+    assert np.array_equal(got, want, equal_nan=True)
+
+
+def test_oracle_batched_targets_equal_the_per_axle_interpolation():
+    """``creep_targets`` interpolates the axles of one table together; each axle's value is the per-axle
+    bilinear interpolation (``_load_cell``, ``_bilinear``) to the bit, over several copies and loads."""
+    from baselines.oracle import _bilinear, _load_cell
+    env = LocoTractionEnv(**version_kwargs("LocoTraction-v1"), privileged=True)
+    oracle = baselines.make("oracle", env)
+    obs, _ = env.reset(seed=0, options={"scenario": "thesis_low_speed"})
+    for _ in range(30):
+        obs, *_ = env.step(np.zeros(6))
+    x = oracle.ctx.decode(np.asarray(obs, np.float64)[None])
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        x["adhesion"] = rng.uniform(0.05, 0.4, (1, 6))
+        x["speed"] = rng.uniform(0.0, 30.0, 1)
+        s, f, bound = oracle.creep_targets(x)
+        p = oracle.ctx.params
+        load = quasi_static_axle_loads(p, x["adhesion"] * oracle.ctx.static_load,
+                                       static_loads=oracle.ctx.static_load) / (p.loco.weight / 6)
+        rails = env.task.physics.rail_under_axle(0)
+        for j in range(6):
+            tables = oracle._table(rails[j].condition, int(np.rint(x["notch"][0])))
+            cell = _load_cell(load[0, j])
+            s_j, f_j, b_j = (_bilinear(t, cell, x["speed"][0]) for t in tables)
+            assert (s[0, j], f[0, j], bound[0, j]) == (s_j, f_j, b_j > 0.5)
