@@ -141,10 +141,15 @@ BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "
                     "time", "total_mass_loss", "slip_velocity")
 
 
-def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: float,
+def scenario_options(scenario: str) -> dict | None:
+    """The reset options of a named scenario (None: ``RANDOM``, drawn from the seed)."""
+    return None if scenario == RANDOM else {"scenario": scenario}
+
+
+def run_scenario(policies: list[str], scenario: str | list[str], seeds: list[int], seconds: float,
                  env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None,
                  timing: dict[str, dict[str, float]] | None = None, after_reset=None):
-    """All policies × episodes of one scenario in one batched env (``loco_env.rollout``); returns
+    """All policies × episodes of one scenario (or one per seed: a list) in one batched env (``loco_env.rollout``); returns
     (metrics per policy: dict of arrays over episodes, first-episode history per policy).
     ``tuning``: the baselines' tuned sets (``baselines.make``); ``timing``: adds each policy's time
     to it (``add_timing``); ``after_reset``: ``rollout``'s hook (``agents.noise.perturbation``)."""
@@ -153,7 +158,8 @@ def run_scenario(policies: list[str], scenario: str, seeds: list[int], seconds: 
     n_ep = len(seeds)
     clock: dict = {}
     out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
-                  options=None if scenario == RANDOM else {"scenario": scenario}, env_kwargs=kw,
+                  options=[scenario_options(sc) for sc in scenario] if isinstance(scenario, list)
+                  else scenario_options(scenario), env_kwargs=kw,
                   record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock,
                   after_reset=after_reset)
     if timing is not None:

@@ -182,7 +182,7 @@ def noise_floor(args, argv: list[str], res, policies: list[str], fams: list[Fami
         rerun = run_families(policies, fams, args.episodes, env_kwargs, split, not args.no_progress, seconds,
                              after_reset=noise.perturbation(scale, d),
                              desc=f"noise draw {d}/{len(runs) - 1 + args.noise_draws}",
-                             tuning=TUNING)
+                             tuning=TUNING, one_batch=True)
         runs.append(figures(rerun, fams, reference, groups, reps, seconds))
     measured = noise.measure(runs, scale)
     noise.write(out, measured, runs[0])
@@ -237,7 +237,7 @@ def main_v2(args, argv: list[str], names: list[str], n_baselines: int, env_kwarg
     from . import noise
     scale = args.noise_scale
     res = run_families(policies, fams, args.episodes, env_kwargs, split, progress=not args.no_progress,
-                       tuning=TUNING, seconds=seconds,
+                       tuning=TUNING, seconds=seconds, one_batch=True,
                        after_reset=noise.perturbation(scale, args.noise_draw) if args.noise_draw else None)
     ref_dir = args.reference or reference_path(spec.env_id, "v2")
     reference = load_reference(ref_dir, spec.env_id) if split == "benchmark" else {}

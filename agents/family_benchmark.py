@@ -31,19 +31,28 @@ TUNING = "v1"  # the baselines run with the parameters tuned on suite v1's tunin
 
 def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwargs: dict | None = None,
                  split: str = "benchmark", progress: bool = True, seconds: float | None = None,
-                 after_reset=None, desc: str = "benchmark", tuning: str = TUNING) -> SuiteResult:
+                 after_reset=None, desc: str = "benchmark", tuning: str = TUNING,
+                 one_batch: bool = False) -> SuiteResult:
     """Every policy on ``episodes`` episodes of each family (``seconds`` overrides the families' lengths;
     ``after_reset``: ``loco_env.rollout``'s hook, e.g. ``agents.noise.perturbation``; ``tuning``: the
-    baselines' tuned sets, ``baselines.make``)."""
+    baselines' tuned sets, ``baselines.make``).  ``one_batch``: a family's episodes of all its scenarios in
+    one batched rollout (suite v2: each policy's per-step Python is paid once per family, not per scenario;
+    every copy's trajectory is its own, so the baselines' results are the same to the bit), else one per
+    scenario (suite v1, as published)."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    total = sum(steps_for(seconds or f.seconds, env_kwargs) * len(f.by_scenario(split, episodes)) for f in fams)
+    total = sum(steps_for(seconds or f.seconds, env_kwargs) * (1 if one_batch else len(f.by_scenario(split, episodes)))
+                for f in fams)
     with tqdm(total=total, desc=desc, unit="step", disable=not progress) as bar:
         for fam in fams:
             kw = fam.env_kwargs(env_kwargs)
-            for scenario, seeds in fam.by_scenario(split, episodes):
-                bar.set_postfix_str(f"{fam.name}: {scenario}" + rate_note(res, t0))
-                metrics, hist = run_scenario(policies, scenario, seeds, seconds or fam.seconds, kw, bar, tuning,
+            batches = [([sc] * len(seeds), seeds) for sc, seeds in fam.by_scenario(split, episodes)]
+            if one_batch:  # in the same order: the episodes' rows come out as with one batch per scenario
+                batches = [([sc for scs, _ in batches for sc in scs], [seed for _, seeds in batches for seed in seeds])]
+            for scenarios, seeds in batches:
+                bar.set_postfix_str(f"{fam.name}: {', '.join(dict.fromkeys(scenarios))}" + rate_note(res, t0))
+                batch = scenarios if len(set(scenarios)) > 1 else scenarios[0]
+                metrics, hist = run_scenario(policies, batch, seeds, seconds or fam.seconds, kw, bar, tuning,
                                              timing=res.timing, after_reset=after_reset)
                 res.histories.setdefault(fam.name, hist)
                 ref = metrics.get("oracle", {}).get("mean_force_kN")
@@ -52,7 +61,7 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
                     m = metrics[pol]
                     m["utilisation"] = m["mean_force_kN"] / ref if ref is not None else np.full(len(seeds), np.nan)
                     extra = {"force_vs_max": m["mean_force_kN"] / force_max} if force_max is not None else {}
-                    for e, seed in enumerate(seeds):
+                    for e, (scenario, seed) in enumerate(zip(scenarios, seeds)):
                         res.episodes.append({"policy": pol, "family": fam.name, "scenario": scenario, "seed": seed,
                                              **{k: float(m[k][e]) for k in (*METRICS, *ENGINEER_METRICS)},
                                              **{k: float(v[e]) for k, v in extra.items()}})

@@ -113,7 +113,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
         (args.agents if args.agents is not None else agents.current())
     fams = [f for f in spec.families if f.name in args.family]
     res = run_families(policies, fams, args.episodes, version_kwargs(spec.env_id), "benchmark",
-                       progress=not args.no_progress, tuning=TUNING, desc="front", seconds=args.seconds)
+                       progress=not args.no_progress, tuning=TUNING, desc="front", seconds=args.seconds,
+                       one_batch=True)
     rows = front_rows(res.episodes)
     args.output.mkdir(parents=True, exist_ok=True)
     write_csv(args.output / "front.csv", rows)

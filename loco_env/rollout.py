@@ -47,12 +47,15 @@ def steps_for(seconds: float, env_kwargs: dict | None = None) -> int:
     return int(round(seconds / control_period_of(env_kwargs)))
 
 
-def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *, options: dict | None = None,
+def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int, *,
+            options: dict | Sequence[dict | None] | None = None,
             env_kwargs: dict | None = None, record: Sequence[str] = (), deterministic: bool = True,
             progress: Callable[[int], None] | None = None, timing: dict | None = None,
             after_reset: Callable[[Any, list[int]], None] | None = None) -> dict[str, np.ndarray]:
     """Run every policy on every seed for ``steps`` control periods (no truncation inside).
 
+    ``options``: the reset options of every copy, or one entry per seed (episodes of several scenarios side by
+    side in one batch: each group of equal options is reset with its ``reset_mask``).
     Returns ``reward`` (steps, P, E) and each ``record`` info key (steps, P, E, ...) or ``ACTION``;
     string keys (``condition``) as object arrays.  ``progress(step)`` is called after every step.
     ``timing`` (a dict) receives the wall time: ``predict_s`` (P,) in each policy's ``predict``,
@@ -67,7 +70,7 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
         if hasattr(pol, "use_copies"):  # a policy that reads the simulator: its slice
             pol.use_copies(np.arange(k * n_ep, (k + 1) * n_ep))
     copy_seeds = [s for _ in policies for s in seeds]
-    obs, _ = venv.reset(seed=copy_seeds, options=options)
+    obs = _reset(venv, copy_seeds, options, n_ep)
     if after_reset is not None:
         after_reset(venv, copy_seeds)
     out: dict[str, np.ndarray] = {"reward": np.empty((steps, venv.num_envs))}
@@ -97,3 +100,21 @@ def rollout(builders: Sequence[PolicyBuilder], seeds: Sequence[int], steps: int,
     if timing is not None:
         timing.update(predict_s=predict_s, step_s=step_s, steps=steps)
     return {k: v.reshape(steps, n_pol, n_ep, *v.shape[2:]) for k, v in out.items()}
+
+
+def _reset(venv, copy_seeds: list[int], options: dict | Sequence[dict | None] | None, n_ep: int) -> np.ndarray:
+    """Reset every copy (seeds one per copy) with ``rollout``'s ``options``; the observations."""
+    if options is None or isinstance(options, dict):
+        return venv.reset(seed=copy_seeds, options=options)[0]
+    per_episode = list(options)
+    if len(per_episode) != n_ep:
+        raise ValueError(f"rollout options: one entry per seed ({n_ep}), got {len(per_episode)}")
+    per_copy = per_episode * (venv.num_envs // n_ep)
+    groups: list[dict | None] = []
+    for opt in per_copy:
+        if opt not in groups:
+            groups.append(opt)
+    for opt in groups:
+        mask = np.array([o == opt for o in per_copy])
+        obs, _ = venv.reset(seed=copy_seeds, options={**(opt or {}), "reset_mask": mask})
+    return obs

@@ -51,3 +51,18 @@ def test_timing_reports_each_policys_predict_and_the_env_step():
     rollout([lambda env: Constant(env, 0.0), lambda env: Constant(env, -0.1)], seeds=[1, 2], steps=5, timing=clock)
     assert clock["steps"] == 5 and clock["predict_s"].shape == (2,)
     assert (clock["predict_s"] > 0).all() and clock["step_s"] > 0
+
+
+def test_episodes_of_several_scenarios_in_one_batch_are_their_own_runs():
+    """Per-seed options (suite v2 batches a family's scenarios together): each copy's run is the run of its
+    scenario and seed alone, to the bit, whatever shares the batch; a wrong count is refused."""
+    import pytest
+    make = [lambda env: Constant(env, -0.1), lambda env: Constant(env, 0.0)]
+    scen = [{"scenario": "thesis_low_speed"}, None, {"scenario": "thesis_wear_low_speed"}]
+    both = rollout(make, seeds=[3, 5, 7], steps=20, options=scen, record=("creep",))
+    for e, (opt, seed) in enumerate(zip(scen, [3, 5, 7])):
+        alone = rollout(make, seeds=[seed], steps=20, options=opt, record=("creep",))
+        for key in ("reward", "creep"):
+            np.testing.assert_array_equal(both[key][:, :, e], alone[key][:, :, 0])
+    with pytest.raises(ValueError, match="one entry per seed"):
+        rollout(make, seeds=[3, 5], steps=2, options=scen)
