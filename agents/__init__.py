@@ -112,8 +112,9 @@ def available() -> list[str]:
 
 def superseded_by(name: str) -> str | None:
     """The shipped agent that replaces ``name`` (its ``metadata.json``'s ``superseded_by``: retrained with the
-    same method on the benchmark's version), or ``None``.  A superseded agent stays loadable, for the tables it
-    was published in."""
+    same method on the benchmark's version, or, for an earlier default whose method was dropped, the agent of
+    the method that replaced it, with the reason in ``superseded_note``), or ``None``.  A superseded agent stays
+    loadable, for the tables it was published in."""
     meta = ZOO / name / "metadata.json"
     return json.loads(meta.read_text()).get("superseded_by") if meta.is_file() else None
 
