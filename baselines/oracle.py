@@ -78,8 +78,8 @@ class Oracle(Controller):
 
     def creep_targets(self, x) -> Targets:
         """(s* (B, 6), its force N, whether the envelope binds) for decoded privileged observations ``x``.
-        The axles on one (condition, notch) table are interpolated together (``interp_rows``: bit for bit
-        the per-axle ``np.interp`` it replaces, tested); a blend's axles one by one (``_blend_targets``)."""
+        The axles outside a blend are interpolated together, each on its (condition, notch) table (``interp_rows``:
+        bit for bit the per-axle ``np.interp`` it replaces, tested); a blend's axles one by one (``_blend_targets``)."""
         notch = np.rint(x["notch"]).astype(int)
         v = x["speed"]
         p = self.ctx.params
@@ -96,15 +96,21 @@ class Oracle(Controller):
                                                                             int(notch[i]), load[i, j], v[i])
                 else:
                     groups.setdefault((rail.condition, int(notch[i])), []).append((i, j))
-        for key, axles in groups.items():
-            i, j = np.array(axles).T
+        if groups:  # every table's axles at once: rows gathered table by table, one interpolation per side
+            i, j = np.array([axle for axles in groups.values() for axle in axles]).T
             lo, w = load_cells(load[i, j])
-            stacked = self._stacked_table(*key)  # (3 targets, LOAD_GRID, SPEED_GRID)
+            below, above, start = [], [], 0
+            for key, axles in groups.items():
+                stacked = self._stacked_table(*key)  # (3 targets, LOAD_GRID, SPEED_GRID)
+                rows = lo[start:start + len(axles)]
+                below.append(stacked[:, rows])
+                above.append(stacked[:, rows + 1])
+                start += len(axles)
             speed = np.tile(v[i], 3)
-            below = interp_rows(speed, SPEED_GRID, stacked[:, lo].reshape(-1, SPEED_GRID.size)).reshape(3, -1)
-            above = interp_rows(speed, SPEED_GRID, stacked[:, lo + 1].reshape(-1, SPEED_GRID.size)).reshape(3, -1)
-            for out, lower, upper in zip((s_star, force, binds), below, above):
-                out[i, j] = (1 - w) * lower + w * upper
+            lower, upper = ((interp_rows(speed, SPEED_GRID, np.concatenate(side, axis=1).reshape(-1, SPEED_GRID.size))
+                             .reshape(3, -1)) for side in (below, above))
+            for out, lo_k, up_k in zip((s_star, force, binds), lower, upper):
+                out[i, j] = (1 - w) * lo_k + w * up_k
         return s_star, force, binds > 0.5
 
     def _control(self, x):
