@@ -158,7 +158,7 @@ def run_scenario(policies: list[str], scenario: str | list[str], seeds: list[int
     n_ep = len(seeds)
     clock: dict = {}
     out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
-                  options=[scenario_options(sc) for sc in scenario] if isinstance(scenario, list)
+                  options=[scenario_options(sc) for sc in scenario] if not isinstance(scenario, str)
                   else scenario_options(scenario), env_kwargs=kw,
                   record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock,
                   after_reset=after_reset)

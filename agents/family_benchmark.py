@@ -41,13 +41,13 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
     scenario (suite v1, as published)."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    total = sum(steps_for(seconds or f.seconds, env_kwargs) * (1 if one_batch else len(f.by_scenario(split, episodes)))
-                for f in fams)
+    total = sum(steps_for(seconds or f.seconds, env_kwargs) * min(1 if one_batch else n, n)
+                for f in fams for n in [len(f.by_scenario(split, episodes))])
     with tqdm(total=total, desc=desc, unit="step", disable=not progress) as bar:
         for fam in fams:
             kw = fam.env_kwargs(env_kwargs)
             batches = [([sc] * len(seeds), seeds) for sc, seeds in fam.by_scenario(split, episodes)]
-            if one_batch:  # in the same order: the episodes' rows come out as with one batch per scenario
+            if one_batch and batches:  # in the same order: the episodes' rows come out as with one batch per scenario
                 batches = [([sc for scs, _ in batches for sc in scs], [seed for _, seeds in batches for seed in seeds])]
             for scenarios, seeds in batches:
                 bar.set_postfix_str(f"{fam.name}: {', '.join(dict.fromkeys(scenarios))}" + rate_note(res, t0))
@@ -60,11 +60,17 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
                 for pol in policies:
                     m = metrics[pol]
                     m["utilisation"] = m["mean_force_kN"] / ref if ref is not None else np.full(len(seeds), np.nan)
-                    extra = {"force_vs_max": m["mean_force_kN"] / force_max} if force_max is not None else {}
-                    for e, (scenario, seed) in enumerate(zip(scenarios, seeds)):
-                        res.episodes.append({"policy": pol, "family": fam.name, "scenario": scenario, "seed": seed,
-                                             **{k: float(m[k][e]) for k in (*METRICS, *ENGINEER_METRICS)},
-                                             **{k: float(v[e]) for k, v in extra.items()}})
+                    if force_max is not None:
+                        m["force_vs_max"] = m["mean_force_kN"] / force_max
+                # rows scenario by scenario, then policy, then episode: one batch gives one batch per scenario's order
+                for scenario in dict.fromkeys(scenarios):
+                    for pol in policies:
+                        m = metrics[pol]
+                        res.episodes += [{"policy": pol, "family": fam.name, "scenario": scenario, "seed": seed,
+                                          **{k: float(m[k][e]) for k in (*METRICS, *ENGINEER_METRICS)},
+                                          **({"force_vs_max": float(m["force_vs_max"][e])} if "force_vs_max" in m
+                                             else {})}
+                                         for e, (sc, seed) in enumerate(zip(scenarios, seeds)) if sc == scenario]
     res.wall_s = time.perf_counter() - t0
     return res
 

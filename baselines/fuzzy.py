@@ -66,6 +66,9 @@ class Mamdani:
         # the rules grouped by output set (their firing strengths max-reduced group by group) and the centroid's
         # constant intervals
         flat_rules = rules.reshape(-1)
+        if flat_rules.size and (flat_rules.min() < 0 or flat_rules.max() >= self.out_mf.shape[0]):
+            raise ValueError(f"Mamdani rules name output sets {sorted(set(flat_rules.tolist()))}; there are "
+                             f"{self.out_mf.shape[0]} (0 … {self.out_mf.shape[0] - 1})")
         self.rule_order = np.argsort(flat_rules, kind="stable")
         self.fired_outputs = np.unique(flat_rules)
         self.group_starts = np.searchsorted(flat_rules[self.rule_order], self.fired_outputs)

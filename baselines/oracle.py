@@ -150,35 +150,36 @@ def _optimum(params, wear_weight: float, rail, notch: int, loads: np.ndarray, sp
 
 
 def load_cells(load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(row below, weight of the row above) of load fractions on LOAD_GRID, clamped; ``_load_cell`` per entry."""
+    """(row below, weight of the row above) of load fractions on LOAD_GRID, clamped (±inf to the ends)."""
     load = np.asarray(load, dtype=np.float64)
-    if not np.all(np.isfinite(load)):
-        raise ValueError(f"oracle: non-finite axle load fraction {load[~np.isfinite(load)][0]!r}")
-    k = np.minimum(np.maximum(interp_rows(load, LOAD_GRID, np.broadcast_to(LOAD_INDEX, (load.size, LOAD_INDEX.size))),
-                              0.0), LOAD_GRID.size - 1.0)
+    if np.isnan(load).any():
+        raise ValueError(f"oracle: NaN axle load fraction in {load.tolist()}")
+    k = np.minimum(np.maximum(np.interp(load, LOAD_GRID, LOAD_INDEX), 0.0), LOAD_GRID.size - 1.0)
     lo = np.minimum(k.astype(np.int64), LOAD_GRID.size - 2)
     return lo, k - lo
 
 
 def _load_cell(load: float) -> tuple[int, float]:
-    """(row below, weight of the row above) of a load fraction on LOAD_GRID, clamped."""
-    k = min(max(float(np.interp(load, LOAD_GRID, LOAD_INDEX)), 0.0), LOAD_GRID.size - 1.0)
-    lo = min(int(k), LOAD_GRID.size - 2)
-    return lo, k - lo
+    """``load_cells`` of one load fraction."""
+    lo, w = load_cells(np.array([load], dtype=np.float64))
+    return int(lo[0]), float(w[0])
 
 
 def interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
-    """``np.interp(x[n], xp, fp[n])`` for every n at once (x (N,), xp (M,) increasing, fp (N, M)), bit for bit:
+    """``np.interp(x[n], xp, fp[n])`` for every n at once (x (N,), xp (M ≥ 2,) increasing, fp (N, M)), bit for bit
+    where NumPy's C loop is compiled without fused multiply-adds (x86-64 wheels; tested):
     NumPy's compiled loop (``arr_interp``, numpy/_core/src/multiarray/compiled_base.c) — fp's end values
     outside xp, the node's value on a node, otherwise slope (x − xp[j]) + fp[j] with
     slope = (fp[j+1] − fp[j]) / (xp[j+1] − xp[j]), retried from the right node where that is NaN."""
     x = np.asarray(x, dtype=np.float64)
+    if xp.size < 2:
+        raise ValueError(f"interp_rows needs at least two nodes, got {xp.size}")
     n = np.arange(x.size)
     j = np.searchsorted(xp, x, side="right") - 1  # xp[j] <= x < xp[j+1]
     jc = np.minimum(np.maximum(j, 0), xp.size - 2)
     x0, x1, y0, y1 = xp[jc], xp[jc + 1], fp[n, jc], fp[n, jc + 1]
-    slope = (y1 - y0) / (x1 - x0)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
+        slope = (y1 - y0) / (x1 - x0)
         out = slope * (x - x0) + y0
         retry = np.isnan(out)
         if retry.any():

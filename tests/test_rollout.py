@@ -58,11 +58,23 @@ def test_episodes_of_several_scenarios_in_one_batch_are_their_own_runs():
     scenario and seed alone, to the bit, whatever shares the batch; a wrong count is refused."""
     import pytest
     make = [lambda env: Constant(env, -0.1), lambda env: Constant(env, 0.0)]
-    scen = [{"scenario": "thesis_low_speed"}, None, {"scenario": "thesis_wear_low_speed"}]
-    both = rollout(make, seeds=[3, 5, 7], steps=20, options=scen, record=("creep",))
-    for e, (opt, seed) in enumerate(zip(scen, [3, 5, 7])):
+    scen = [{"scenario": "thesis_low_speed"}, None, {"scenario": "thesis_wear_low_speed"}, {"scenario": "thesis_low_speed"}]
+    both = rollout(make, seeds=[3, 5, 7, 9], steps=20, options=scen, record=("creep",))
+    for e, (opt, seed) in enumerate(zip(scen, [3, 5, 7, 9])):
         alone = rollout(make, seeds=[seed], steps=20, options=opt, record=("creep",))
         for key in ("reward", "creep"):
             np.testing.assert_array_equal(both[key][:, :, e], alone[key][:, :, 0])
     with pytest.raises(ValueError, match="one entry per seed"):
-        rollout(make, seeds=[3, 5], steps=2, options=scen)
+        rollout(make, seeds=[3, 5, 7], steps=2, options=scen)
+
+
+def test_a_family_in_one_batch_gives_the_rows_of_one_batch_per_scenario():
+    """Suite v2's one-batch families: the same episode rows, in the same order, as one rollout per scenario."""
+    from agents.family_benchmark import run_families
+    from loco_env.suite import family
+    fams = [family("thesis", "v2")]
+    kw = {"version": "LocoTraction-v4"}
+    runs = [run_families(["pi_creep_thesis", "oracle"], fams, 2, kw, progress=False, seconds=0.3, tuning="v2",
+                         one_batch=b).episodes for b in (False, True)]
+    assert len({r["scenario"] for r in runs[0]}) == 2 and runs[0] == runs[1]
+    assert run_families(["notch"], fams, 0, kw, progress=False, seconds=0.3, one_batch=True).episodes == []
