@@ -223,20 +223,35 @@ def test_oracle_scores_highest_reward(scenario, all_baselines):
     assert total["oracle"] >= best_other - 1e-3 * abs(best_other), total
 
 
-def test_mamdani_aggregate_equals_the_single_reduction():
-    """The set-by-set aggregation and the grouped rule strengths give the bits of the plain formulation:
-    strengths max over each output's rules, aggregate max over (sets, resolution), centroid eq. 3.21."""
-    engine = Mamdani([triangles(5, 0.5), triangles(5, 5.0)], triangles(5, 1.0), table3_rules(), 1.0)
-    rng = np.random.default_rng(2)
-    a, b = rng.normal(0, 0.4, (16, 6)), rng.normal(0, 4.0, (16, 6))
-    da, db = membership(a, triangles(5, 0.5)), membership(b, triangles(5, 5.0))
-    fire = np.minimum(da[..., :, None], db[..., None, :]).reshape(16, 6, 25)
-    rules = table3_rules().reshape(-1)
-    strength = np.stack([fire[..., rules == k].max(axis=-1) for k in range(5)], axis=-1)
+def _plain_mamdani(engine: Mamdani, *inputs: np.ndarray) -> np.ndarray:
+    """The plain formulation: strengths max over each output's rules, aggregate max over (sets, resolution),
+    centroid eq. 3.21."""
+    degs = [membership(x, s) for x, s in zip(inputs, engine.input_sets)]
+    fire = degs[0]
+    for d in degs[1:]:
+        fire = np.minimum(fire[..., :, None], d[..., None, :]).reshape(*fire.shape[:-1], -1)
+    rules = engine.rules.reshape(-1)
+    strength = np.stack([fire[..., rules == k].max(axis=-1) if (rules == k).any() else np.zeros(fire.shape[:-1])
+                         for k in range(engine.out_mf.shape[0])], axis=-1)
     agg = np.max(np.minimum(strength[..., :, None], engine.out_mf), axis=-2)
     m0, m1, z0, z1 = agg[..., :-1], agg[..., 1:], engine.z[:-1], engine.z[1:]
     h = z1 - z0
     area = (h * (m0 + m1) / 2).sum(axis=-1)
     moment = (h / 6 * (z0 * (2 * m0 + m1) + z1 * (m0 + 2 * m1))).sum(axis=-1)
-    want = np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
-    assert np.array_equal(engine(a, b), want)
+    return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
+
+
+def test_mamdani_aggregate_equals_the_single_reduction():
+    """The set-by-set aggregation and the grouped rule strengths give the plain formulation's bits, for both
+    engines (``fuzzy``'s Table 3, ``fuzzy_smc``'s four sets) and a rule table that leaves an output unused;
+    rules naming a set that does not exist are refused."""
+    rng = np.random.default_rng(2)
+    a, b = rng.normal(0, 0.4, (16, 6)), rng.normal(0, 4.0, (16, 6))
+    table3 = Mamdani([triangles(5, 0.5), triangles(5, 5.0)], triangles(5, 1.0), table3_rules(), 1.0)
+    assert np.array_equal(table3(a, b), _plain_mamdani(table3, a, b))
+    smc = Mamdani([triangles(4, 5.0)], triangles(4, 1.0), np.arange(4), 1.0)
+    assert np.array_equal(smc(b), _plain_mamdani(smc, b))
+    unused = Mamdani([triangles(4, 5.0)], triangles(4, 1.0), np.array([0, 0, 3, 3]), 1.0)
+    assert np.array_equal(unused(b), _plain_mamdani(unused, b))
+    with pytest.raises(ValueError, match="output sets"):
+        Mamdani([triangles(4, 5.0)], triangles(4, 1.0), np.array([0, 1, 2, 4]), 1.0)

@@ -147,26 +147,37 @@ def test_interp_rows_is_np_interp_bit_for_bit():
 
 
 def test_oracle_batched_targets_equal_the_per_axle_interpolation():
-    """``creep_targets`` interpolates the axles of one table together; each axle's value is the per-axle
-    bilinear interpolation (``_load_cell``, ``_bilinear``) to the bit, over several copies and loads."""
-    from baselines.oracle import _bilinear, _load_cell
+    """``creep_targets`` interpolates every axle outside a blend in one call; each axle's value is the per-axle
+    bilinear interpolation (``_load_cell``, ``_bilinear``) or, inside a blend, ``_blend_targets``, to the bit:
+    three copies at two notches, axles on four conditions and two blends."""
+    from baselines.oracle import _bilinear, _blend_targets, _load_cell
     env = LocoTractionEnv(**version_kwargs("LocoTraction-v1"), privileged=True)
     oracle = baselines.make("oracle", env)
     obs, _ = env.reset(seed=0, options={"scenario": "thesis_low_speed"})
     for _ in range(30):
         obs, *_ = env.step(np.zeros(6))
-    x = oracle.ctx.decode(np.asarray(obs, np.float64)[None])
+    x = {k: np.repeat(v, 3, axis=0) for k, v in oracle.ctx.decode(np.asarray(obs, np.float64)[None]).items()}
+    dry, wet, fm, oil = (CONDITIONS[n] for n in ("dry", "wet", "fm", "oil"))
+    rails = [[RailUnderAxle(c, c, 0.0) for c in (dry, dry, wet, wet, fm, oil)],
+             [RailUnderAxle(dry, fm, 0.3), RailUnderAxle(wet, wet, 0.0), RailUnderAxle(dry, dry, 0.0),
+              RailUnderAxle(oil, oil, 0.0), RailUnderAxle(wet, dry, 0.8), RailUnderAxle(fm, fm, 0.0)],
+             [RailUnderAxle(c, c, 0.0) for c in (wet, dry, oil, fm, dry, wet)]]
+    oracle.rails = lambda b: rails
     rng = np.random.default_rng(1)
-    for _ in range(5):
-        x["adhesion"] = rng.uniform(0.05, 0.4, (1, 6))
-        x["speed"] = rng.uniform(0.0, 30.0, 1)
+    for _ in range(3):
+        x["adhesion"] = rng.uniform(0.05, 0.4, (3, 6))
+        x["speed"] = rng.uniform(0.0, 30.0, 3)
+        x["notch"] = np.array([8.0, 5.0, 8.0])
         s, f, bound = oracle.creep_targets(x)
         p = oracle.ctx.params
         load = quasi_static_axle_loads(p, x["adhesion"] * oracle.ctx.static_load,
                                        static_loads=oracle.ctx.static_load) / (p.loco.weight / 6)
-        rails = env.task.physics.rail_under_axle(0)
-        for j in range(6):
-            tables = oracle._table(rails[j].condition, int(np.rint(x["notch"][0])))
-            cell = _load_cell(load[0, j])
-            s_j, f_j, b_j = (_bilinear(t, cell, x["speed"][0]) for t in tables)
-            assert (s[0, j], f[0, j], bound[0, j]) == (s_j, f_j, b_j > 0.5)
+        for i in range(3):
+            for j, rail in enumerate(rails[i]):
+                notch = int(x["notch"][i])
+                if rail.blended:
+                    want = _blend_targets(p, oracle.wear_weight, rail, notch, load[i, j], x["speed"][i])
+                else:
+                    cell = _load_cell(load[i, j])
+                    want = tuple(_bilinear(t, cell, x["speed"][i]) for t in oracle._table(rail.condition, notch))
+                assert (s[i, j], f[i, j], bound[i, j]) == (want[0], want[1], want[2] > 0.5), (i, j)
