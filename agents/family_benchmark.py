@@ -41,8 +41,9 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
     scenario (suite v1, as published)."""
     res = SuiteResult()
     t0 = time.perf_counter()
-    total = sum(steps_for(seconds or f.seconds, env_kwargs) * min(1 if one_batch else n, n)
-                for f in fams for n in [len(f.by_scenario(split, episodes))])
+    n_batches = [len(f.by_scenario(split, episodes)) for f in fams]
+    total = sum(steps_for(seconds or f.seconds, env_kwargs) * (min(n, 1) if one_batch else n)
+                for f, n in zip(fams, n_batches))
     with tqdm(total=total, desc=desc, unit="step", disable=not progress) as bar:
         for fam in fams:
             kw = fam.env_kwargs(env_kwargs)
@@ -51,8 +52,7 @@ def run_families(policies: list[str], fams: list[Family], episodes: int, env_kwa
                 batches = [([sc for scs, _ in batches for sc in scs], [seed for _, seeds in batches for seed in seeds])]
             for scenarios, seeds in batches:
                 bar.set_postfix_str(f"{fam.name}: {', '.join(dict.fromkeys(scenarios))}" + rate_note(res, t0))
-                batch = scenarios if len(set(scenarios)) > 1 else scenarios[0]
-                metrics, hist = run_scenario(policies, batch, seeds, seconds or fam.seconds, kw, bar, tuning,
+                metrics, hist = run_scenario(policies, scenarios, seeds, seconds or fam.seconds, kw, bar, tuning,
                                              timing=res.timing, after_reset=after_reset)
                 res.histories.setdefault(fam.name, hist)
                 ref = metrics.get("oracle", {}).get("mean_force_kN")
