@@ -2,6 +2,7 @@
 (config key ``frame_stack``); ``agents.load`` reads both back from a run's metadata.
 
     algo: ppo            # stable-baselines3 PPO (the default)
+    algo: anchored_ppo   # PPO with a pull of the policy's mean to its warm start (anchor_coef; agents/anchored_ppo.py)
     algo: recurrent_ppo  # sb3-contrib RecurrentPPO (an LSTM before the policy and value heads)
     algo: tqc            # sb3-contrib TQC (off-policy, distributional critics)
     frame_stack: 4       # the policy sees the last 4 normalised observations (SB3 VecFrameStack)
@@ -21,10 +22,12 @@ from gymnasium import spaces
 # name -> (module, class, default policy, on-policy?)
 ALGORITHMS: dict[str, tuple[str, str, str, bool]] = {
     "ppo": ("stable_baselines3", "PPO", "MlpPolicy", True),
+    "anchored_ppo": ("agents.anchored_ppo", "AnchoredPPO", "MlpPolicy", True),
     "recurrent_ppo": ("sb3_contrib", "RecurrentPPO", "MlpLstmPolicy", True),
     "tqc": ("sb3_contrib", "TQC", "MlpPolicy", False),
 }
 DEFAULT_ALGORITHM = "ppo"
+PPO_VARIANTS = ("ppo", "anchored_ppo")  # the algorithms whose policy is PPO's (asymmetric_critic takes these)
 DEFAULT_FRAME_STACK = 1  # no stack
 MAX_FRAME_STACK = 64
 

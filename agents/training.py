@@ -68,6 +68,11 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     from agents.algorithms import DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK, check_algorithm, check_frame_stack, settings
     algo, stack = settings(cfg)
     cfg["algo"], cfg["frame_stack"] = check_algorithm(algo), check_frame_stack(stack)
+    if "anchor_coef" in cfg:
+        if cfg["algo"] != "anchored_ppo":
+            raise ValueError(f"anchor_coef {cfg['anchor_coef']!r}: only for algo 'anchored_ppo', not {cfg['algo']!r}")
+        from agents.anchored_ppo import check_anchor_coef
+        check_anchor_coef(cfg["anchor_coef"])
     policy = cfg.get("policy")
     if policy is not None and cfg["algo"] == "recurrent_ppo" and "Lstm" not in str(policy):
         raise ValueError(f"algo 'recurrent_ppo' with policy {policy!r}: give a recurrent policy "
@@ -94,8 +99,10 @@ def check_asymmetric(cfg: dict[str, Any]) -> None:
         raise ValueError(f"asymmetric_critic {flag!r}: must be true or false")
     if not flag:
         return
-    if cfg["algo"] != "ppo":
-        raise ValueError(f"asymmetric_critic: PPO's policy (AsymmetricActorCriticPolicy), not algo {cfg['algo']!r}")
+    from agents.algorithms import PPO_VARIANTS
+    if cfg["algo"] not in PPO_VARIANTS:
+        raise ValueError(f"asymmetric_critic: PPO's policy (AsymmetricActorCriticPolicy), algo one of "
+                         f"{list(PPO_VARIANTS)}, not {cfg['algo']!r}")
     if cfg.get("policy") not in (None, "MlpPolicy"):
         raise ValueError(f"asymmetric_critic brings its own policy (AsymmetricActorCriticPolicy); drop policy "
                          f"{cfg['policy']!r}")
