@@ -1,0 +1,72 @@
+"""PPO anchored to its warm start (agents/anchored_ppo.py): with anchor_coef 0 it is SB3's PPO to the bit; the
+anchor pulls the policy's mean to zero and nothing else; bad settings are refused by name."""
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import gymnasium as gym
+import torch as th
+from stable_baselines3 import PPO
+
+import train
+from agents.algorithms import algorithm_class
+from agents.anchored_ppo import AnchoredPPO, check_anchor_coef
+from agents.training import ROOT, resolve_config
+
+SETTINGS = dict(n_steps=64, batch_size=32, n_epochs=2, learning_rate=1e-3, seed=3, device="cpu",
+                policy_kwargs={"net_arch": [8, 8]})
+
+
+def _trained(cls, steps=128, **kw):
+    model = cls("MlpPolicy", gym.make("Pendulum-v1"), **{**SETTINGS, **kw})
+    with th.no_grad():
+        model.policy.action_net.bias.fill_(0.5)  # a mean away from the anchor
+    model.learn(steps)
+    return model
+
+
+def _params(model):
+    return [p.detach().numpy().copy() for p in model.policy.parameters()]
+
+
+def _mean(model, n=256):
+    obs = th.as_tensor(np.random.default_rng(0).uniform(-1, 1, (n, 3)), dtype=th.float32)
+    with th.no_grad():
+        return model._mean_actions(obs).numpy() if isinstance(model, AnchoredPPO) else \
+            model.policy.get_distribution(obs).distribution.mean.numpy()
+
+
+def test_anchor_zero_is_sb3_ppo_to_the_bit():
+    a, b = _trained(PPO), _trained(AnchoredPPO, anchor_coef=0.0)
+    for x, y in zip(_params(a), _params(b)):
+        np.testing.assert_array_equal(x, y)
+    np.testing.assert_array_equal(_mean(a), _mean(b))  # _mean_actions is the distribution's mean
+
+
+def test_the_anchor_pulls_the_mean_to_zero():
+    kw = dict(steps=1024, learning_rate=1e-2)  # 64 Adam steps of about 1e-2 each
+    free, pulled = _trained(AnchoredPPO, anchor_coef=0.0, **kw), _trained(AnchoredPPO, anchor_coef=50.0, **kw)
+    assert np.mean(_mean(pulled) ** 2) < 0.5 * np.mean(_mean(free) ** 2)
+    assert np.mean(np.abs(_mean(free))) > 0.3  # without it the mean stays near its start (0.5)
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), "1", True, None])
+def test_bad_anchor_coef_is_refused_by_value(bad):
+    with pytest.raises(ValueError, match="anchor_coef"):
+        check_anchor_coef(bad)
+
+
+def test_anchor_coef_needs_anchored_ppo_and_is_checked_in_the_config():
+    hp = str(ROOT / "agents" / "ppo_v2.yml")
+
+    def resolve(*params):
+        return resolve_config(train.make_parser().parse_args(["--hyperparams", hp, "-p", *params]))
+
+    with pytest.raises(ValueError, match="anchored_ppo"):
+        resolve("anchor_coef=1.0")
+    with pytest.raises(ValueError, match="anchor_coef -2"):
+        resolve("algo=anchored_ppo", "anchor_coef=-2")
+    cfg = resolve("algo=anchored_ppo", "anchor_coef=1.0")
+    assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True
+    assert algorithm_class("anchored_ppo") is AnchoredPPO
