@@ -1,0 +1,31 @@
+"""tools/paired.py on the published suite v2 episodes: the same IQMs and CIs as the benchmark's scores.csv
+(a group's aggregate read back from episodes.csv), and unknown policy names refused by name."""
+import csv
+
+import pytest
+
+from agents.training import ROOT
+from tools import paired
+
+PUBLISHED = ROOT / "docs" / "benchmark_v2"
+PPO_V4 = ["ppo_v4", *(f"ppo_v4_seed{s}" for s in (1000, 2000, 3000, 4000))]
+
+
+def _published(aggregate: str, policy: str) -> tuple[float, float, float]:
+    with open(PUBLISHED / "scores.csv", newline="") as fh:
+        r = next(r for r in csv.DictReader(fh) if r["aggregate"] == aggregate and r["policy"] == policy)
+    return float(r["iqm"]), float(r["ci_low"]), float(r["ci_high"])
+
+
+def test_the_comparison_reads_back_the_published_aggregates():
+    lines = paired.compare(paired.read_episodes(PUBLISHED / "episodes.csv"), PPO_V4, ["wear_pi_retuned"])
+    rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in lines[2:]}
+    assert {"headline", "sensor", "all scored", "thesis", "part_throttle"} <= set(rows)
+    for agg in ("headline", "all scored"):
+        assert rows[agg][1] == paired._ci(_published(agg, "ppo_v4 (5 seeds)"))
+        assert rows[agg][2] == paired._ci(_published(agg, "wear_pi_retuned"))
+
+
+def test_unknown_policies_are_named():
+    with pytest.raises(ValueError, match="no_such_agent"):
+        paired.compare(paired.read_episodes(PUBLISHED / "episodes.csv"), ["no_such_agent"], ["wear_pi_retuned"])

@@ -1,0 +1,78 @@
+"""Two policy groups of a suite v2 benchmark run compared on the same episodes: per aggregate and per family
+the IQM of each (two-level CI), the paired IQM difference X − Y and P(X > Y) with their CIs, and each X seed's
+IQM against Y's CI (issue 41's goal check: "no seed below Y by more than its CI").
+
+    python -m tools.paired runs/bench/episodes.csv --x runs/ppo_anchored_s0 ... --y distilled_v2 ...
+    python -m tools.paired docs/benchmark_v2/episodes.csv --x distilled_v2 distilled_v2_seed1000 --y wear_pi_retuned
+
+A group is a list of the CSV's ``policy`` names (training seeds of one config); the statistics are
+agents/scores_v2.py's (``interval``, ``paired``), the aggregates agents/benchmark_v2.py's.  Prints markdown.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+from agents import benchmark_v2 as bv
+from agents import scores_v2 as sv
+from loco_env.suite import SUITES
+
+NUMERIC = ("seed", "score", "beats_reference")
+
+
+def read_episodes(path: Path) -> list[dict]:
+    """``episodes.csv`` rows with the columns the scores need as numbers."""
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in NUMERIC:
+            r[k] = float(r[k])
+    return rows
+
+
+def _ci(t: tuple[float, float, float], d: int = 3) -> str:
+    return f"{t[0]:.{d}f} [{t[1]:.{d}f}, {t[2]:.{d}f}]"
+
+
+def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOOTSTRAP_REPS) -> list[str]:
+    """Markdown lines: one table row per aggregate and per family (X's IQM, Y's IQM, paired difference, P(X > Y),
+    the lowest X seed's IQM), rows where a group lacks the family left out."""
+    known = {r["policy"] for r in episodes}
+    missing = [p for p in (*x, *y) if p not in known]
+    if missing:
+        raise ValueError(f"policies {missing} are not in the episodes; there: {sorted(known)}")
+    fams = [f for f in SUITES["v2"].families if f.group is not None]
+    groups = bv.family_groups(fams)
+    rows = [(name, members) for name, members in groups.items() if members]
+    rows += [(f.name, [f.name]) for f in fams]
+    lines = ["| families | X IQM | Y IQM | X − Y (paired) | P(X > Y) | lowest X seed (name) | seeds below Y's CI |",
+             "|---|---|---|---|---|---|---|"]
+    for name, members in rows:
+        tx, ty = sv.score_tensors(episodes, x, members), sv.score_tensors(episodes, y, members)
+        pair = sv.common_episodes(tx, ty, episodes, x, y, members)
+        if pair is None:
+            continue
+        ix, iy = sv.interval(pair[0], reps), sv.interval(pair[1], reps)
+        p = sv.paired(*pair, reps=reps)
+        seeds = [(sv.interval([t[k:k + 1] for t in pair[0]], reps)[0], m) for k, m in enumerate(x)]
+        low = min(seeds)
+        below = [m for v, m in seeds if v < iy[1]]
+        lines.append(f"| {name} | {_ci(ix)} | {_ci(iy)} | {_ci(p['iqm_difference'])} | {_ci(p['poi'], 2)} | "
+                     f"{low[0]:.3f} ({low[1]}) | {', '.join(below) or '–'} |")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("episodes", type=Path, help="a suite v2 benchmark's episodes.csv")
+    ap.add_argument("--x", nargs="+", required=True, help="policy names of group X (its training seeds)")
+    ap.add_argument("--y", nargs="+", required=True, help="policy names of group Y")
+    ap.add_argument("--reps", type=int, default=sv.BOOTSTRAP_REPS, help="bootstrap resamples")
+    args = ap.parse_args(argv)
+    print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {args.episodes}\n")
+    print("\n".join(compare(read_episodes(args.episodes), args.x, args.y, args.reps)))
+
+
+if __name__ == "__main__":
+    main()
