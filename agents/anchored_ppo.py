@@ -43,8 +43,9 @@ class AnchoredPPO(PPO):
     def __init__(self, *args: Any, anchor_coef: float = 0.0, **kwargs: Any) -> None:
         self.anchor_coef = check_anchor_coef(anchor_coef)
         super().__init__(*args, **kwargs)
-        if not isinstance(self.action_space, spaces.Box):
-            raise ValueError(f"AnchoredPPO: a Box action space (the residual's), not {self.action_space}")
+        space = getattr(self, "action_space", None)  # None while load() rebuilds the model without an env
+        if space is not None and not isinstance(space, spaces.Box):
+            raise ValueError(f"AnchoredPPO: a Box action space (the residual's), not {space}")
 
     def _mean_actions(self, observations: th.Tensor) -> th.Tensor:
         """μ_θ(s): the policy's Gaussian mean, with its graph (the actor branch only)."""

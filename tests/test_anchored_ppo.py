@@ -70,3 +70,13 @@ def test_anchor_coef_needs_anchored_ppo_and_is_checked_in_the_config():
     cfg = resolve("algo=anchored_ppo", "anchor_coef=1.0")
     assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True
     assert algorithm_class("anchored_ppo") is AnchoredPPO
+
+
+def test_a_saved_anchored_model_loads_with_its_anchor(tmp_path):
+    model = _trained(AnchoredPPO, anchor_coef=2.5)
+    model.save(tmp_path / "m.zip")
+    back = algorithm_class("anchored_ppo").load(tmp_path / "m.zip", device="cpu")
+    assert isinstance(back, AnchoredPPO) and back.anchor_coef == 2.5
+    np.testing.assert_array_equal(_mean(back), _mean(model))
+    with pytest.raises(ValueError, match="Box"):
+        AnchoredPPO("MlpPolicy", gym.make("CartPole-v1"))
