@@ -26,6 +26,20 @@ def test_the_comparison_reads_back_the_published_aggregates():
         assert rows[agg][2] == paired._ci(_published(agg, "wear_pi_retuned"))
 
 
+def test_joined_runs_keep_an_episode_once_and_refuse_a_disagreement(tmp_path):
+    src = PUBLISHED / "episodes.csv"
+    one = paired.read_episodes(src)
+    twice = paired.read_episodes(src, src)  # the same run twice: every episode once
+    assert [(r["policy"], r["family"], r["seed"]) for r in twice] == [(r["policy"], r["family"], r["seed"]) for r in one]
+    text = src.read_text().splitlines()
+    head, first = text[0].split(","), text[1].split(",")
+    first[head.index("score")] = "0.123456"
+    bad = tmp_path / "episodes.csv"
+    bad.write_text("\n".join([text[0], ",".join(first)]) + "\n")
+    with pytest.raises(ValueError, match="scores"):
+        paired.read_episodes(src, bad)
+
+
 def test_unknown_policies_are_named():
     with pytest.raises(ValueError, match="no_such_agent"):
         paired.compare(paired.read_episodes(PUBLISHED / "episodes.csv"), ["no_such_agent"], ["wear_pi_retuned"])

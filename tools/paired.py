@@ -2,16 +2,20 @@
 the IQM of each (two-level CI), the paired IQM difference X − Y and P(X > Y) with their CIs, and each X seed's
 IQM against Y's CI (issue 41's goal check: "no seed below Y by more than its CI").
 
-    python -m tools.paired runs/bench/episodes.csv --x runs/ppo_anchored_s0 ... --y distilled_v2 ...
+    python -m tools.paired runs/bench/episodes.csv --x ppo_anchored_s0 ... --y distilled_v2 ...
+    python -m tools.paired runs/a/episodes.csv runs/b/episodes.csv --x ... --y ...   # runs joined
     python -m tools.paired docs/benchmark_v2/episodes.csv --x distilled_v2 distilled_v2_seed1000 --y wear_pi_retuned
 
 A group is a list of the CSV's ``policy`` names (training seeds of one config); the statistics are
-agents/scores_v2.py's (``interval``, ``paired``), the aggregates agents/benchmark_v2.py's.  Prints markdown.
+agents/scores_v2.py's (``interval``, ``paired``), the aggregates agents/benchmark_v2.py's.  Several runs of the
+same suite (the benchmark's episodes are deterministic and every copy is independent of the others in its
+batch) join into one table; an episode that two of them hold must have the same score in both.  Prints markdown.
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 from pathlib import Path
 
 from agents import benchmark_v2 as bv
@@ -21,14 +25,24 @@ from loco_env.suite import SUITES
 NUMERIC = ("seed", "score", "beats_reference")
 
 
-def read_episodes(path: Path) -> list[dict]:
-    """``episodes.csv`` rows with the columns the scores need as numbers."""
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    for r in rows:
-        for k in NUMERIC:
-            r[k] = float(r[k])
-    return rows
+def _same(a: float, b: float) -> bool:
+    return a == b or (math.isnan(a) and math.isnan(b))  # an unscored family's episodes score NaN in every run
+
+
+def read_episodes(*paths: Path) -> list[dict]:
+    """The rows of one or more ``episodes.csv``, the columns the scores need as numbers; an episode (policy,
+    family, seed) in several files once, ``ValueError`` where its scores differ."""
+    seen: dict[tuple, dict] = {}
+    for path in paths:
+        with open(path, newline="") as fh:
+            for r in csv.DictReader(fh):
+                for k in NUMERIC:
+                    r[k] = float(r[k])
+                key = (r["policy"], r["family"], r["seed"])
+                if key in seen and not _same(seen[key]["score"], r["score"]):
+                    raise ValueError(f"{path}: episode {key} scores {r['score']!r}, another run {seen[key]['score']!r}")
+                seen.setdefault(key, r)
+    return list(seen.values())
 
 
 def _ci(t: tuple[float, float, float], d: int = 3) -> str:
@@ -65,13 +79,13 @@ def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOO
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("episodes", type=Path, help="a suite v2 benchmark's episodes.csv")
+    ap.add_argument("episodes", type=Path, nargs="+", help="suite v2 benchmark episodes.csv files (joined)")
     ap.add_argument("--x", nargs="+", required=True, help="policy names of group X (its training seeds)")
     ap.add_argument("--y", nargs="+", required=True, help="policy names of group Y")
     ap.add_argument("--reps", type=int, default=sv.BOOTSTRAP_REPS, help="bootstrap resamples")
     args = ap.parse_args(argv)
-    print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {args.episodes}\n")
-    print("\n".join(compare(read_episodes(args.episodes), args.x, args.y, args.reps)))
+    print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {' '.join(map(str, args.episodes))}\n")
+    print("\n".join(compare(read_episodes(*args.episodes), args.x, args.y, args.reps)))
 
 
 if __name__ == "__main__":
