@@ -240,8 +240,11 @@ class PPOAgent:
                 self.bind(LocoTractionEnv(**kw))
             single = full.ndim == 1
             aug = self._residual.observe(full, episode_start, policy_obs=obs)
-            if shared:  # one row per axle, then back to (B, 6)
-                aug = self._layout.split(aug)
+            if shared:  # one row per axle (copy-major: copy i, axle j -> 6 i + j), then back to (B, 6)
+                b = 1 if aug.ndim == 1 else aug.shape[0]
+                aug = self._layout.split(aug.reshape(b, -1))
+                if episode_start is not None:
+                    episode_start = np.repeat(np.broadcast_to(np.asarray(episode_start, bool), (b,)), 6)
             u = self._act(aug, episode_start, deterministic)
             act = self._residual.act(np.asarray(u).reshape(-1, 6))
             return (act[0] if single else act), state
