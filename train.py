@@ -3,6 +3,7 @@
     python train.py                                   # agents/distill_v2.yml -> runs/train (the shipped `distilled_v2`)
     python train.py --seed 1000 -o runs/distilled_v2_s1000
     python train.py --hyperparams agents/ppo_v2.yml   # PPO residual on the student, asymmetric critic (issue 41)
+    python train.py --hyperparams agents/ppo_anchored.yml  # the same, anchored to the student (anchor_coef)
     python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
     python train.py --hyperparams agents/ppo.yml --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
     python train.py --hyperparams agents/ppo.yml --env-kwargs wear_weight=0.5 --params learning_rate=1e-4
@@ -42,7 +43,8 @@ from agents.training import DEFAULT_HYPERPARAMS, OUTPUT_DEFAULT, train
 def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill_v2.yml; PPO: agents/ppo_v2.yml, agents/ppo.yml)")
+    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill_v2.yml; PPO: agents/ppo_anchored.yml, "
+                    "agents/ppo_v2.yml, agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

@@ -80,3 +80,11 @@ def test_a_saved_anchored_model_loads_with_its_anchor(tmp_path):
     np.testing.assert_array_equal(_mean(back), _mean(model))
     with pytest.raises(ValueError, match="Box"):
         AnchoredPPO("MlpPolicy", gym.make("CartPole-v1"))
+
+
+def test_the_anchored_config_is_ppo_v2_with_the_anchor():
+    import yaml
+    v2, anch = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_v2.yml", "ppo_anchored.yml"))
+    assert {k for k in {*v2, *anch} if v2.get(k) != anch.get(k)} == {"n_timesteps", "algo", "anchor_coef"}
+    cfg = resolve_config(train.make_parser().parse_args(["--hyperparams", str(ROOT / "agents" / "ppo_anchored.yml")]))
+    assert cfg["algo"] == "anchored_ppo" and cfg["anchor_coef"] == 1.0 and cfg["asymmetric_critic"] is True
