@@ -15,7 +15,8 @@
 # * n_timesteps 8 M: ~40 min alone on the 2-core machine, measured on half of it (docs/training.md, issue 41
 #   row G: 4 M steps in 1153 s, 3,470 steps/s with four evaluations).  At 4 M the held-out return had fallen
 #   monotonically and the benchmark IQM was 0.950 against the student's 0.957 (CIs overlapping): no gain, hence
-#   not the default.
+#   not the default.  Anchored to the student (agents/ppo_anchored.yml, rows H-J) it stops falling and stays equal
+#   to the student over five seeds: no gain either.
 n_envs: 128
 n_timesteps: 8_000_000
 suite:
