@@ -1,6 +1,7 @@
 """Two policy groups of a suite v2 benchmark run compared on the same episodes: per aggregate and per family
-the IQM of each (two-level CI), the paired IQM difference X − Y and P(X > Y) with their CIs, and each X seed's
-IQM against Y's CI (issue 41's goal check: "no seed below Y by more than its CI").
+the IQM of each (two-level CI), the paired IQM difference X − Y and P(X > Y) with their CIs, the lowest X seed's
+IQM, and the X seeds whose own paired difference to Y has its whole CI below 0 (issue 41's goal check: "no seed
+below Y by more than its CI").
 
     python -m tools.paired runs/bench/episodes.csv --x ppo_anchored_s0 ... --y distilled_v2 ...
     python -m tools.paired runs/a/episodes.csv runs/b/episodes.csv --x ... --y ...   # runs joined
@@ -17,6 +18,8 @@ import argparse
 import csv
 import math
 from pathlib import Path
+
+import numpy as np
 
 from agents import benchmark_v2 as bv
 from agents import scores_v2 as sv
@@ -60,7 +63,7 @@ def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOO
     groups = bv.family_groups(fams)
     rows = [(name, members) for name, members in groups.items() if members]
     rows += [(f.name, [f.name]) for f in fams]
-    lines = ["| families | X IQM | Y IQM | X − Y (paired) | P(X > Y) | lowest X seed (name) | seeds below Y's CI |",
+    lines = ["| families | X IQM | Y IQM | X − Y (paired) | P(X > Y) | lowest X seed (name) | X seeds below Y (paired CI < 0) |",
              "|---|---|---|---|---|---|---|"]
     for name, members in rows:
         tx, ty = sv.score_tensors(episodes, x, members), sv.score_tensors(episodes, y, members)
@@ -69,9 +72,10 @@ def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOO
             continue
         ix, iy = sv.interval(pair[0], reps), sv.interval(pair[1], reps)
         p = sv.paired(*pair, reps=reps)
-        seeds = [(sv.interval([t[k:k + 1] for t in pair[0]], reps)[0], m) for k, m in enumerate(x)]
-        low = min(seeds)
-        below = [m for v, m in seeds if v < iy[1]]
+        one = [[t[k:k + 1] for t in pair[0]] for k in range(len(x))]  # each X seed on its own
+        low = min((sv.iqm(np.concatenate([t.ravel() for t in o])), m) for o, m in zip(one, x))
+        # a seed is below Y where its paired difference's whole CI is below 0 (the same episodes for both)
+        below = [m for o, m in zip(one, x) if sv.paired(o, pair[1], reps=reps)["iqm_difference"][2] < 0]
         lines.append(f"| {name} | {_ci(ix)} | {_ci(iy)} | {_ci(p['iqm_difference'])} | {_ci(p['poi'], 2)} | "
                      f"{low[0]:.3f} ({low[1]}) | {', '.join(below) or '–'} |")
     return lines

@@ -20,13 +20,16 @@ def warm_start_return(run: Path, eval_envs: int = 16) -> tuple[float, int]:
     from stable_baselines3.common.evaluation import evaluate_policy
 
     import train
-    from agents.algorithms import algorithm_class
+    from agents.algorithms import PPO_VARIANTS, algorithm_class, stack_frames
     from agents.training import build_envs, resolve_config
     cfg = resolve_config(train.make_parser().parse_args(["--hyperparams", str(run / "config.yaml")]))
     if cfg.get("action_mode") != "residual":
         raise ValueError(f"{run}: action_mode {cfg.get('action_mode')!r}, not a residual run (no warm start)")
+    if cfg["algo"] not in PPO_VARIANTS:  # the zeroed output layer is a Gaussian actor's action_net
+        raise ValueError(f"{run}: algo {cfg['algo']!r}; the warm start is read for {list(PPO_VARIANTS)}")
     with tempfile.TemporaryDirectory() as tmp:
         _, eval_env = build_envs(cfg, Path(tmp), eval_envs)
+        eval_env = stack_frames(eval_env, cfg["frame_stack"])  # as train.py's evaluation env
         model = algorithm_class(cfg["algo"]).load(str(run / "model.zip"), device="cpu")
         with th.no_grad():
             model.policy.action_net.weight.zero_()
