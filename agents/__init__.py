@@ -244,7 +244,8 @@ class PPOAgent:
                 b = 1 if aug.ndim == 1 else aug.shape[0]
                 aug = self._layout.split(aug.reshape(b, -1))
                 if episode_start is not None:
-                    episode_start = np.repeat(np.broadcast_to(np.asarray(episode_start, bool), (b,)), 6)
+                    from .axle_policy import N_AXLES
+                    episode_start = np.repeat(np.broadcast_to(np.asarray(episode_start, bool), (b,)), N_AXLES)
             u = self._act(aug, episode_start, deterministic)
             act = self._residual.act(np.asarray(u).reshape(-1, 6))
             return (act[0] if single else act), state

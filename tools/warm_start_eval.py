@@ -37,7 +37,8 @@ def warm_start_return(run: Path, eval_envs: int = 16) -> tuple[float, int]:
         returns, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_env.num_envs, deterministic=True,
                                      return_episode_rewards=True)
         eval_env.close()
-    per = 6 if cfg["residual"].get("shared_axles") else 1  # per-axle returns sum to the env's over six axles
+    from agents.axle_policy import N_AXLES
+    per = N_AXLES if cfg["residual"].get("shared_axles") else 1  # per-axle returns sum to the env's over the axles
     return float(np.mean(returns) * per), len(returns) // per
 
 
