@@ -58,16 +58,14 @@ class SB3VecEnv(VecEnv):
         done = term | trunc
         final = info.get("final_info", info)
         # Python scalars and lists per key once per step: far cheaper than .item() per entry.
-        cols = {k: info[k].tolist() for k in self.info_keys}
-        fcols = {k: final[k].tolist() for k in self.info_keys} if done.any() else cols
-        infos: list[dict[str, Any]] = []
-        for i in range(self.num_envs):
-            src = fcols if done[i] else cols
-            d = {k: src[k][i] for k in self.info_keys}
-            if done[i]:
+        keys = self.info_keys
+        infos: list[dict[str, Any]] = [dict(zip(keys, row)) for row in zip(*(info[k].tolist() for k in keys))]
+        if done.any():
+            fcols = {k: final[k].tolist() for k in keys}
+            for i in np.flatnonzero(done):
+                d = infos[i] = {k: fcols[k][i] for k in keys}
                 d["terminal_observation"] = info["final_obs"][i]
                 d["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
-            infos.append(d)
         return obs, rew.astype(np.float32), done, infos
 
     def close(self) -> None:

@@ -52,8 +52,12 @@ TERM_COLUMNS: tuple[tuple[str, int], ...] = tk.INFO.named("term")
 # Every per-copy scalar info key, in the order of the info block ("notch" from the physics, "scenario" by name).
 SCALAR_INFO: tuple[str, ...] = (*(k for k, _ in SCALAR_INFO_COLUMNS), "notch", "scenario",
                                 *(k for k, _ in TERM_COLUMNS))
-
-
+# single_info's gather from the info block: copy 0's axle segments (6), the state scalars, the reward terms
+_STATE_KEYS = tuple(k for k, _ in SCALAR_INFO_COLUMNS)
+_TERM_KEYS = tuple(k for k, _ in TERM_COLUMNS)
+_N_STATE_END = 6 + len(SCALAR_INFO_COLUMNS)
+_SINGLE_COLUMNS = np.array([tk.I_OUT + 6 * OUT_SEGMENT + j for j in range(6)] + [c for _, c in SCALAR_INFO_COLUMNS]
+                           + [c for _, c in TERM_COLUMNS], np.intp)
 
 
 def observation_names(privileged: bool, power_density_estimate: bool = True) -> list[str]:
@@ -274,19 +278,16 @@ class TractionTask:
         Python scalars, the condition list."""
         row = self.block[0]
         axles = row[tk.I_OUT:tk.I_OUT + 6 * N_OUT].reshape(N_OUT, 6)
-        vals = row.tolist()
+        vals = row[_SINGLE_COLUMNS].tolist()  # the segments, then the scalars: one gather, one conversion
         info = {k: axles[r] for k, r in self.axle_info}
         names = self._names_list[0]
-        seg = tk.I_OUT + 6 * OUT_SEGMENT
-        info["condition"] = [names[int(vals[seg + j])] for j in range(6)]
+        info["condition"] = [names[int(v)] for v in vals[:6]]
         info["mass_loss"] = row[tk.I_MASS_LOSS:tk.I_MASS_LOSS + 6]
-        for k, c in SCALAR_INFO_COLUMNS:
-            info[k] = vals[c]
+        info.update(zip(_STATE_KEYS, vals[6:_N_STATE_END]))
         info["notch"] = int(self.physics.notch[0])
         info["scenario"] = self.scenario_names[0]
         info["bogie_pitch"] = row[tk.I_BOGIE_PITCH:tk.I_BOGIE_PITCH + 2]
-        for k, c in TERM_COLUMNS:
-            info[k] = vals[c]
+        info.update(zip(_TERM_KEYS, vals[_N_STATE_END:]))
         return info
 
     def rewards(self) -> np.ndarray:

@@ -278,6 +278,27 @@ def test_sb3_adapter_same_step_reset():
     assert np.array_equal(venv.reset()[1], o)
 
 
+def test_sb3_adapter_infos_of_staggered_episodes():
+    """A copy that ends while the others run gets its final step's info and terminal observation;
+    the others their current step's, without the done keys."""
+    from loco_env.sb3 import SB3VecEnv
+    venv = SB3VecEnv(num_envs=3, max_episode_steps=4)
+    venv.seed(7)
+    venv.reset()
+    venv.step(np.zeros((3, 6), np.float32))
+    venv.venv.reset(options={"reset_mask": [True, False, True]})  # copy 1 is now one step ahead
+    for _ in range(2):
+        venv.step(np.zeros((3, 6), np.float32))
+    obs, _, done, infos = venv.step(np.zeros((3, 6), np.float32))
+    assert done.tolist() == [False, True, False]
+    assert infos[1]["time"] == pytest.approx(0.04) and infos[1]["TimeLimit.truncated"] is True
+    assert infos[1]["terminal_observation"].shape == obs[1].shape
+    for i in (0, 2):
+        assert infos[i]["time"] == pytest.approx(0.03)
+        assert "terminal_observation" not in infos[i] and "TimeLimit.truncated" not in infos[i]
+    assert set(infos[0]) == set(venv.info_keys) and isinstance(infos[0]["creep"], list)
+
+
 def test_same_step_autoreset_reports_final_and_reset_state():
     venv = LocoTractionVectorEnv(num_envs=3, max_episode_steps=4, autoreset_mode="SameStep")
     venv.reset(seed=5)

@@ -167,3 +167,29 @@ def test_critic_warmup_holds_the_policy_and_trains_the_value_network():
     assert all(torch.equal(a, b) for a, b in zip(pi0, pi1))
     assert not all(torch.equal(a, b) for a, b in zip(vf0, model.policy.mlp_extractor.value_net.parameters()))
     assert all(p.requires_grad for p in pi1)  # released at the end of training
+
+
+def test_domain_metrics_callback_aggregates_per_copy_values():
+    """The rollout's logged means equal the per-copy arithmetic (force, creep, P/A, slip share, mass)."""
+    from agents.callbacks import CREEP_SLIP, DomainMetricsCallback
+    rng = np.random.default_rng(0)
+    cb = DomainMetricsCallback()
+    cb._on_rollout_start()
+    steps = []
+    for _ in range(3):
+        infos = [{"creep": rng.uniform(0, 0.2, 6).tolist(), "total_tractive_force": float(rng.uniform(0, 4e5)),
+                  "power_density": rng.uniform(0, 30, 6).tolist(), "total_mass_loss": float(rng.uniform(0, 1e-3))}
+                 for _ in range(5)]
+        infos[2]["terminal_observation"] = np.zeros(3)
+        cb.locals = {"infos": infos}
+        cb._on_step()
+        steps.append(infos)
+    force = [sum(d["total_tractive_force"] for d in s) / 5 for s in steps]
+    pd = [sum(sum(d["power_density"]) / 6 for d in s) / 5 for s in steps]
+    slip = [sum(max(d["creep"]) > CREEP_SLIP for d in s) / 5 for s in steps]
+    np.testing.assert_allclose(cb._force, force, rtol=1e-12)
+    np.testing.assert_allclose(cb._pd, pd, rtol=1e-12)
+    np.testing.assert_allclose(cb._slip, slip, rtol=1e-12)
+    np.testing.assert_allclose(cb._creep, [np.mean([d["creep"] for d in s]) for s in steps], rtol=1e-12)
+    assert cb._peak == max(max(d["creep"]) for s in steps for d in s)
+    assert cb._mass == [s[2]["total_mass_loss"] * 1e3 for s in steps]
