@@ -16,7 +16,8 @@ Measures (after warm-up; wall-clock, ``time.perf_counter``):
 5. SB3 PPO training with the default ``agents/ppo.yml`` configuration (on its version, v1, and on
    the newest version, ``versions.NEWEST``): timesteps per second, and the share of PPO's own work (rollout policy calls
    and updates) next to the env's.
-Targets (issues 11 and 31) are printed next to each figure; they are goals, not assertions.
+Every throughput is the best of ``REPEATS`` runs (``--quick``: one).  Targets (issues 11, 31 and 39) are
+printed next to each figure; they are goals, not assertions.
 """
 from __future__ import annotations
 
@@ -45,6 +46,9 @@ TARGETS_V4 = {"single": 35_000, "vector": 250_000, "train": 25_000}  # issue 39 
 TARGETS = {"single": 20_000, "vector": 200_000, "ratio": 5000, "kernel_ms": 5.0, "train": 30_000}
 # issue 31's targets for the second-order step (vector: 256 copies on 2 threads)
 TARGETS_SECOND_ORDER = {"single": 25_000, "vector": 100_000, "train": 25_000}
+# Each throughput is the best of this many runs (``--quick``: 1): a shared machine's bursts of other work
+# only ever slow a run down, so the fastest run is the closest to what the code costs (timeit's rule).
+REPEATS = 3
 
 
 def kernel_run(params: ModelParams, sc, record: bool):
@@ -96,9 +100,11 @@ def kernel_table(substeps: list[float], reference: bool, repeats: int = 5) -> li
 
 
 def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
-                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None) -> float:
+                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None,
+                    repeats: int | None = None) -> float:
     """Env steps per wall second of ``gymnasium.make(env_id, **env_kwargs)``; random actions,
-    or those of the baseline ``policy`` (its predict time included)."""
+    or those of the baseline ``policy`` (its predict time included).  The best of ``repeats`` runs
+    of the same ``steps`` from the same reset (default ``REPEATS``)."""
     import gymnasium as gym
     env = gym.make(env_id, **(env_kwargs or {}))
     ctrl = None
@@ -110,18 +116,22 @@ def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
     obs, _ = env.reset(seed=seed)
     for a in acts[:100]:  # warm-up
         obs = env.step(a if ctrl is None else ctrl.predict(obs)[0])[0]
-    obs, _ = env.reset(seed=seed)
-    t0 = time.perf_counter()
-    for a in acts:
-        obs, _, term, trunc, _ = env.step(a if ctrl is None else ctrl.predict(obs)[0])
-        if term or trunc:
-            obs, _ = env.reset()
-    return steps / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(repeats or REPEATS):
+        obs, _ = env.reset(seed=seed)
+        t0 = time.perf_counter()
+        for a in acts:
+            obs, _, term, trunc, _ = env.step(a if ctrl is None else ctrl.predict(obs)[0])
+            if term or trunc:
+                obs, _ = env.reset()
+        best = max(best, steps / (time.perf_counter() - t0))
+    return best
 
 
 def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
-                    env_kwargs: dict | None = None) -> float:
-    """Env steps (copies × steps) per wall second of the native vector env, random actions."""
+                    env_kwargs: dict | None = None, repeats: int | None = None) -> float:
+    """Env steps (copies × steps) per wall second of the native vector env, random actions; the best of
+    ``repeats`` runs from the same reset (default ``REPEATS``)."""
     import gymnasium as gym
     venv = gym.make_vec(env_id, num_envs=num_envs, **(env_kwargs or {}))
     venv.reset(seed=seed)
@@ -130,11 +140,14 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id
     acts = rng.uniform(-1, 1, (n, num_envs, 6)).astype(np.float32)
     for a in acts[:10]:
         venv.step(a)
-    venv.reset(seed=seed)
-    t0 = time.perf_counter()
-    for a in acts:
-        venv.step(a)
-    return n * num_envs / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(repeats or REPEATS):
+        venv.reset(seed=seed)
+        t0 = time.perf_counter()
+        for a in acts:
+            venv.step(a)
+        best = max(best, n * num_envs / (time.perf_counter() - t0))
+    return best
 
 
 def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
@@ -142,7 +155,7 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
     """Single and vector env rates of each plant (label → (env id, kwargs); default v0 alone)."""
     import numba
     dt = DEFAULTS.control_period
-    lines = [f"Env, random scenarios (seed 0), after warm-up (targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
+    lines = [f"Env, random scenarios (seed 0), after warm-up, best of {REPEATS} runs (targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
              f"{TARGETS['vector']:,} env-steps/s; issue 31 single ≥ {TARGETS_SECOND_ORDER['single']:,}, vector ≥ "
              f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads; issue 39, v4: single ≥ "
              f"{TARGETS_V4['single']:,}, vector ≥ {TARGETS_V4['vector']:,})", "",
@@ -167,7 +180,7 @@ def scaling_table(env_id: str, copies: tuple[int, ...] = (1, 16, 256, 1024, 4096
     threads where available), and a single env's µs per step early and late in a 2000-step episode."""
     import gymnasium as gym
     import tracemalloc
-    lines = [f"Scaling ({env_id}, random scenarios, random actions)", "",
+    lines = [f"Scaling ({env_id}, random scenarios, random actions, best of {REPEATS} runs)", "",
              "| copies | env-steps/s | µs per copy-step | memory per copy (kB, traced allocations) |", "|---|---|---|---|"]
     for n in copies:
         tracemalloc.start()
@@ -249,8 +262,8 @@ def profile_table(n: int = 2000) -> list[str]:
 
 def train_rate(timesteps: int, env_id: str | None = None) -> list[str]:
     """Timesteps per second of ``train.py`` with the PPO hyperparameters ``agents/ppo.yml`` (no evaluation;
-    on ``env_id`` instead of the file's version where given), and the env's share of it (the same number
-    of vector-env steps with random actions)."""
+    on ``env_id`` instead of the file's version where given; the best of ``REPEATS`` runs), and the env's
+    share of it (the same number of vector-env steps with random actions)."""
     import yaml
     root = Path(__file__).resolve().parents[1]
     sys.path.insert(0, str(root))
@@ -262,16 +275,19 @@ def train_rate(timesteps: int, env_id: str | None = None) -> list[str]:
             config = Path(tmp) / "ppo.yml"
             text = re.sub(r"(?m)^env_id:.*$", "", (root / "agents" / "ppo.yml").read_text())
             config.write_text(text + f"\nenv_id: {env_id}\n")
-        train.main(["--hyperparams", str(config), "-n", str(timesteps), "--eval-freq", "0",
-                    "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(Path(tmp) / "run")])
-        meta = json.loads((Path(tmp) / "run" / "metadata.json").read_text())
+        metas = []
+        for k in range(REPEATS):  # the fastest of REPEATS identical runs
+            train.main(["--hyperparams", str(config), "-n", str(timesteps), "--eval-freq", "0",
+                        "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(Path(tmp) / f"run{k}")])
+            metas.append(json.loads((Path(tmp) / f"run{k}" / "metadata.json").read_text()))
+        meta = max(metas, key=lambda m: m["steps_per_second"])
     env_id = env_id or yaml.safe_load((root / "agents" / "ppo.yml").read_text()).get("env_id") or BENCHMARK_ENV_ID
     env_rate = vector_env_rate(meta["n_envs"], env_steps=meta["timesteps"], env_id=env_id)
     env_s = meta["timesteps"] / env_rate
     wall = meta["wall_time_s"]
     return [f"SB3 PPO training on {env_id}, `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} "
-            f"timesteps: {meta['steps_per_second']:,.0f} timesteps/s (targets ≥ {TARGETS['train']:,} issue 11, "
-            f"≥ {TARGETS_SECOND_ORDER['train']:,} issue 31; {wall:.1f} s). Of that, "
+            f"timesteps: {meta['steps_per_second']:,.0f} timesteps/s (best of {REPEATS} runs; targets ≥ {TARGETS['train']:,} issue 11, "
+            f"≥ {TARGETS_SECOND_ORDER['train']:,} issue 31, ≥ {TARGETS_V4['train']:,} issue 39 on v4; {wall:.1f} s). Of that, "
             f"stepping the env alone takes {env_s:.1f} s ({env_rate:,.0f} env-steps/s, {env_s / wall * 100:.0f} %); "
             f"PPO's own work (policy calls during rollouts, VecNormalize, gradient updates) the other "
             f"{wall - env_s:.1f} s ({(wall - env_s) / wall * 100:.0f} %)."]
@@ -294,7 +310,10 @@ def main(argv: list[str] | None = None) -> str:
         print(text)
         return text
     import numba
+    global REPEATS
     quick = args.quick
+    if quick:
+        REPEATS = 1
     t0 = time.perf_counter()
     head = [f"Machine: {platform.machine()}, {os.cpu_count()} cores, {numba.config.NUMBA_NUM_THREADS} "
             f"numba threads available, Python {platform.python_version()}, numba {numba.__version__}; "
