@@ -70,6 +70,8 @@ def layout_for(env_names: list[str]) -> AxleLayout:
 class AxleVecEnv(VecEnv):
     """SB3 VecEnv of 6 N axle agents over an SB3 VecEnv of N LocoTraction-v0 copies (residual mode)."""
 
+    INFO_KEYS = ("tractive_force", "power_density", "envelope_force")  # the info entries its rewards read, in order
+
     def __init__(self, venv, base: str, scale: float, target: str = "torque", alpha: float = LOWPASS_ALPHA,
                  tuning: str | None = None) -> None:
         self.venv = venv
@@ -90,8 +92,7 @@ class AxleVecEnv(VecEnv):
 
     def step_wait(self):
         obs, _, done, infos = self.venv.step_wait()
-        rew = axle_rewards(np.array([d["tractive_force"] for d in infos]), np.array([d["power_density"] for d in infos]),
-                           np.array([d["envelope_force"] for d in infos]), self.wear_weight, self.threshold)
+        rew = axle_rewards(*(np.array([d[k] for d in infos]) for k in self.INFO_KEYS), self.wear_weight, self.threshold)
         terminal = {}
         for i in np.flatnonzero(done):
             t = infos[i].get("terminal_observation")

@@ -12,6 +12,8 @@ class DomainMetricsCallback(BaseCallback):
     fraction of steps with an axle slipping; per finished episode: mass loss (g).
     Logged as ``domain/*`` next to SB3's own ``rollout/*``."""
 
+    INFO_KEYS = ("creep", "total_tractive_force", "power_density", "total_mass_loss")  # the info entries it reads
+
     def _on_rollout_start(self) -> None:
         self._force: list[float] = []
         self._creep: list[float] = []

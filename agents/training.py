@@ -30,6 +30,7 @@ def recorded_path(path) -> str:
     p = Path(path).resolve()
     return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 OUTPUT_DEFAULT = "runs/train"
+MONITOR_INFO_KEYS = ("total_mass_loss",)  # the info entries VecMonitor adds to each episode's row of monitor.csv
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
                 "hyperparams_file", "algo", "frame_stack", "bc", "suite", "asymmetric_critic")
@@ -159,7 +160,8 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     from agents.residual import ResidualVecWrapper, check_residual, residual_args
     from loco_env.suite import EVAL_SEED, check_train_seeds
     from agents.wrappers import ActionModeWrapper, check_action_mode
-    from loco_env.sb3 import SB3_INFO_KEYS, SB3VecEnv
+    from agents.callbacks import DomainMetricsCallback
+    from loco_env.sb3 import SB3VecEnv
 
     if not cfg.get("suite"):
         check_train_seeds(cfg["seed"], cfg["n_envs"])
@@ -167,12 +169,15 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     norm = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, **(cfg.get("normalize") or {})}
     mode = check_action_mode(cfg.get("action_mode", "absolute"))
     obs_kw = {k: env_kwargs[k] for k in ("privileged", "power_density_estimate") if k in env_kwargs}
-    info_keys = SB3_INFO_KEYS
+    # the per-copy info entries that training reads (the domain metrics, VecMonitor's mass loss; the shared
+    # axles' rewards): a dict of every key per copy and step cost ~5 % of a PPO run's wall time
+    info_keys = tuple(dict.fromkeys((*DomainMetricsCallback.INFO_KEYS, *MONITOR_INFO_KEYS)))
     if mode == "residual":
         res_kw = check_residual(cfg.get("residual"))
         cfg["residual"] = res_kw
         shared = res_kw["shared_axles"]
-        info_keys = (*SB3_INFO_KEYS, "tractive_force") if shared else SB3_INFO_KEYS
+        if shared:
+            info_keys = tuple(dict.fromkeys((*info_keys, *AxleVecEnv.INFO_KEYS)))
 
         def action_map(v):
             return (AxleVecEnv if shared else ResidualVecWrapper)(v, **residual_args(res_kw))
@@ -189,9 +194,9 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
         venv = action_map(SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs))
         eval_env = action_map(SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs))
     venv.seed(cfg["seed"])
-    venv = VecMonitor(venv, str(out / "monitor.csv"), info_keywords=("total_mass_loss",))
+    venv = VecMonitor(venv, str(out / "monitor.csv"), info_keywords=MONITOR_INFO_KEYS)
     venv = VecNormalize(venv, gamma=cfg.get("gamma", 0.99), **norm)
-    eval_env = VecMonitor(eval_env, str(out / "eval.monitor.csv"), info_keywords=("total_mass_loss",))
+    eval_env = VecMonitor(eval_env, str(out / "eval.monitor.csv"), info_keywords=MONITOR_INFO_KEYS)
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm["norm_obs"],
                             clip_obs=norm["clip_obs"])
     return venv, eval_env
