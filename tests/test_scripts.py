@@ -90,6 +90,18 @@ def test_validation_agreement_is_computed_not_asserted(tmp_path):
         validation.Claim("x", "y", "z", False, "w", "thesis is wrong")
 
 
+def test_perf_steal_reading():
+    """The steal column is read where /proc/stat has it, else None; it never runs backwards."""
+    from tools import perf
+    a = perf.steal_seconds()
+    if a is None:  # no /proc/stat (not Linux): the note says so
+        assert perf.steal_note(None, 1.0).startswith("steal time not reported")
+        return
+    b = perf.steal_seconds()
+    assert 0.0 <= a <= b
+    assert "steal, /proc/stat" in perf.steal_note(a, 1.0)
+
+
 def test_perf_quick_prints_every_section():
     from tools import perf
     text = perf.main(["--quick", "--output", "-"])

@@ -51,6 +51,27 @@ TARGETS_SECOND_ORDER = {"single": 25_000, "vector": 100_000, "train": 25_000}
 REPEATS = 3
 
 
+def steal_seconds() -> float | None:
+    """CPU time the hypervisor took from this VM's cores so far (``/proc/stat``'s steal column, s), or None
+    where the system does not report it: the harness prints its share, so that a slow row on a shared
+    host can be told from a slow build."""
+    try:
+        with open("/proc/stat") as fh:
+            fields = fh.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def steal_note(steal0: float | None, wall: float) -> str:
+    """What the hypervisor took of the cores over ``wall`` s since ``steal_seconds()`` read ``steal0``."""
+    if steal0 is None:
+        return "steal time not reported by this system"
+    steal = steal_seconds() - steal0
+    return (f"the hypervisor took {steal:.1f} s of the cores' {os.cpu_count() * wall:.0f} s from this VM "
+            f"(steal, /proc/stat: {steal / (os.cpu_count() * wall) * 100:.1f} %)")
+
+
 def kernel_run(params: ModelParams, sc, record: bool):
     """Wall time of ``LocoPhysics(1).step`` over the scenario (one call per 10 ms), optional samples."""
     phys = LocoPhysics(1, params)
@@ -306,7 +327,9 @@ def main(argv: list[str] | None = None) -> str:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
     if args.plants:
+        t0, steal0 = time.perf_counter(), steal_seconds()
         text = "\n".join(env_table((256,), (2,), 4000, PLANTS)) + "\n"
+        text += f"\n{steal_note(steal0, time.perf_counter() - t0)}\n"
         print(text)
         return text
     import numba
@@ -315,6 +338,7 @@ def main(argv: list[str] | None = None) -> str:
     if quick:
         REPEATS = 1
     t0 = time.perf_counter()
+    steal0 = steal_seconds()
     head = [f"Machine: {platform.machine()}, {os.cpu_count()} cores, {numba.config.NUMBA_NUM_THREADS} "
             f"numba threads available, Python {platform.python_version()}, numba {numba.__version__}; "
             f"{time.strftime('%Y-%m-%d', time.gmtime())}. Command: `python -m tools.perf"
@@ -331,7 +355,8 @@ def main(argv: list[str] | None = None) -> str:
         lines += [""] + scaling_table(NEWEST)
     if not (quick or args.no_train):
         lines += [""] + train_rate(16384 * 6) + [""] + train_rate(16384 * 6, NEWEST)
-    lines += ["", f"Harness wall time {time.perf_counter() - t0:.0f} s."]
+    wall = time.perf_counter() - t0
+    lines += ["", f"Harness wall time {wall:.0f} s; {steal_note(steal0, wall)}."]
     text = "\n".join(lines) + "\n"
     print(text)
     out = args.output if args.output is not None else (None if quick else "docs/performance.md")
