@@ -22,6 +22,7 @@ printed next to each figure; they are goals, not assertions.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import platform
 import re
@@ -29,6 +30,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -120,12 +122,11 @@ def kernel_table(substeps: list[float], reference: bool, repeats: int = 5) -> li
     return lines
 
 
-def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
-                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None,
-                    repeats: int | None = None) -> float:
-    """Env steps per wall second of ``gymnasium.make(env_id, **env_kwargs)``; random actions,
-    or those of the baseline ``policy`` (its predict time included).  The best of ``repeats`` runs
-    of the same ``steps`` from the same reset (default ``REPEATS``)."""
+def single_env_runner(steps: int = 4000, seed: int = 0, policy: str | None = None,
+                      env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None) -> Callable[[], float]:
+    """A timed run of ``gymnasium.make(env_id, **env_kwargs)`` after warm-up: each call resets with ``seed``
+    and returns env steps per wall second over ``steps`` random actions, or those of the baseline ``policy``
+    (its predict time included)."""
     import gymnasium as gym
     env = gym.make(env_id, **(env_kwargs or {}))
     ctrl = None
@@ -137,22 +138,23 @@ def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
     obs, _ = env.reset(seed=seed)
     for a in acts[:100]:  # warm-up
         obs = env.step(a if ctrl is None else ctrl.predict(obs)[0])[0]
-    best = 0.0
-    for _ in range(repeats or REPEATS):
+
+    def run() -> float:
         obs, _ = env.reset(seed=seed)
         t0 = time.perf_counter()
         for a in acts:
             obs, _, term, trunc, _ = env.step(a if ctrl is None else ctrl.predict(obs)[0])
             if term or trunc:
                 obs, _ = env.reset()
-        best = max(best, steps / (time.perf_counter() - t0))
-    return best
+        return steps / (time.perf_counter() - t0)
+    return run
 
 
-def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
-                    env_kwargs: dict | None = None, repeats: int | None = None) -> float:
-    """Env steps (copies × steps) per wall second of the native vector env, random actions; the best of
-    ``repeats`` runs from the same reset (default ``REPEATS``)."""
+def vector_env_runner(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
+                      env_kwargs: dict | None = None, threads: int | None = None) -> Callable[[], float]:
+    """A timed run of the native vector env after warm-up: each call resets with ``seed`` and returns env
+    steps (copies × steps) per wall second over random actions, on ``threads`` numba threads (a fixed count;
+    None: the process's setting)."""
     import gymnasium as gym
     venv = gym.make_vec(env_id, num_envs=num_envs, **(env_kwargs or {}))
     venv.reset(seed=seed)
@@ -161,38 +163,64 @@ def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id
     acts = rng.uniform(-1, 1, (n, num_envs, 6)).astype(np.float32)
     for a in acts[:10]:
         venv.step(a)
-    best = 0.0
-    for _ in range(repeats or REPEATS):
-        venv.reset(seed=seed)
-        t0 = time.perf_counter()
-        for a in acts:
-            venv.step(a)
-        best = max(best, n * num_envs / (time.perf_counter() - t0))
-    return best
+
+    def run() -> float:
+        with fixed_threads(threads) if threads else contextlib.nullcontext():
+            venv.reset(seed=seed)
+            t0 = time.perf_counter()
+            for a in acts:
+                venv.step(a)
+            return n * num_envs / (time.perf_counter() - t0)
+    return run
+
+
+def best_rate(run: Callable[[], float], repeats: int | None = None) -> float:
+    """The best of ``repeats`` (default ``REPEATS``) calls of a runner."""
+    return max(run() for _ in range(repeats or REPEATS))
+
+
+def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
+                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None,
+                    repeats: int | None = None) -> float:
+    """Env steps per wall second of the single env (``single_env_runner``), the best of ``repeats`` runs."""
+    return best_rate(single_env_runner(steps, seed, policy, env_id, env_kwargs), repeats)
+
+
+def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
+                    env_kwargs: dict | None = None, repeats: int | None = None) -> float:
+    """Env steps per wall second of the vector env (``vector_env_runner``), the best of ``repeats`` runs."""
+    return best_rate(vector_env_runner(num_envs, env_steps, seed, env_id, env_kwargs), repeats)
 
 
 def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
               plants: dict[str, tuple[str, dict]] | None = None) -> list[str]:
-    """Single and vector env rates of each plant (label → (env id, kwargs); default v0 alone)."""
+    """Single and vector env rates of each plant (label → (env id, kwargs); default v0 alone).  Every row's
+    runner is built first and the repeats go round all rows, so that the plants compared side by side see
+    the same phases of a shared machine."""
     import numba
     dt = DEFAULTS.control_period
-    lines = [f"Env, random scenarios (seed 0), after warm-up, best of {REPEATS} runs (targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
+    lines = [f"Env, random scenarios (seed 0), after warm-up, best of {REPEATS} runs taken in turn over the rows "
+             f"(targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
              f"{TARGETS['vector']:,} env-steps/s; issue 31 single ≥ {TARGETS_SECOND_ORDER['single']:,}, vector ≥ "
              f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads; issue 39, v4: single ≥ "
              f"{TARGETS_V4['single']:,}, vector ≥ {TARGETS_V4['vector']:,})", "",
              "| version | env | actions | numba threads | steps/s | real-time factor |", "|---|---|---|---|---|---|"]
+    rows: list[tuple[str, Callable[[], float]]] = []
     for v, (env_id, kw) in (plants or {"v0": ("LocoTraction-v0", {})}).items():
         for pol in (None, "pi_creep"):
-            r = single_env_rate(steps, policy=pol, env_id=env_id, env_kwargs=kw)
-            lines.append(f"| {v} | single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} | {r:,.0f} "
-                         f"| {r * dt:,.0f} |")
+            rows.append((f"| {v} | single, `gymnasium.make` | {pol or 'random'} | {numba.get_num_threads()} |",
+                         single_env_runner(steps, policy=pol, env_id=env_id, env_kwargs=kw)))
         for t in threads:
             if t > numba.config.NUMBA_NUM_THREADS:
                 continue
-            with fixed_threads(t):  # a fixed count: the adaptive choice (loco_env/threads.py) off
-                for n in copies:
-                    r = vector_env_rate(n, env_steps=steps * 10, env_id=env_id, env_kwargs=kw)
-                    lines.append(f"| {v} | vector, {n} copies | random | {t} | {r:,.0f} | {r * dt:,.0f} |")
+            for n in copies:
+                rows.append((f"| {v} | vector, {n} copies | random | {t} |",
+                             vector_env_runner(n, env_steps=steps * 10, env_id=env_id, env_kwargs=kw, threads=t)))
+    best = [0.0] * len(rows)
+    for _ in range(REPEATS):
+        for i, (_, run) in enumerate(rows):
+            best[i] = max(best[i], run())
+    lines += [f"{label} {r:,.0f} | {r * dt:,.0f} |" for (label, _), r in zip(rows, best)]
     return lines
 
 
