@@ -26,9 +26,9 @@ class DomainMetricsCallback(BaseCallback):
         infos = self.locals.get("infos", [])
         if not infos:
             return True
-        # one array per key over the copies (a numpy call per copy cost ~15 % of a PPO run's wall time)
+        # one array per key over the copies (a numpy call per copy was ~15 % of a PPO run under cProfile)
         creep = np.array([d["creep"] for d in infos])
-        self._force.append(float(np.mean(np.array([d["total_tractive_force"] for d in infos]))))
+        self._force.append(float(np.mean([d["total_tractive_force"] for d in infos])))
         self._creep.append(float(creep.mean()))
         self._peak = max(self._peak, float(creep.max()))
         self._pd.append(float(np.array([d["power_density"] for d in infos]).mean(axis=1).mean()))

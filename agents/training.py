@@ -170,20 +170,21 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     mode = check_action_mode(cfg.get("action_mode", "absolute"))
     obs_kw = {k: env_kwargs[k] for k in ("privileged", "power_density_estimate") if k in env_kwargs}
     # the per-copy info entries that training reads (the domain metrics, VecMonitor's mass loss; the shared
-    # axles' rewards): a dict of every key per copy and step cost ~5 % of a PPO run's wall time
-    info_keys = tuple(dict.fromkeys((*DomainMetricsCallback.INFO_KEYS, *MONITOR_INFO_KEYS)))
+    # axles' rewards): a dict of every key per copy and step was ~5 % of a PPO run under cProfile
+    readers = [DomainMetricsCallback.INFO_KEYS, MONITOR_INFO_KEYS]
     if mode == "residual":
         res_kw = check_residual(cfg.get("residual"))
         cfg["residual"] = res_kw
         shared = res_kw["shared_axles"]
         if shared:
-            info_keys = tuple(dict.fromkeys((*info_keys, *AxleVecEnv.INFO_KEYS)))
+            readers.append(AxleVecEnv.INFO_KEYS)
 
         def action_map(v):
             return (AxleVecEnv if shared else ResidualVecWrapper)(v, **residual_args(res_kw))
     else:
         def action_map(v):
             return ActionModeWrapper(v, mode, **obs_kw)
+    info_keys = tuple(dict.fromkeys(k for keys in readers for k in keys))  # in order, each once
     if cfg.get("suite"):  # the suite's families side by side, on their training / tuning seeds
         from agents.suite_env import suite_vec_env
         venv = suite_vec_env(cfg["suite"], cfg["n_envs"], "train", env_kwargs, info_keys, action_map, fixed=False)

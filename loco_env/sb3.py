@@ -59,7 +59,8 @@ class SB3VecEnv(VecEnv):
         final = info.get("final_info", info)
         # Python scalars and lists per key once per step: far cheaper than .item() per entry.
         keys = self.info_keys
-        infos: list[dict[str, Any]] = [dict(zip(keys, row)) for row in zip(*(info[k].tolist() for k in keys))]
+        infos: list[dict[str, Any]] = ([dict(zip(keys, row)) for row in zip(*(info[k].tolist() for k in keys))]
+                                       if keys else [{} for _ in range(self.num_envs)])
         if done.any():
             fcols = {k: final[k].tolist() for k in keys}
             for i in np.flatnonzero(done):

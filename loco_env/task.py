@@ -52,7 +52,8 @@ TERM_COLUMNS: tuple[tuple[str, int], ...] = tk.INFO.named("term")
 # Every per-copy scalar info key, in the order of the info block ("notch" from the physics, "scenario" by name).
 SCALAR_INFO: tuple[str, ...] = (*(k for k, _ in SCALAR_INFO_COLUMNS), "notch", "scenario",
                                 *(k for k, _ in TERM_COLUMNS))
-# single_info's gather from the info block: copy 0's axle segments (6), the state scalars, the reward terms
+# single_info's gather from the info block: copy 0's friction-segment index per axle (6, what `condition` names),
+# the state scalars, the reward terms
 _STATE_KEYS = tuple(k for k, _ in SCALAR_INFO_COLUMNS)
 _TERM_KEYS = tuple(k for k, _ in TERM_COLUMNS)
 _N_STATE_END = 6 + len(SCALAR_INFO_COLUMNS)

@@ -293,9 +293,12 @@ def test_sb3_adapter_infos_of_staggered_episodes():
     assert done.tolist() == [False, True, False]
     assert infos[1]["time"] == pytest.approx(0.04) and infos[1]["TimeLimit.truncated"] is True
     assert infos[1]["terminal_observation"].shape == obs[1].shape
-    for i in (0, 2):
+    now = venv.venv.task.info()
+    for i in (0, 2):  # each running copy reports its own step (not another copy's)
         assert infos[i]["time"] == pytest.approx(0.03)
+        assert infos[i]["creep"] == now["creep"][i].tolist() and infos[i]["position"] == now["position"][i]
         assert "terminal_observation" not in infos[i] and "TimeLimit.truncated" not in infos[i]
+    assert infos[0]["position"] != infos[2]["position"]
     assert set(infos[0]) == set(venv.info_keys) and isinstance(infos[0]["creep"], list)
 
 

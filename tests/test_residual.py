@@ -193,3 +193,25 @@ def test_domain_metrics_callback_aggregates_per_copy_values():
     np.testing.assert_allclose(cb._creep, [np.mean([d["creep"] for d in s]) for s in steps], rtol=1e-12)
     assert cb._peak == max(max(d["creep"]) for s in steps for d in s)
     assert cb._mass == [s[2]["total_mass_loss"] * 1e3 for s in steps]
+
+
+@pytest.mark.parametrize("shared", [False, True])
+def test_training_envs_carry_every_info_entry_their_readers_need(tmp_path, shared):
+    """build_envs asks the SB3 adapter for the entries the domain metrics, VecMonitor and (shared axles)
+    the axle rewards read, and a step's infos hold them."""
+    from agents import training
+    from agents.axle_policy import AxleVecEnv
+    from agents.callbacks import DomainMetricsCallback
+    args = train.make_parser().parse_args([*PPO, "--n-envs", "2", "-p", f"residual={{shared_axles: {str(shared).lower()}}}"])
+    cfg = training.resolve_config(args)
+    venv, eval_env = training.build_envs(cfg, tmp_path, 1)
+    inner = venv
+    while not isinstance(inner, SB3VecEnv):
+        inner = inner.venv
+    need = {*DomainMetricsCallback.INFO_KEYS, *training.MONITOR_INFO_KEYS, *(AxleVecEnv.INFO_KEYS if shared else ())}
+    assert need <= set(inner.info_keys)
+    inner.reset()
+    _, _, _, infos = inner.step(np.zeros((inner.num_envs, 6), np.float32))
+    assert all(need <= set(d) for d in infos)
+    venv.close()
+    eval_env.close()

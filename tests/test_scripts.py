@@ -91,22 +91,27 @@ def test_validation_agreement_is_computed_not_asserted(tmp_path):
 
 
 def test_perf_steal_reading():
-    """The steal column is read where /proc/stat has it, else None; it never runs backwards."""
+    """The steal column is /proc/stat's 8th value of the aggregate cpu line; any other line is refused;
+    the note says when the system reports none."""
     from tools import perf
+    line = "cpu  188944 0 14448 229450 287 0 135 5845 0 0"
+    assert perf.steal_from_stat_line(line, 100) == 58.45
+    for bad in ("cpu0 1 2 3 4 5 6 7 8 9", "intr 1 2", "cpu 1 2"):
+        with pytest.raises(ValueError):
+            perf.steal_from_stat_line(bad, 100)
+    assert perf.steal_note(None, 1.0).startswith("steal time not reported")
     a = perf.steal_seconds()
-    if a is None:  # no /proc/stat (not Linux): the note says so
-        assert perf.steal_note(None, 1.0).startswith("steal time not reported")
-        return
-    b = perf.steal_seconds()
-    assert 0.0 <= a <= b
-    assert "steal, /proc/stat" in perf.steal_note(a, 1.0)
+    if a is not None:  # Linux
+        assert 0.0 <= a <= perf.steal_seconds() and "steal, /proc/stat" in perf.steal_note(a, 1.0)
 
 
 def test_perf_quick_prints_every_section():
     from tools import perf
+    repeats = perf.REPEATS
     text = perf.main(["--quick", "--output", "-"])
-    for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor"):
+    for key in ("sim s / wall s", "single, `gymnasium.make`", "vector, 16 copies", "real-time factor", "one run"):
         assert key in text, key
+    assert perf.REPEATS == repeats  # --quick's single run holds for that call only
 
 
 def test_layout_probe_runs():

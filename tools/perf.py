@@ -59,17 +59,26 @@ def steal_seconds() -> float | None:
     host can be told from a slow build."""
     try:
         with open("/proc/stat") as fh:
-            fields = fh.readline().split()
-        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
-    except (OSError, IndexError, ValueError):
+            return steal_from_stat_line(fh.readline(), os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError):
         return None
+
+
+def steal_from_stat_line(line: str, ticks_per_second: float) -> float:
+    """Seconds of steal in ``/proc/stat``'s aggregate ``cpu`` line (its 8th value: user nice system idle
+    iowait irq softirq steal …); ``ValueError`` on any other line."""
+    fields = line.split()
+    if len(fields) < 9 or fields[0] != "cpu":
+        raise ValueError(f"not /proc/stat's aggregate cpu line: {line!r}")
+    return int(fields[8]) / ticks_per_second
 
 
 def steal_note(steal0: float | None, wall: float) -> str:
     """What the hypervisor took of the cores over ``wall`` s since ``steal_seconds()`` read ``steal0``."""
-    if steal0 is None:
+    now = steal_seconds()
+    if steal0 is None or now is None:
         return "steal time not reported by this system"
-    steal = steal_seconds() - steal0
+    steal = now - steal0
     return (f"the hypervisor took {steal:.1f} s of the cores' {os.cpu_count() * wall:.0f} s from this VM "
             f"(steal, /proc/stat: {steal / (os.cpu_count() * wall) * 100:.1f} %)")
 
@@ -174,16 +183,14 @@ def vector_env_runner(num_envs: int, env_steps: int = 40000, seed: int = 0, env_
     return run
 
 
+def best_of() -> str:
+    """How the tables' throughputs were taken, in words."""
+    return f"best of {REPEATS} runs" if REPEATS > 1 else "one run"
+
+
 def best_rate(run: Callable[[], float], repeats: int | None = None) -> float:
     """The best of ``repeats`` (default ``REPEATS``) calls of a runner."""
     return max(run() for _ in range(repeats or REPEATS))
-
-
-def single_env_rate(steps: int = 4000, seed: int = 0, policy: str | None = None,
-                    env_id: str = "LocoTraction-v0", env_kwargs: dict | None = None,
-                    repeats: int | None = None) -> float:
-    """Env steps per wall second of the single env (``single_env_runner``), the best of ``repeats`` runs."""
-    return best_rate(single_env_runner(steps, seed, policy, env_id, env_kwargs), repeats)
 
 
 def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
@@ -199,7 +206,7 @@ def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
     the same phases of a shared machine."""
     import numba
     dt = DEFAULTS.control_period
-    lines = [f"Env, random scenarios (seed 0), after warm-up, best of {REPEATS} runs taken in turn over the rows "
+    lines = [f"Env, random scenarios (seed 0), after warm-up, {best_of()}{' taken in turn over the rows' if REPEATS > 1 else ''} "
              f"(targets: issue 11 single ≥ {TARGETS['single']:,}, vector ≥ "
              f"{TARGETS['vector']:,} env-steps/s; issue 31 single ≥ {TARGETS_SECOND_ORDER['single']:,}, vector ≥ "
              f"{TARGETS_SECOND_ORDER['vector']:,} at 256 copies on 2 threads; issue 39, v4: single ≥ "
@@ -229,7 +236,7 @@ def scaling_table(env_id: str, copies: tuple[int, ...] = (1, 16, 256, 1024, 4096
     threads where available), and a single env's µs per step early and late in a 2000-step episode."""
     import gymnasium as gym
     import tracemalloc
-    lines = [f"Scaling ({env_id}, random scenarios, random actions, best of {REPEATS} runs)", "",
+    lines = [f"Scaling ({env_id}, random scenarios, random actions; env-steps/s the {best_of()})", "",
              "| copies | env-steps/s | µs per copy-step | memory per copy (kB, traced allocations) |", "|---|---|---|---|"]
     for n in copies:
         tracemalloc.start()
@@ -253,7 +260,7 @@ def scaling_table(env_id: str, copies: tuple[int, ...] = (1, 16, 256, 1024, 4096
             marks.append((k + 1, (t - t_prev) / 500 * 1e6))
             t_prev = t
     lines += ["", "Single env, µs per step over an episode (steps 1–500, …, 1501–2000): "
-              + ", ".join(f"{us:.1f}" for _, us in marks) + " (flat: no cost grows with the episode)."]
+              + ", ".join(f"{us:.1f}" for _, us in marks) + " (one run; flat: no cost grows with the episode)."]
     return lines
 
 
@@ -335,14 +342,25 @@ def train_rate(timesteps: int, env_id: str | None = None) -> list[str]:
     env_s = meta["timesteps"] / env_rate
     wall = meta["wall_time_s"]
     return [f"SB3 PPO training on {env_id}, `agents/ppo.yml` ({meta['n_envs']} copies), {meta['timesteps']:,} "
-            f"timesteps: {meta['steps_per_second']:,.0f} timesteps/s (best of {REPEATS} runs; targets ≥ {TARGETS['train']:,} issue 11, "
-            f"≥ {TARGETS_SECOND_ORDER['train']:,} issue 31, ≥ {TARGETS_V4['train']:,} issue 39 on v4; {wall:.1f} s). Of that, "
+            f"timesteps: {meta['steps_per_second']:,.0f} timesteps/s ({best_of()}; targets ≥ {TARGETS['train']:,} issue 11, "
+            f"≥ {TARGETS_SECOND_ORDER['train']:,} issue 31"
+            + (f", ≥ {TARGETS_V4['train']:,} issue 39" if env_id == PLANTS["v4"][0] else "") + f"; {wall:.1f} s). Of that, "
             f"stepping the env alone takes {env_s:.1f} s ({env_rate:,.0f} env-steps/s, {env_s / wall * 100:.0f} %); "
             f"PPO's own work (policy calls during rollouts, VecNormalize, gradient updates) the other "
             f"{wall - env_s:.1f} s ({(wall - env_s) / wall * 100:.0f} %)."]
 
 
 def main(argv: list[str] | None = None) -> str:
+    """The harness (module docstring); ``--quick`` takes one run per throughput for this call only."""
+    global REPEATS
+    saved = REPEATS
+    try:
+        return _main(argv)
+    finally:
+        REPEATS = saved
+
+
+def _main(argv: list[str] | None) -> str:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--quick", action="store_true", help="CI size: 0.5 ms only, no reference, few steps")
@@ -354,6 +372,10 @@ def main(argv: list[str] | None = None) -> str:
                     help=f"only the env table of {', '.join(PLANTS)} side by side (issue 39), prints only")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
+    global REPEATS
+    quick = args.quick
+    if quick:
+        REPEATS = 1
     if args.plants:
         t0, steal0 = time.perf_counter(), steal_seconds()
         text = "\n".join(env_table((256,), (2,), 4000, PLANTS)) + "\n"
@@ -361,10 +383,6 @@ def main(argv: list[str] | None = None) -> str:
         print(text)
         return text
     import numba
-    global REPEATS
-    quick = args.quick
-    if quick:
-        REPEATS = 1
     t0 = time.perf_counter()
     steal0 = steal_seconds()
     head = [f"Machine: {platform.machine()}, {os.cpu_count()} cores, {numba.config.NUMBA_NUM_THREADS} "
