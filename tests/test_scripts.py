@@ -105,6 +105,16 @@ def test_perf_steal_reading():
         assert 0.0 <= a <= perf.steal_seconds() and "steal, /proc/stat" in perf.steal_note(a, 1.0)
 
 
+def test_ab_summary_pairs_the_runs():
+    """tools.ab's report: medians, bests and the paired differences B − A, pair by pair."""
+    from tools import ab
+    line = ab.summary("train", [100.0, 200.0, 300.0], [110.0, 190.0, 330.0])[0]
+    assert "A median 200, best 300" in line and "B median 190, best 330" in line
+    assert "B − A median +10 (+5.0 %)" in line and "mean +10" in line and "B faster in 2 of 3 pairs" in line
+    with pytest.raises(ValueError, match="pairs"):
+        ab.main(["HEAD", "--pairs", "0"])
+
+
 def test_perf_quick_prints_every_section():
     from tools import perf
     repeats = perf.REPEATS

@@ -188,15 +188,11 @@ def best_of() -> str:
     return f"best of {REPEATS} runs" if REPEATS > 1 else "one run"
 
 
-def best_rate(run: Callable[[], float], repeats: int | None = None) -> float:
-    """The best of ``repeats`` (default ``REPEATS``) calls of a runner."""
-    return max(run() for _ in range(repeats or REPEATS))
-
-
 def vector_env_rate(num_envs: int, env_steps: int = 40000, seed: int = 0, env_id: str = "LocoTraction-v0",
-                    env_kwargs: dict | None = None, repeats: int | None = None) -> float:
-    """Env steps per wall second of the vector env (``vector_env_runner``), the best of ``repeats`` runs."""
-    return best_rate(vector_env_runner(num_envs, env_steps, seed, env_id, env_kwargs), repeats)
+                    env_kwargs: dict | None = None) -> float:
+    """Env steps per wall second of the vector env (``vector_env_runner``), the best of ``REPEATS`` runs."""
+    run = vector_env_runner(num_envs, env_steps, seed, env_id, env_kwargs)
+    return max(run() for _ in range(REPEATS))
 
 
 def env_table(copies: tuple[int, ...], threads: tuple[int, ...], steps: int,
