@@ -1,19 +1,23 @@
-"""Train the learned controller: by default the distilled creep-target student (agents/distill_v2.yml), or PPO.
+"""Train the learned controller: by default PPO from the distilled student (agents/ppo_anchored.yml).
 
-    python train.py                                   # agents/distill_v2.yml -> runs/train (the shipped `distilled_v2`)
-    python train.py --seed 1000 -o runs/distilled_v2_s1000
-    python train.py --hyperparams agents/ppo_v2.yml   # PPO residual on the student, asymmetric critic (issue 41)
-    python train.py --hyperparams agents/ppo_anchored.yml  # the same, anchored to the student (anchor_coef)
+    python train.py                                   # agents/ppo_anchored.yml -> runs/train (the shipped `ppo_anchored`)
+    python train.py --seed 1000 -o runs/ppo_anchored_s1000
+    python train.py --hyperparams agents/distill_v2.yml   # the distilled student it starts from (`distilled_v2`)
+    python train.py --hyperparams agents/ppo_v2.yml   # the same PPO without the anchor (issue 41, row G)
     python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
     python train.py --hyperparams agents/ppo.yml --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
     python train.py --hyperparams agents/ppo.yml --env-kwargs wear_weight=0.5 --params learning_rate=1e-4
     python train.py --resume runs/ppo/checkpoints/rl_model_1000000_steps.zip --timesteps 2000000
     python train.py --resume runs/train               # after a crash: continue the run to its target
 
-The default (``algo: distill``, ``agents/distill.py``): DAgger distillation of the privileged oracle's
-creep targets on suite v2's training seeds (LocoTraction-v4) into a per-axle student that sets the designed loop's
-creep threshold; ``--seed`` offsets the training episodes in each family's seed block.  The rest of
-this text is PPO's (``--hyperparams agents/ppo.yml`` and its relatives).
+The default (``algo: anchored_ppo``, ``agents/anchored_ppo.py``): PPO on suite v2's training seeds
+(LocoTraction-v4, all families) as a per-axle residual on the shipped student ``distilled_v2`` (the residual's
+zero is the student, where training starts), with an asymmetric critic (privileged true μ0 for the critic, only
+measurements for the actor) and PPO's loss plus ``anchor_coef`` · mean μ² pulling the policy back to the student.
+``--hyperparams agents/distill_v2.yml`` (``algo: distill``, ``agents/distill.py``): the DAgger distillation of the
+privileged oracle's creep targets that made the student; ``--seed`` offsets its training episodes in each
+family's seed block.  Without ``--hyperparams``, ``--resume`` takes the checkpoint's own run config
+(its config.yaml), else agents/ppo.yml.
 
 Flags follow RL-Zoo: total timesteps, number of envs, seed, env kwargs, hyperparameters
 from a YAML file (``--hyperparams``; ``--params k=v`` overrides single entries), output
@@ -43,8 +47,8 @@ from agents.training import DEFAULT_HYPERPARAMS, OUTPUT_DEFAULT, train
 def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/distill_v2.yml; PPO: agents/ppo_anchored.yml, "
-                    "agents/ppo_v2.yml, agents/ppo.yml)")
+    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/ppo_anchored.yml; the "
+                    "distillation: agents/distill_v2.yml; other PPO: agents/ppo_v2.yml, agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

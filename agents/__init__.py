@@ -112,11 +112,22 @@ def available() -> list[str]:
 
 def superseded_by(name: str) -> str | None:
     """The shipped agent that replaces ``name`` (its ``metadata.json``'s ``superseded_by``: retrained with the
-    same method on the benchmark's version, or, for an earlier default whose method was dropped, the agent of
-    the method that replaced it, with the reason in ``superseded_note``), or ``None``.  A superseded agent stays
-    loadable, for the tables it was published in."""
+    same method on the benchmark's version, or the agent of the method that took its place in the benchmark,
+    with the reason in ``superseded_note``; the successor may itself be superseded: ``successor``), or ``None``.
+    A superseded agent stays loadable, for the tables it was published in."""
     meta = ZOO / name / "metadata.json"
     return json.loads(meta.read_text()).get("superseded_by") if meta.is_file() else None
+
+
+def successor(name: str) -> str:
+    """The agent that nothing supersedes at the end of ``name``'s chain of ``superseded_by`` (``name`` itself
+    when it is current); ``ValueError`` on a cycle."""
+    seen = [name]
+    while (nxt := superseded_by(seen[-1])) is not None:
+        if nxt in seen:
+            raise ValueError(f"agents {seen + [nxt]}: superseded_by runs in a cycle")
+        seen.append(nxt)
+    return seen[-1]
 
 
 def current() -> list[str]:

@@ -3,7 +3,7 @@
 # wear_pi_retuned loop), trained on suite v2's families (their training seeds) on LocoTraction-v4, the
 # loop with suite v2's tuning (baselines/tuned/v2/).  Shipped as distilled_v2 and distilled_v2_seed1000 ...
 # _seed4000 (five seeds; they supersede the suite v1 students of agents/distill.yml), ~8.5 min a seed on
-# the 2-core machine, two at once:
+# the 2-core machine, two at once.  The warm start of train.py's default, agents/ppo_anchored.yml (issue 41):
 # python train.py --hyperparams agents/distill_v2.yml --seed S -o runs/distill_v2_sS
 algo: distill
 env_id: LocoTraction-v4

@@ -1,8 +1,10 @@
-# PPO from the distilled student anchored to it (issue 41, docs/training.md row I): agents/ppo_v2.yml's residual on
-# `distilled_v2` with its asymmetric critic, trained by agents/anchored_ppo.py (PPO's loss plus anchor_coef · mean
-# μ², the policy's mean pulled back to the residual's zero, the student).  Issue 41's candidate default, not the
-# default (train.py's default stays agents/distill_v2.yml); its five seeds against the student: docs/training.md.
-#   python train.py --hyperparams agents/ppo_anchored.yml --seed S -o runs/ppo_anchored_sS
+# train.py's default (issue 41): PPO (stable-baselines3) from the distilled student, anchored to it.
+# agents/ppo_v2.yml's residual on the shipped student `distilled_v2` with its asymmetric critic (the critic reads
+# the privileged true-μ0 columns, the actor only measurements), trained by agents/anchored_ppo.py (PPO's loss plus
+# anchor_coef · mean μ², the policy's mean pulled back to the residual's zero, the student).  Shipped as
+# ppo_anchored (--seed 0) and ppo_anchored_seed1000 ... _seed4000 (docs/training.md, issue 41); the distillation
+# that gives the warm start stays available: --hyperparams agents/distill_v2.yml.
+#   python train.py --seed S -o runs/ppo_anchored_sS
 # * anchor_coef 1.0: the anchor term is then as large as PPO's surrogate loss once the mean has moved by ≈ 0.1
 #   (a threshold × exp(0.05), 5 %; the unanchored row G had moved that far within 40 k steps of a smoke run).
 # * n_timesteps 3 M (≈ 24 min with another run beside it on the 2-core machine); every other entry is ppo_v2.yml's.

@@ -1,5 +1,5 @@
 # PPO on suite v2 (issue 41), warm-started from the distilled student, with an asymmetric critic: issue 41's
-# candidate default learned controller -- NOT yet the default (train.py's default is agents/distill_v2.yml).
+# first candidate default; train.py's default is its anchored form, agents/ppo_anchored.yml.
 #   python train.py --hyperparams agents/ppo_v2.yml -o runs/ppo_v2
 # * The policy supervises the distilled student on suite v2 (agents/distill_v2.yml, shipped as `distilled_v2`;
 #   another student: -p "residual={base: 'student:runs/distill_v2_s1000'}", a shipped name or a train.py dir).
@@ -14,9 +14,8 @@
 #   seeds; evaluation on their tuning seeds).
 # * n_timesteps 8 M: ~40 min alone on the 2-core machine, measured on half of it (docs/training.md, issue 41
 #   row G: 4 M steps in 1153 s, 3,470 steps/s with four evaluations).  At 4 M the held-out return had fallen
-#   monotonically and the benchmark IQM was 0.950 against the student's 0.957 (CIs overlapping): no gain, hence
-#   not the default.  Anchored to the student (agents/ppo_anchored.yml, rows H-J) it stops falling and stays equal
-#   to the student over five seeds: no gain either.
+#   monotonically and the benchmark IQM was 0.950 against the student's 0.957 (CIs overlapping).  Anchored to the
+#   student (agents/ppo_anchored.yml, rows H-J, the default) it stops falling and stays equal to the student.
 n_envs: 128
 n_timesteps: 8_000_000
 suite:

@@ -5,8 +5,8 @@
 # the LocoTraction-v1 agents ppo, ppo_seed1000, ppo_seed2000:
 #   python train.py --hyperparams agents/ppo_v4.yml --seed S -o runs/ppo_v4_S
 # The per-axle residual scales the base's creep and P/A thresholds by 1 + 0.5 r, r the output low-passed with
-# alpha 0.1 (agents/residual.py); r = 0 is the base exactly.  Not the default learner: the warm-started
-# candidates are agents/ppo_v2.yml and agents/ppo_anchored.yml (issue 41), the default agents/distill_v2.yml.
+# alpha 0.1 (agents/residual.py); r = 0 is the base exactly.  Not the default learner (train.py's default is
+# agents/ppo_anchored.yml, PPO from the distilled student, issue 41, whose agents supersede these).
 n_envs: 128
 n_timesteps: 3_000_000
 suite:

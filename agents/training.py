@@ -19,7 +19,8 @@ import yaml
 from agents.kv import parse_kv
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
-DEFAULT_HYPERPARAMS = ROOT / "agents" / "distill_v2.yml"  # train.py's default: the shipped learned controller
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo_anchored.yml"  # train.py's default: PPO from the student (issue 41)
+DISTILL_HYPERPARAMS = ROOT / "agents" / "distill_v2.yml"  # the distilled student, the default's warm start
 DISTILL_V1_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # the suite v1 students it supersedes
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
 
@@ -318,14 +319,22 @@ def trained_settings(checkpoint: Path) -> dict[str, Any]:
     """How a checkpoint acts, learns and remembers (``action_mode``, ``algo``, ``frame_stack``; the
     defaults where an older run's config.yaml lacks them), from its run's config.yaml next to
     ``model.zip`` or one level above ``checkpoints/``; ``{}`` if there is none."""
+    cfg = run_config(checkpoint)
+    if cfg is None:
+        return {}
+    from agents.algorithms import settings
+    saved = yaml.safe_load(cfg.read_text()) or {}
+    algo, stack = settings(saved)
+    return {"action_mode": saved.get("action_mode", "absolute"), "algo": algo, "frame_stack": stack}
+
+
+def run_config(checkpoint: Path) -> Path | None:
+    """The config.yaml of the run a checkpoint belongs to: next to ``model.zip`` (``checkpoint`` a run
+    directory or its model) or one level above ``checkpoints/``; ``None`` if there is none."""
     for d in ([checkpoint] if checkpoint.is_dir() else [checkpoint.parent, checkpoint.parent.parent]):
-        cfg = d / "config.yaml"
-        if cfg.is_file():
-            from agents.algorithms import settings
-            saved = yaml.safe_load(cfg.read_text()) or {}
-            algo, stack = settings(saved)
-            return {"action_mode": saved.get("action_mode", "absolute"), "algo": algo, "frame_stack": stack}
-    return {}
+        if (d / "config.yaml").is_file():
+            return d / "config.yaml"
+    return None
 
 
 def check_distill_env(cfg: dict[str, Any]) -> str:
@@ -374,16 +383,14 @@ def train(args: argparse.Namespace) -> Path:
     from agents.callbacks import DomainMetricsCallback
 
     run_dir = Path(args.resume) if args.resume else None
-    if args.resume and args.hyperparams == str(DEFAULT_HYPERPARAMS):
-        args.hyperparams = str(PPO_HYPERPARAMS)  # resuming continues a PPO run
     resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
-    if continue_run:  # a killed run: its own config, output directory and target
-        saved = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else {}
-        if saved and args.hyperparams == str(PPO_HYPERPARAMS):
-            args.hyperparams = str(run_dir / "config.yaml")
-            args.seed = int(saved.get("seed", args.seed))
-        if args.output == OUTPUT_DEFAULT:
-            args.output = str(run_dir)
+    if resume is not None and args.hyperparams == str(DEFAULT_HYPERPARAMS):  # no --hyperparams given
+        saved_path = run_config(run_dir if continue_run else resume)  # the checkpoint's own run, else agents/ppo.yml
+        args.hyperparams = str(saved_path or PPO_HYPERPARAMS)
+        if continue_run and saved_path is not None:  # a killed run: its own config, seed, output and target
+            args.seed = int((yaml.safe_load(saved_path.read_text()) or {}).get("seed", args.seed))
+    if continue_run and args.output == OUTPUT_DEFAULT:
+        args.output = str(run_dir)
     raw = yaml.safe_load(Path(args.hyperparams).read_text()) if Path(args.hyperparams).is_file() else {}
     if (raw or {}).get("algo") == "distill":
         return train_distilled(args, raw)

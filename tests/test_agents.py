@@ -193,7 +193,8 @@ def test_a_loaded_agent_infers_on_the_inference_thread_count(name):
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students
-    of agents/distill.yml (three seeds) and of train.py's default config (agents/distill_v2.yml, five)."""
+    of agents/distill.yml (three seeds) and of agents/distill_v2.yml (five), and the PPO agents of train.py's default
+    config (agents/ppo_anchored.yml, five seeds)."""
     import yaml
     from agents.distill import DistilledAgent
     from loco_env.versions import BENCHMARK_ENV_ID, VERSIONS, version_kwargs
@@ -211,10 +212,12 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
             assert a.trained_env_kwargs() == version_kwargs(cfg["env_id"]), name
         act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
-    v2_students = ("distilled_v2", *(f"distilled_v2_seed{s}" for s in (1000, 2000, 3000, 4000)))
+    def seeds(name):  # the five shipped seeds of a config
+        return (name, *(f"{name}_seed{s}" for s in (1000, 2000, 3000, 4000)))
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
                          (training.DISTILL_V1_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000")),
-                         (training.DEFAULT_HYPERPARAMS, v2_students)):
+                         (training.DISTILL_HYPERPARAMS, seeds("distilled_v2")),
+                         (training.DEFAULT_HYPERPARAMS, seeds("ppo_anchored"))):
         default = yaml.safe_load(open(hyper))
         default = training.resolve_env(default) if default.get("algo") != "distill" else default
         for name in names:  # the config, trained as shipped
@@ -229,16 +232,26 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     assert (tmp_path / "repro" / "model.zip").is_file()
 
 
+def test_a_cycle_of_successors_is_refused(monkeypatch):
+    monkeypatch.setattr(agents, "superseded_by", {"a": "b", "b": "a", "c": None}.get)
+    assert agents.successor("c") == "c"
+    with pytest.raises(ValueError, match="cycle"):
+        agents.successor("a")
+
+
 def test_superseded_agents_name_a_shipped_successor_and_leave_the_v2_benchmark():
-    """A superseded student stays loadable (its suite v1 tables) but names a shipped successor trained on the
-    benchmark's version, and the suite v2 benchmark's default agents (agents.current()) leave it out."""
+    """A superseded agent stays loadable (the tables it was published in) but names a shipped successor (at the
+    end of its chain one trained on the benchmark's version), and the suite v2 benchmark's default agents
+    (agents.current()) leave it out."""
     import yaml
     from loco_env.versions import BENCHMARK_ENV_ID
     old = [n for n in agents.available() if agents.superseded_by(n)]
     assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(old)
+    assert {"ppo_v4", "ppo"} <= set(old) and agents.successor("ppo") == "ppo_anchored"  # ppo -> ppo_v4 -> ...
     for name in old:
-        new = agents.superseded_by(name)
-        assert new in agents.current() and name not in agents.current(), name
+        new = agents.successor(name)
+        assert agents.superseded_by(name) in agents.available() and new in agents.current(), name
+        assert name not in agents.current() and agents.successor(new) == new, name
         assert yaml.safe_load((agents.ZOO / new / "config.yaml").read_text())["env_id"] == BENCHMARK_ENV_ID
     assert set(agents.current()) | set(old) == set(agents.available())
     from agents.benchmark import default_agents
@@ -402,11 +415,13 @@ def test_training_config_names_its_env_version():
 
 def test_runs_record_repository_paths_relative():
     """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
-    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/distill_v2.yml"
+    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_anchored.yml"
     assert training.recorded_path("/elsewhere/x.yml") == "/elsewhere/x.yml"
     for name in agents.available():
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
         assert not str(cfg.get("hyperparams_file", "")).startswith("/"), name
+        command = json.loads((agents.ZOO / name / "metadata.json").read_text())["command"]
+        assert not any(word.startswith("/") for word in command.split()), (name, command)  # nor in its command
 
 
 def test_the_fast_deterministic_actor_is_predict_bit_for_bit():

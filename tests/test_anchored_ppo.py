@@ -88,3 +88,37 @@ def test_the_anchored_config_is_ppo_v2_with_the_anchor():
     assert {k for k in {*v2, *anch} if v2.get(k) != anch.get(k)} == {"n_timesteps", "algo", "anchor_coef"}
     cfg = resolve_config(train.make_parser().parse_args(["--hyperparams", str(ROOT / "agents" / "ppo_anchored.yml")]))
     assert cfg["algo"] == "anchored_ppo" and cfg["anchor_coef"] == 1.0 and cfg["asymmetric_critic"] is True
+
+
+def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_critic(tmp_path):
+    """Issue 41 item 1: ``python train.py`` trains PPO (anchored) on suite v2 from the shipped student, the
+    critic reading the privileged columns and the trained actor only measurements; the distillation that made
+    the student stays available as a config."""
+    import json
+
+    import agents
+    from agents import training
+    from agents.asymmetric import AsymmetricActorCriticPolicy
+    from loco_env.suite import SUITES
+    from loco_env.task import observation_names
+    assert training.DEFAULT_HYPERPARAMS.name == "ppo_anchored.yml"
+    cfg = resolve_config(train.make_parser().parse_args([]))
+    assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True
+    assert cfg["residual"]["base"] == "student:distilled_v2" and cfg["env_kwargs"]["privileged"] is True
+    assert cfg["suite"]["families"] == list(SUITES["v2"].names) and cfg["env_id"] == "LocoTraction-v4"
+    out = tmp_path / "run"  # the default, shrunk to a smoke run on one family
+    train.main(["-n", "256", "--n-envs", "2", "--eval-envs", "2", "-p", "suite={version: v2, families: [part_throttle]}",
+                "n_steps=64", "batch_size=64", "n_epochs=1", "critic_warmup=128", "--eval-freq", "0",
+                "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["algorithm"] == "AnchoredPPO" and meta["asymmetric_critic"] is True
+    a = agents.load(out)
+    assert isinstance(a.model, AnchoredPPO) and isinstance(a.model.policy, AsymmetricActorCriticPolicy)
+    assert not any(n.startswith("true_mu0") for n in meta["actor_observation_names"])
+    env = gym.make("LocoTraction-v4")  # the ordinary env: no privileged column to read
+    obs, _ = env.reset(seed=2, options={"scenario": "part_throttle"})
+    assert obs.shape == (len(observation_names(False)),)
+    act, _ = a.bind(env).predict(obs)
+    assert env.action_space.contains(act)
+    with pytest.raises(ValueError, match="distill"):  # the distillation: its own config, its own keys
+        train.main(["--hyperparams", str(training.DISTILL_HYPERPARAMS), "-p", "rounds=1", "-o", str(tmp_path / "x")])

@@ -133,14 +133,6 @@ def test_tiny_distillation_on_suite_v2_records_its_env(tmp_path):
     assert env.action_space.contains(act)
 
 
-def test_train_py_default_is_the_distillation(tmp_path):
-    import train
-    from agents import training
-    assert training.DEFAULT_HYPERPARAMS.name == "distill_v2.yml"
-    with pytest.raises(ValueError, match="distill"):
-        train.main(["-p", "rounds=1", "-o", str(tmp_path / "x")])
-
-
 def test_gap_closure_table_states_the_goal_per_family():
     from agents.family_benchmark import gap_closure_lines
     aggs = [{"policy": "wear_pi_retuned", "thesis": (0.98, 0.97, 0.99), "crawling": (0.70, 0.60, 0.80)},
