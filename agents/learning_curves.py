@@ -2,13 +2,18 @@
 
     python -m agents.learning_curves agents/zoo/ppo agents/zoo/ppo_seed1000 agents/zoo/ppo_seed2000 \\
         -o docs/figures/learning_curves.png --baselines wear_pi mat_pno fuzzy oracle planner
+    python -m agents.learning_curves agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* --baselines \\
+        --warm-start -o docs/figures/learning_curves_ppo_anchored.png   # suite runs: their warm start
 
 Each run's ``evaluations.npz`` (written by train.py's ``EvalCallback``: the deterministic policy on
 the evaluation episodes, random scenarios seeded ``loco_env.suite.EVAL_SEED + i``) gives one line:
 mean reward per env step against env steps.  With shared axles SB3 evaluates one episode per axle
 agent; the six per-axle returns of a copy sum to its return, so the curve is 6 × the mean per-axle
 return.  Each baseline is run on the same episodes (same seeds, same length) and drawn as a
-horizontal line; the numbers go to ``<output>.csv`` too.
+horizontal line; the numbers go to ``<output>.csv`` too.  A run trained on a suite evaluates on the suite's
+tuning episodes, not on the random scenarios: baselines are refused there, and ``--warm-start`` draws the
+residual runs' common warm start instead (their model with the output layer zeroed, on the same episodes:
+``tools.warm_start_eval``).
 """
 from __future__ import annotations
 
@@ -46,6 +51,37 @@ def baseline_level(name: str, episodes: int, steps: int | None = None, env_kwarg
     return float(rec["reward"].sum(axis=0).mean() / steps)
 
 
+def _config(run: Path) -> dict:
+    import yaml
+    path = run / "config.yaml"
+    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+
+
+def check_baselines(runs: list[Path], names: list[str]) -> list[str]:
+    """``names``, unless a run evaluated on a suite's episodes (``ValueError``: the baselines' levels are
+    measured on the random scenarios, another set of episodes)."""
+    suite_runs = [str(r) for r in runs if _config(r).get("suite")]
+    if names and suite_runs:
+        raise ValueError(f"runs {suite_runs} evaluate on their suite's tuning episodes, not the random scenarios the "
+                         f"baselines {names} are run on: pass --baselines with no names (and --warm-start)")
+    return list(names)
+
+
+def warm_start_base(runs: list[Path]) -> str:
+    """The residual base the runs share (``ValueError`` if one is not a residual run or they differ)."""
+    bases = {str(r): (_config(r).get("residual") or {}).get("base") for r in runs}
+    if None in bases.values() or len(set(bases.values())) != 1:
+        raise ValueError(f"--warm-start needs residual runs on one base, got {bases}")
+    return next(iter(bases.values()))
+
+
+def warm_start_level(run: Path, eval_envs: int) -> float:
+    """Mean reward per env step of ``run``'s warm start on its evaluation episodes (``run_curve``'s measure)."""
+    from tools.warm_start_eval import warm_start_episodes
+    returns, lengths = warm_start_episodes(run, eval_envs)
+    return float(returns.mean() / lengths.mean())
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -53,6 +89,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("-o", "--output", type=Path, required=True, help="figure (.png); numbers in the same name .csv")
     ap.add_argument("--baselines", nargs="*", default=["wear_pi", "mat_pno", "fuzzy", "pi_creep", "oracle"])
     ap.add_argument("--eval-envs", type=int, default=16, help="evaluation episodes (train.py's --eval-envs)")
+    ap.add_argument("--warm-start", action="store_true", help="residual runs: draw their warm start (residual 0)")
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
@@ -61,7 +98,10 @@ def main(argv: list[str] | None = None) -> None:
     env_kwargs = [json.loads((r / "metadata.json").read_text()).get("env_kwargs", {}) for r in args.runs]
     if any(kw != env_kwargs[0] for kw in env_kwargs):
         raise ValueError(f"the runs were trained on different envs {env_kwargs}: one figure compares one env")
-    levels = {b: baseline_level(b, args.eval_envs, env_kwargs=env_kwargs[0]) for b in args.baselines}
+    levels = {b: baseline_level(b, args.eval_envs, env_kwargs=env_kwargs[0]) for b in
+              check_baselines(args.runs, args.baselines)}
+    if args.warm_start:
+        levels[f"warm start ({warm_start_base(args.runs)})"] = warm_start_level(args.runs[0], args.eval_envs)
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, (x, y) in curves.items():
         ax.plot(x / 1e6, y, marker="o", label=name)
@@ -70,7 +110,11 @@ def main(argv: list[str] | None = None) -> None:
         ax.axhline(v, ls=styles[k % 3], lw=1, color=f"C{(k + len(curves)) % 10}", label=f"{name} {v:.4f}")
     ax.set_xlabel("env steps (millions)")
     ax.set_ylabel("held-out eval reward per step")
-    ax.set_title(f"Evaluation during training: {args.eval_envs} random scenarios, seeds {EVAL_SEED}+")
+    from agents.training import evaluation_episodes
+    cfg = _config(args.runs[0])
+    n_eval = evaluation_episodes(cfg, args.eval_envs)
+    ax.set_title(f"Evaluation during training: {n_eval} " + (f"tuning episodes of suite {cfg['suite']['version']}"
+                 if cfg.get("suite") else f"random scenarios, seeds {EVAL_SEED}+"))
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -153,6 +153,12 @@ def git_commit() -> str:
         return "unknown"
 
 
+def evaluation_episodes(cfg: dict[str, Any], n_eval: int) -> int:
+    """The evaluation episodes of a run asked for ``n_eval`` (``--eval-envs``): on a suite at least two per
+    family (a family's scenarios alternate)."""
+    return max(n_eval, 2 * len(cfg["suite"]["families"])) if cfg.get("suite") else n_eval
+
+
 def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     """Training and evaluation VecEnvs: SB3VecEnv -> VecMonitor -> VecNormalize."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
@@ -189,8 +195,7 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
     if cfg.get("suite"):  # the suite's families side by side, on their training / tuning seeds
         from agents.suite_env import suite_vec_env
         venv = suite_vec_env(cfg["suite"], cfg["n_envs"], "train", env_kwargs, info_keys, action_map, fixed=False)
-        # at least two evaluation episodes per family (a family's scenarios alternate)
-        n_eval = max(n_eval, 2 * len(cfg["suite"]["families"]))
+        n_eval = evaluation_episodes(cfg, n_eval)
         eval_env = suite_vec_env(cfg["suite"], n_eval, "tune", env_kwargs, info_keys, action_map, fixed=True)
     else:
         venv = action_map(SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs))

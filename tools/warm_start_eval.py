@@ -16,6 +16,13 @@ import numpy as np
 
 def warm_start_return(run: Path, eval_envs: int = 16) -> tuple[float, int]:
     """(mean env return over the evaluation episodes, number of env episodes) of ``run``'s warm start."""
+    returns, _ = warm_start_episodes(run, eval_envs)
+    return float(returns.mean()), len(returns)
+
+
+def warm_start_episodes(run: Path, eval_envs: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """(env return, env steps) of the evaluation episodes of ``run``'s warm start (with shared axles, per six
+    axle episodes: their means are the copies')."""
     import torch as th
     from stable_baselines3.common.evaluation import evaluate_policy
 
@@ -34,12 +41,15 @@ def warm_start_return(run: Path, eval_envs: int = 16) -> tuple[float, int]:
         with th.no_grad():
             model.policy.action_net.weight.zero_()
             model.policy.action_net.bias.zero_()
-        returns, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_env.num_envs, deterministic=True,
+        returns, lengths = evaluate_policy(model, eval_env, n_eval_episodes=eval_env.num_envs, deterministic=True,
                                      return_episode_rewards=True)
         eval_env.close()
     from agents.axle_policy import N_AXLES
     per = N_AXLES if cfg["residual"].get("shared_axles") else 1  # per-axle returns sum to the env's over the axles
-    return float(np.mean(returns) * per), len(returns) // per
+    returns, lengths = np.asarray(returns, float), np.asarray(lengths, float)
+    if per > 1:  # one SB3 episode per axle agent: taken in sixes, their sums and mean lengths keep the copies' means
+        returns, lengths = returns.reshape(-1, per).sum(axis=1), lengths.reshape(-1, per).mean(axis=1)
+    return returns, lengths
 
 
 def main(argv: list[str] | None = None) -> None:
