@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> None:
     n_eval = evaluation_episodes(cfg, args.eval_envs)
     ax.set_title(f"Evaluation during training: {n_eval} " + (f"tuning episodes of suite {cfg['suite']['version']}"
                  if cfg.get("suite") else f"random scenarios, seeds {EVAL_SEED}+"))
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     args.output.parent.mkdir(parents=True, exist_ok=True)

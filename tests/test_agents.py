@@ -208,16 +208,17 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
         assert a.metadata["command"].startswith("python train.py") and cfg["env_id"] in VERSIONS, name
         if not isinstance(a, DistilledAgent):
             assert a.metadata["timesteps"] >= cfg["n_timesteps"]
-            # recorded before each version's arguments named it: the config's env_id completes them
-            assert a.trained_env_kwargs() == version_kwargs(cfg["env_id"]), name
+            # recorded before each version's arguments named it: the config's env_id completes them; an
+            # asymmetric critic trained on the privileged env (its actor reads only the measurements)
+            extra = {"privileged": True} if cfg.get("asymmetric_critic") else {}
+            assert a.trained_env_kwargs() == {**version_kwargs(cfg["env_id"]), **extra}, name
         act, _ = a.bind(env).predict(obs)
         assert env.action_space.contains(act)
     def seeds(name):  # the five shipped seeds of a config
         return (name, *(f"{name}_seed{s}" for s in (1000, 2000, 3000, 4000)))
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
                          (training.DISTILL_V1_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000")),
-                         (training.DISTILL_HYPERPARAMS, seeds("distilled_v2")),
-                         (training.DEFAULT_HYPERPARAMS, seeds("ppo_anchored"))):
+                         (training.DISTILL_HYPERPARAMS, seeds("distilled_v2"))):
         default = yaml.safe_load(open(hyper))
         default = training.resolve_env(default) if default.get("algo") != "distill" else default
         for name in names:  # the config, trained as shipped
@@ -225,6 +226,10 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
             if "env_kwargs" in cfg:  # shipped before each version's arguments named it
                 cfg["env_kwargs"] = {"version": cfg["env_id"], **cfg["env_kwargs"]}
             assert {k: cfg[k] for k in default} == default, name
+    for name in seeds("ppo_anchored"):  # train.py's default, resolved as train.py resolves it for that seed
+        cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
+        want = training.resolve_config(train.make_parser().parse_args(["--seed", str(cfg["seed"])]))
+        assert cfg.pop("hyperparams_file") == "agents/ppo_anchored.yml" and cfg == want, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
