@@ -42,7 +42,7 @@ def warm_start_episodes(run: Path, eval_envs: int = 16) -> tuple[np.ndarray, np.
             model.policy.action_net.weight.zero_()
             model.policy.action_net.bias.zero_()
         returns, lengths = evaluate_policy(model, eval_env, n_eval_episodes=eval_env.num_envs, deterministic=True,
-                                     return_episode_rewards=True)
+                                           return_episode_rewards=True)
         eval_env.close()
     from agents.axle_policy import N_AXLES
     per = N_AXLES if cfg["residual"].get("shared_axles") else 1  # per-axle returns sum to the env's over the axles
