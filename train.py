@@ -57,7 +57,8 @@ def make_parser() -> argparse.ArgumentParser:
     ap.add_argument("-o", "--output", default=OUTPUT_DEFAULT, help="output directory")
     ap.add_argument("--tensorboard-log", default=None, help="TensorBoard directory (default: off)")
     ap.add_argument("--resume", default=None, help="checkpoint zip, finished run directory (its model.zip), or a "
-                    "killed run directory (its last complete checkpoint, continued to the run's target)")
+                    "killed run directory (its last complete checkpoint, continued to the run's target); without --hyperparams "
+                    "the checkpoint's own run config")
     ap.add_argument("--eval-freq", type=int, default=500_000, help="timesteps between evaluations (0: off)")
     ap.add_argument("--eval-envs", type=int, default=16, help="held-out evaluation episodes")
     ap.add_argument("--checkpoint-freq", type=int, default=1_000_000, help="timesteps between checkpoints")

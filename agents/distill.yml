@@ -1,4 +1,4 @@
-# The default learned controller (train.py's default config; issue 30): distillation of the privileged
+# Issue 30's learned controller on suite v1 (train.py's default until issue 40; now agents/ppo_anchored.yml): distillation of the privileged
 # oracle's creep targets into a non-privileged per-axle student that sets the creep threshold of the
 # designed wear_pi_retuned loop (suite v1 tuning), trained by DAgger on suite v1's families (their
 # training seeds).  agents/distill.py holds the method and DEFAULTS; the entries here override them.

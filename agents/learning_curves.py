@@ -2,8 +2,8 @@
 
     python -m agents.learning_curves agents/zoo/ppo agents/zoo/ppo_seed1000 agents/zoo/ppo_seed2000 \\
         -o docs/figures/learning_curves.png --baselines wear_pi mat_pno fuzzy oracle planner
-    python -m agents.learning_curves agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* --baselines \\
-        --warm-start -o docs/figures/learning_curves_ppo_anchored.png   # suite runs: their warm start
+    python -m tools.warm_start_eval agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* \\
+        --curves docs/figures/learning_curves_ppo_anchored.png    # suite runs against their warm start
 
 Each run's ``evaluations.npz`` (written by train.py's ``EvalCallback``: the deterministic policy on
 the evaluation episodes, random scenarios seeded ``loco_env.suite.EVAL_SEED + i``) gives one line:
@@ -11,9 +11,9 @@ mean reward per env step against env steps.  With shared axles SB3 evaluates one
 agent; the six per-axle returns of a copy sum to its return, so the curve is 6 × the mean per-axle
 return.  Each baseline is run on the same episodes (same seeds, same length) and drawn as a
 horizontal line; the numbers go to ``<output>.csv`` too.  A run trained on a suite evaluates on the suite's
-tuning episodes, not on the random scenarios: baselines are refused there, and ``--warm-start`` draws the
-residual runs' common warm start instead (their model with the output layer zeroed, on the same episodes:
-``tools.warm_start_eval``).
+tuning episodes, not on the random scenarios: baselines are refused there; ``tools.warm_start_eval --curves``
+draws the residual runs' common warm start instead (their model with the output layer zeroed, on the same
+episodes; ``main``'s ``levels``).
 """
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def check_baselines(runs: list[Path], names: list[str]) -> list[str]:
     suite_runs = [str(r) for r in runs if _config(r).get("suite")]
     if names and suite_runs:
         raise ValueError(f"runs {suite_runs} evaluate on their suite's tuning episodes, not the random scenarios the "
-                         f"baselines {names} are run on: pass --baselines with no names (and --warm-start)")
+                         f"baselines {names} are run on: pass --baselines with no names (their warm start: tools.warm_start_eval --curves)")
     return list(names)
 
 
@@ -71,25 +71,19 @@ def warm_start_base(runs: list[Path]) -> str:
     """The residual base the runs share (``ValueError`` if one is not a residual run or they differ)."""
     bases = {str(r): (_config(r).get("residual") or {}).get("base") for r in runs}
     if None in bases.values() or len(set(bases.values())) != 1:
-        raise ValueError(f"--warm-start needs residual runs on one base, got {bases}")
+        raise ValueError(f"a warm start needs residual runs on one base, got {bases}")
     return next(iter(bases.values()))
 
 
-def warm_start_level(run: Path, eval_envs: int) -> float:
-    """Mean reward per env step of ``run``'s warm start on its evaluation episodes (``run_curve``'s measure)."""
-    from tools.warm_start_eval import warm_start_episodes
-    returns, lengths = warm_start_episodes(run, eval_envs)
-    return float(returns.mean() / lengths.mean())
-
-
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None, levels: dict[str, float] | None = None) -> None:
+    """The command line; ``levels``: more horizontal lines (name: mean reward per step on the runs' own
+    evaluation episodes, e.g. their warm start)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("runs", nargs="+", type=Path, help="train.py output directories")
     ap.add_argument("-o", "--output", type=Path, required=True, help="figure (.png); numbers in the same name .csv")
     ap.add_argument("--baselines", nargs="*", default=["wear_pi", "mat_pno", "fuzzy", "pi_creep", "oracle"])
     ap.add_argument("--eval-envs", type=int, default=16, help="evaluation episodes (train.py's --eval-envs)")
-    ap.add_argument("--warm-start", action="store_true", help="residual runs: draw their warm start (residual 0)")
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
@@ -98,10 +92,8 @@ def main(argv: list[str] | None = None) -> None:
     env_kwargs = [json.loads((r / "metadata.json").read_text()).get("env_kwargs", {}) for r in args.runs]
     if any(kw != env_kwargs[0] for kw in env_kwargs):
         raise ValueError(f"the runs were trained on different envs {env_kwargs}: one figure compares one env")
-    levels = {b: baseline_level(b, args.eval_envs, env_kwargs=env_kwargs[0]) for b in
-              check_baselines(args.runs, args.baselines)}
-    if args.warm_start:
-        levels[f"warm start ({warm_start_base(args.runs)})"] = warm_start_level(args.runs[0], args.eval_envs)
+    levels = {**{b: baseline_level(b, args.eval_envs, env_kwargs=env_kwargs[0]) for b in
+                 check_baselines(args.runs, args.baselines)}, **(levels or {})}
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, (x, y) in curves.items():
         ax.plot(x / 1e6, y, marker="o", label=name)

@@ -17,7 +17,7 @@ from agents import benchmark
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, check_train_seeds, suite
 from agents.training import PPO_HYPERPARAMS
 
-PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # train.py's default is the distilled student
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_anchored.yml)
 
 TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
@@ -78,8 +78,8 @@ def test_resume_continues_the_timestep_count(trained, tmp_path):
     ckpt = sorted((trained / "checkpoints").glob("rl_model_*_steps.zip"))[-1]
     out = tmp_path / "resumed"
     args = [a for a in TINY if not a.startswith("action_mode=")]
-    train.main([*args, "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--resume", str(ckpt),
-                "-o", str(out)])
+    train.main([*PPO, *args, "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--resume", str(ckpt),
+                "-o", str(out)])  # with --hyperparams: its file, under the checkpoint's action mode
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["timesteps"] > int(ckpt.stem.split("_")[2]) and meta["resumed_from"] == str(ckpt)
     assert meta["action_mode"] == "envelope_relative"  # from the checkpoint's run, not the YAML default

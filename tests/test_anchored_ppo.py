@@ -117,8 +117,14 @@ def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_cr
     assert not any(n.startswith("true_mu0") for n in meta["actor_observation_names"])
     env = gym.make("LocoTraction-v4")  # the ordinary env: no privileged column to read
     obs, _ = env.reset(seed=2, options={"scenario": "part_throttle"})
-    assert obs.shape == (len(observation_names(False)),)
+    assert obs.shape == (len(observation_names(False)),) and "true_mu0_1" in meta["observation_names"]
     act, _ = a.bind(env).predict(obs)
     assert env.action_space.contains(act)
+    again = tmp_path / "again"  # resumed without --hyperparams: the run's own config, not agents/ppo.yml
+    train.main(["--resume", str(out), "-n", "512", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress",
+                "-v", "0", "-o", str(again)])
+    resumed = json.loads((again / "metadata.json").read_text())
+    assert resumed["algorithm"] == "AnchoredPPO" and resumed["asymmetric_critic"] is True
+    assert resumed["timesteps"] > meta["timesteps"] and resumed["residual"]["base"] == "student:distilled_v2"
     with pytest.raises(ValueError, match="distill"):  # the distillation: its own config, its own keys
         train.main(["--hyperparams", str(training.DISTILL_HYPERPARAMS), "-p", "rounds=1", "-o", str(tmp_path / "x")])

@@ -4,6 +4,11 @@ one episode per evaluation copy).  The level the run's ``evaluations.npz`` is to
 evaluation of a run is its fresh policy, whose small outputs already move the return (issue 41).
 
     python -m tools.warm_start_eval runs/ppo_anchored_s0 [--eval-envs 16]
+    python -m tools.warm_start_eval agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* \\
+        --curves docs/figures/learning_curves_ppo_anchored.png    # the runs' learning curves with it
+
+``--curves``: ``agents.learning_curves`` of the runs (which must share their residual base) with their warm
+start as a line on the same episodes (mean reward per step, the curves' measure).
 """
 from __future__ import annotations
 
@@ -53,12 +58,21 @@ def warm_start_episodes(run: Path, eval_envs: int = 16) -> tuple[np.ndarray, np.
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", type=Path, help="a train.py output directory of a residual run")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("runs", type=Path, nargs="+", help="train.py output directories of residual runs (one base)")
     ap.add_argument("--eval-envs", type=int, default=16, help="as train.py's --eval-envs")
+    ap.add_argument("--curves", type=Path, default=None, help="also draw the runs' learning curves with it (.png)")
     args = ap.parse_args(argv)
-    ret, n = warm_start_return(args.run, args.eval_envs)
-    print(f"{args.run}: warm start (residual 0) mean return {ret:.2f} over {n} evaluation episodes")
+    from agents.learning_curves import warm_start_base
+    base = warm_start_base(args.runs) if len(args.runs) > 1 or args.curves else None
+    returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
+    print(f"{args.runs[0]}: warm start (residual 0) mean return {returns.mean():.2f} over {len(returns)} "
+          f"evaluation episodes")
+    if args.curves is not None:
+        from agents import learning_curves
+        learning_curves.main([*map(str, args.runs), "--baselines", "--eval-envs", str(args.eval_envs), "-o",
+                              str(args.curves)], levels={f"warm start ({base})": float(returns.mean() / lengths.mean())})
 
 
 if __name__ == "__main__":
