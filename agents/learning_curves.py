@@ -52,9 +52,12 @@ def baseline_level(name: str, episodes: int, steps: int | None = None, env_kwarg
 
 
 def _config(run: Path) -> dict:
+    """The run's resolved config (``training.run_config``'s config.yaml), ``{}`` without one."""
     import yaml
-    path = run / "config.yaml"
-    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+
+    from agents.training import run_config
+    path = run_config(run)
+    return (yaml.safe_load(path.read_text()) or {}) if path is not None else {}
 
 
 def check_baselines(runs: list[Path], names: list[str]) -> list[str]:

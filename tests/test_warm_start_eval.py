@@ -34,3 +34,23 @@ def test_a_run_without_a_residual_is_refused(tmp_path):
                 "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
     with pytest.raises(ValueError, match="not a residual run"):
         warm_start_return(out)
+
+
+def test_curves_draw_the_warm_start_per_step_on_the_runs_episodes(tmp_path, monkeypatch):
+    """``--curves``: the line is the warm start's mean return over its mean episode length (the curves' measure),
+    named by the runs' shared base, and runs on different bases are refused."""
+    import agents.learning_curves
+    from tools import warm_start_eval
+    runs = []
+    for name, base in (("a", "student:distilled_v2"), ("b", "student:distilled_v2"), ("c", "wear_pi_retuned")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "config.yaml").write_text(f"residual: {{base: '{base}'}}\n")
+        runs.append(str(tmp_path / name))
+    monkeypatch.setattr(warm_start_eval, "warm_start_episodes",
+                        lambda run, n: (np.array([100.0, 300.0]), np.array([100.0, 300.0]) * 2))
+    seen = {}
+    monkeypatch.setattr(agents.learning_curves, "main", lambda argv, levels: seen.update(argv=argv, levels=levels))
+    warm_start_eval.main([*runs[:2], "--curves", str(tmp_path / "c.png")])
+    assert seen["levels"] == {"warm start (student:distilled_v2)": 0.5} and "--baselines" in seen["argv"]
+    with pytest.raises(ValueError, match="one base"):
+        warm_start_eval.main([runs[0], runs[2], "--curves", str(tmp_path / "c.png")])
