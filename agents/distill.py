@@ -137,6 +137,7 @@ class ThresholdLoop:
         self.log_s: np.ndarray | None = None
         self.record: list[tuple[np.ndarray, np.ndarray]] | None = None  # (features, teacher ln s*) when labelling
         self.calls = 0
+        self.last_label: np.ndarray | None = None
         self.copies: np.ndarray | None = None  # the env copies it drives (None: all)
 
     def use_copies(self, rows) -> None:
@@ -168,6 +169,7 @@ class ThresholdLoop:
             np.zeros(b, bool) if episode_start is None else np.asarray(episode_start, bool).reshape(b))
         feats = self.features(obs[:, self.cols], start)
         label = self.teacher_log_s(obs) if self.teacher is not None else None
+        self.last_label = label  # the teacher's ln s* of this call (None without a teacher): a residual's target
         want = label if self.target is None else np.asarray(self.target(feats), np.float64).reshape(-1)
         if self.record is not None and self.calls % SAMPLE_EVERY == 0:
             self.record.append((feats, label))

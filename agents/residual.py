@@ -189,8 +189,23 @@ class Residual:
                                if hasattr(self.base, k)}
         self.r: np.ndarray | None = None
         self.b: np.ndarray | None = None
+        self.teacher_residual: np.ndarray | None = None  # with a teacher (``label_teacher``): r* of the last act
         self._raw: np.ndarray | None = None
         self._start: np.ndarray | None = None
+
+    def label_teacher(self, env) -> None:
+        """Label every ``act`` with the oracle's residual (training only: ``env`` privileged, issue 41):
+
+            r*_k = clip((ln s*_k − ln s_k) / scale, −1, 1)   per axle,
+
+        ln s*_k the privileged oracle's creep target in the measured-creep frame (``agents.distill.ThresholdLoop.
+        teacher_log_s``, what the student was distilled from), ln s_k the student's own low-passed ln threshold at
+        the same step: the residual that would have set the oracle's threshold (``teacher_residual``, (B, 6)).
+        Needs a student base; ``ValueError`` otherwise."""
+        if self.student is None:
+            raise ValueError(f"a teacher label needs a student base (student:<agent>), not {self.base_name!r}")
+        import baselines
+        self.base.teacher = baselines.make("oracle", getattr(env, "venv", env))  # ValueError unless privileged
 
     def observe(self, raw_obs: np.ndarray, episode_start: np.ndarray | None,
                 policy_obs: np.ndarray | None = None) -> np.ndarray:
@@ -237,16 +252,25 @@ class Residual:
         for k, v in self.thresholds.items():
             setattr(self.base, k, v * m)
         self.b = self._base_action(self._raw, self._start)
+        label = getattr(self.base, "last_label", None)
+        if label is not None:  # r*: what the residual should have been at this step (label_teacher)
+            gap = label.reshape(self.r.shape) - self.base.log_s
+            self.teacher_residual = np.clip(gap / self.scale, -1.0, 1.0).astype(np.float32)
         return self.b.copy()
 
 
 class ResidualVecWrapper(VecEnvWrapper):
     """The residual mode between an SB3 policy and an SB3 VecEnv of LocoTraction-v0."""
 
+    TEACHER_KEY = "teacher_residual"  # with ``teacher``: each copy's info carries r* of the step (Residual.act)
+
     def __init__(self, venv, base: str = DEFAULT_BASE, scale: float = DEFAULT_SCALE, target: str = "torque",
-                 alpha: float = LOWPASS_ALPHA, tuning: str | None = None) -> None:
+                 alpha: float = LOWPASS_ALPHA, tuning: str | None = None, teacher: bool = False) -> None:
         super().__init__(venv, observation_space=observation_space(venv.observation_space))
         self.residual = Residual(venv, base, scale, target, alpha, tuning)
+        self.teacher = bool(teacher)
+        if self.teacher:
+            self.residual.label_teacher(venv)
 
     def reset(self):
         self.residual.r = None
@@ -257,6 +281,9 @@ class ResidualVecWrapper(VecEnvWrapper):
 
     def step_wait(self):
         obs, rew, done, infos = self.venv.step_wait()
+        if self.teacher:  # the label of the observation the step acted on (the one SB3 stores next)
+            for info, label in zip(infos, self.residual.teacher_residual):
+                info[self.TEACHER_KEY] = label
         for i in np.flatnonzero(done):
             if "terminal_observation" in infos[i]:
                 infos[i]["terminal_observation"] = self.residual.augment_terminal(infos[i]["terminal_observation"], i)

@@ -70,9 +70,10 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     from agents.algorithms import DEFAULT_ALGORITHM, DEFAULT_FRAME_STACK, check_algorithm, check_frame_stack, settings
     algo, stack = settings(cfg)
     cfg["algo"], cfg["frame_stack"] = check_algorithm(algo), check_frame_stack(stack)
+    for key in ("anchor_coef", "anchor_target"):
+        if key in cfg and cfg["algo"] != "anchored_ppo":
+            raise ValueError(f"{key} {cfg[key]!r}: only for algo 'anchored_ppo', not {cfg['algo']!r}")
     if "anchor_coef" in cfg:
-        if cfg["algo"] != "anchored_ppo":
-            raise ValueError(f"anchor_coef {cfg['anchor_coef']!r}: only for algo 'anchored_ppo', not {cfg['algo']!r}")
         from agents.anchored_ppo import check_anchor_coef
         check_anchor_coef(cfg["anchor_coef"])
     policy = cfg.get("policy")
@@ -87,7 +88,34 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
     if (cfg.get("residual") or {}).get("shared_axles") and (cfg["frame_stack"] > 1 or cfg["algo"] == "recurrent_ppo"):
         raise ValueError("residual shared_axles (one policy per axle) takes no frame_stack or recurrent_ppo")
     check_asymmetric(cfg)
+    if "anchor_target" in cfg:
+        check_teacher(cfg)  # after check_asymmetric, which makes the env privileged
     return cfg
+
+
+def teacher_labels(cfg: dict[str, Any]) -> bool:
+    """Whether the training env labels each step with the oracle's residual (``anchor_target: oracle``)."""
+    return cfg.get("anchor_target") == "oracle"
+
+
+def check_teacher(cfg: dict[str, Any]) -> None:
+    """``anchor_target`` (``agents.anchored_ppo.ANCHOR_TARGETS``); ``oracle`` reads the oracle's creep target
+    from the privileged env during training: a residual on a student (``residual.base: student:<agent>``), one
+    policy for the six axles together, on the privileged env; ``ValueError`` naming what is missing."""
+    from agents.anchored_ppo import check_anchor_target
+    from agents.residual import is_student
+    check_anchor_target(cfg["anchor_target"])
+    if not teacher_labels(cfg):
+        return
+    res = cfg.get("residual") or {}
+    if cfg.get("action_mode") != "residual" or not is_student(res.get("base")):
+        raise ValueError("anchor_target 'oracle': needs action_mode residual on a student base "
+                         f"(residual.base student:<agent>), not {cfg.get('action_mode')!r} / {res.get('base')!r}")
+    if res.get("shared_axles"):
+        raise ValueError("anchor_target 'oracle' with residual shared_axles: not supported")
+    if not cfg["env_kwargs"].get("privileged"):
+        raise ValueError("anchor_target 'oracle' reads the true rail: train with asymmetric_critic true "
+                         "(the privileged env) or env_kwargs privileged=true")
 
 
 def check_asymmetric(cfg: dict[str, Any]) -> None:
@@ -186,19 +214,23 @@ def build_envs(cfg: dict[str, Any], out: Path, n_eval: int):
         if shared:
             readers.append(AxleVecEnv.INFO_KEYS)
 
-        def action_map(v):
-            return (AxleVecEnv if shared else ResidualVecWrapper)(v, **residual_args(res_kw))
+        def action_map(v, teacher: bool = False):
+            if shared:
+                return AxleVecEnv(v, **residual_args(res_kw))
+            return ResidualVecWrapper(v, **residual_args(res_kw), teacher=teacher)
     else:
-        def action_map(v):
+        def action_map(v, teacher: bool = False):
             return ActionModeWrapper(v, mode, **obs_kw)
+    # the training copies carry the oracle's residual in their infos (anchor_target oracle); evaluation needs none
+    train_map = (lambda v: action_map(v, teacher=True)) if teacher_labels(cfg) else action_map
     info_keys = tuple(dict.fromkeys(k for keys in readers for k in keys))  # in order, each once
     if cfg.get("suite"):  # the suite's families side by side, on their training / tuning seeds
         from agents.suite_env import suite_vec_env
-        venv = suite_vec_env(cfg["suite"], cfg["n_envs"], "train", env_kwargs, info_keys, action_map, fixed=False)
+        venv = suite_vec_env(cfg["suite"], cfg["n_envs"], "train", env_kwargs, info_keys, train_map, fixed=False)
         n_eval = evaluation_episodes(cfg, n_eval)
         eval_env = suite_vec_env(cfg["suite"], n_eval, "tune", env_kwargs, info_keys, action_map, fixed=True)
     else:
-        venv = action_map(SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs))
+        venv = train_map(SB3VecEnv(cfg["n_envs"], info_keys=info_keys, **env_kwargs))
         eval_env = action_map(SB3VecEnv(n_eval, info_keys=info_keys, fixed_seed=EVAL_SEED, **env_kwargs))
     venv.seed(cfg["seed"])
     venv = VecMonitor(venv, str(out / "monitor.csv"), info_keywords=MONITOR_INFO_KEYS)
