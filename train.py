@@ -41,7 +41,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.training import DEFAULT_HYPERPARAMS, OUTPUT_DEFAULT, train
+from agents.training import DEFAULT_HYPERPARAMS, DEFAULT_SEED, OUTPUT_DEFAULT, train
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -53,7 +53,8 @@ def make_parser() -> argparse.ArgumentParser:
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")
     ap.add_argument("--n-envs", type=int, default=None, help="batched env copies (default: YAML)")
-    ap.add_argument("--seed", type=int, default=0, help="copy i of the training env gets seed + i")
+    ap.add_argument("--seed", type=int, default=None, help="copy i of the training env gets seed + i (default "
+                    f"{DEFAULT_SEED}; with --resume the seed the checkpoint's run recorded)")
     ap.add_argument("-o", "--output", default=OUTPUT_DEFAULT, help="output directory")
     ap.add_argument("--tensorboard-log", default=None, help="TensorBoard directory (default: off)")
     ap.add_argument("--resume", default=None, help="checkpoint zip, finished run directory (its model.zip), or a "

@@ -198,6 +198,8 @@ class AnchoredPPO(PPO):
         self.logger.record("train/value_loss", np.mean(value_losses))
         if anchor_losses:
             self.logger.record("train/anchor_loss", np.mean(anchor_losses))
+        if self.anchor_target == "oracle":  # the anchor loss at μ = 0: 1 − anchor_loss / this = r*'s share explained
+            self.logger.record("train/teacher_residual_ms", float(np.mean(self.rollout_buffer.teacher ** 2)))
         self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
         self.logger.record("train/clip_fraction", np.mean(clip_fractions))
         self.logger.record("train/loss", loss.item())

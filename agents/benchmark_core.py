@@ -141,25 +141,28 @@ BENCHMARK_RECORD = ("total_tractive_force", "speed", "creep", "power_density", "
                     "time", "total_mass_loss", "slip_velocity")
 
 
-def scenario_options(scenario: str) -> dict | None:
-    """The reset options of a named scenario (None: ``RANDOM``, drawn from the seed)."""
-    return None if scenario == RANDOM else {"scenario": scenario}
+def scenario_options(scenario: str, extra: dict | None = None) -> dict | None:
+    """The reset options of a named scenario (None: ``RANDOM``, drawn from the seed), with ``extra`` overrides
+    (e.g. ``{"initial_speed": 0.0}``: a standstill start, ``tools/heldout.py``)."""
+    opts = None if scenario == RANDOM else {"scenario": scenario}
+    return {**(opts or {}), **extra} if extra else opts
 
 
 def run_scenario(policies: list[str], scenario: str | list[str], seeds: list[int], seconds: float,
                  env_kwargs: dict | None = None, bar: tqdm | None = None, tuning: str | None = None,
-                 timing: dict[str, dict[str, float]] | None = None, after_reset=None):
+                 timing: dict[str, dict[str, float]] | None = None, after_reset=None, options: dict | None = None):
     """All policies × episodes of one scenario (or one per seed: a list) in one batched env (``loco_env.rollout``); returns
     (metrics per policy: dict of arrays over episodes, first-episode history per policy).
     ``tuning``: the baselines' tuned sets (``baselines.make``); ``timing``: adds each policy's time
-    to it (``add_timing``); ``after_reset``: ``rollout``'s hook (``agents.noise.perturbation``)."""
+    to it (``add_timing``); ``after_reset``: ``rollout``'s hook (``agents.noise.perturbation``); ``options``: reset
+    options added to the scenario's (``scenario_options``)."""
     kw = {**(env_kwargs or {}), "privileged": True}
     dt = control_period_of(kw)
     n_ep = len(seeds)
     clock: dict = {}
     out = rollout([lambda venv, p=p: build_policy(p, venv, tuning) for p in policies], seeds, steps_for(seconds, kw),
-                  options=[scenario_options(sc) for sc in scenario] if not isinstance(scenario, str)
-                  else scenario_options(scenario), env_kwargs=kw,
+                  options=[scenario_options(sc, options) for sc in scenario] if not isinstance(scenario, str)
+                  else scenario_options(scenario, options), env_kwargs=kw,
                   record=BENCHMARK_RECORD, progress=None if bar is None else (lambda t: bar.update(1)), timing=clock,
                   after_reset=after_reset)
     if timing is not None:

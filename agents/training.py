@@ -19,7 +19,7 @@ import yaml
 from agents.kv import parse_kv
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
-DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo_anchored.yml"  # train.py's default: PPO from the student (issue 41)
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo_teacher.yml"  # train.py's default: PPO from the student, anchored to the oracle (issue 41)
 DISTILL_HYPERPARAMS = ROOT / "agents" / "distill_v2.yml"  # the distilled student, the default's warm start
 DISTILL_V1_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # the suite v1 students it supersedes
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
@@ -31,6 +31,7 @@ def recorded_path(path) -> str:
     p = Path(path).resolve()
     return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 OUTPUT_DEFAULT = "runs/train"
+DEFAULT_SEED = 0  # --seed when not given (a resumed run: the seed its config records)
 MONITOR_INFO_KEYS = ("total_mass_loss",)  # the info entries VecMonitor adds to each episode's row of monitor.csv
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
@@ -63,7 +64,7 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
         if "scenario" in cfg["env_kwargs"]:
             raise ValueError("suite training: the families choose the scenarios; drop env_kwargs scenario")
     resolve_env(cfg)
-    cfg["seed"] = args.seed
+    cfg["seed"] = DEFAULT_SEED if args.seed is None else args.seed
     for key in ("n_envs", "n_timesteps"):
         if not (isinstance(cfg.get(key), int) and cfg[key] >= 1):
             raise ValueError(f"{key} must be a positive integer, got {cfg.get(key)!r}")
@@ -424,8 +425,12 @@ def train(args: argparse.Namespace) -> Path:
     if resume is not None and args.hyperparams == str(DEFAULT_HYPERPARAMS):  # no --hyperparams given
         saved_path = run_config(run_dir if continue_run else resume)  # the checkpoint's own run, else agents/ppo.yml
         args.hyperparams = str(saved_path or PPO_HYPERPARAMS)
-        if continue_run and saved_path is not None:  # a killed run: its own config, seed, output and target
-            args.seed = int((yaml.safe_load(saved_path.read_text()) or {}).get("seed", args.seed))
+    if resume is not None and args.seed is None:  # no --seed given: the seed the checkpoint's run recorded
+        saved_path = run_config(run_dir if continue_run else resume)
+        if saved_path is not None:
+            args.seed = (yaml.safe_load(saved_path.read_text()) or {}).get("seed")
+    if args.seed is None:
+        args.seed = DEFAULT_SEED
     if continue_run and args.output == OUTPUT_DEFAULT:
         args.output = str(run_dir)
     raw = yaml.safe_load(Path(args.hyperparams).read_text()) if Path(args.hyperparams).is_file() else {}

@@ -101,19 +101,20 @@ def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_cr
     from agents.asymmetric import AsymmetricActorCriticPolicy
     from loco_env.suite import SUITES
     from loco_env.task import observation_names
-    assert training.DEFAULT_HYPERPARAMS.name == "ppo_anchored.yml"
+    assert training.DEFAULT_HYPERPARAMS.name == "ppo_teacher.yml"
     cfg = resolve_config(train.make_parser().parse_args([]))
-    assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True
+    assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True and cfg["anchor_target"] == "oracle"
     assert cfg["residual"]["base"] == "student:distilled_v2" and cfg["env_kwargs"]["privileged"] is True
     assert cfg["suite"]["families"] == list(SUITES["v2"].names) and cfg["env_id"] == "LocoTraction-v4"
     out = tmp_path / "run"  # the default, shrunk to a smoke run on one family
     train.main(["-n", "256", "--n-envs", "2", "--eval-envs", "2", "-p", "suite={version: v2, families: [part_throttle]}",
                 "n_steps=64", "batch_size=64", "n_epochs=1", "critic_warmup=128", "--eval-freq", "0",
-                "--checkpoint-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])
+                "--checkpoint-freq", "0", "--no-progress", "-v", "0", "--seed", "7", "-o", str(out)])
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["algorithm"] == "AnchoredPPO" and meta["asymmetric_critic"] is True
     a = agents.load(out)
     assert isinstance(a.model, AnchoredPPO) and isinstance(a.model.policy, AsymmetricActorCriticPolicy)
+    assert a.model.anchor_target == "oracle"  # trained against the oracle's labels, deployed without them
     assert not any(n.startswith("true_mu0") for n in meta["actor_observation_names"])
     env = gym.make("LocoTraction-v4")  # the ordinary env: no privileged column to read
     obs, _ = env.reset(seed=2, options={"scenario": "part_throttle"})
@@ -126,5 +127,114 @@ def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_cr
     resumed = json.loads((again / "metadata.json").read_text())
     assert resumed["algorithm"] == "AnchoredPPO" and resumed["asymmetric_critic"] is True
     assert resumed["timesteps"] > meta["timesteps"] and resumed["residual"]["base"] == "student:distilled_v2"
+    assert meta["seed"] == 7 and resumed["seed"] == 7  # no --seed: the run's own
     with pytest.raises(ValueError, match="distill"):  # the distillation: its own config, its own keys
         train.main(["--hyperparams", str(training.DISTILL_HYPERPARAMS), "-p", "rounds=1", "-o", str(tmp_path / "x")])
+
+
+class _Labelled(gym.Env):
+    """Observations x ~ U(-1, 1)^3; each step's info carries tanh(2 x) of the observation it acted on: the
+    'teacher residual' of that observation (what ResidualVecWrapper(teacher=True) reports)."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.x = self.np_random.uniform(-1, 1, 3).astype(np.float32)
+        return self.x, {}
+
+    def step(self, action):
+        from agents.residual import ResidualVecWrapper
+        label = np.tanh(2.0 * self.x)
+        self.x = self.np_random.uniform(-1, 1, 3).astype(np.float32)
+        return self.x, 0.0, False, False, {ResidualVecWrapper.TEACHER_KEY: label}
+
+
+def _labelled_model(**kw):
+    from stable_baselines3.common.env_util import make_vec_env
+    venv = make_vec_env(_Labelled, n_envs=2, seed=0)
+    return AnchoredPPO("MlpPolicy", venv, anchor_target="oracle", **{**SETTINGS, **kw})
+
+
+def test_the_oracle_anchor_stores_each_observation_with_its_own_label_and_pulls_the_mean_to_it():
+    """anchor_target 'oracle': the rollout buffer keeps, beside each observation, the label the env reported
+    for the step that acted on it (not the next one's), and the anchor pulls the mean to those labels."""
+    from agents.anchored_ppo import TeacherRolloutBuffer
+    model = _labelled_model(anchor_coef=0.0)
+    model.learn(64)  # one rollout, stored before train() flattens it
+    buf = model.rollout_buffer
+    assert isinstance(buf, TeacherRolloutBuffer)
+    model2 = _labelled_model(anchor_coef=0.0)
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Grab(BaseCallback):  # the buffer as collected, before train() flattens it
+        def _on_rollout_end(self):
+            self.obs = self.model.rollout_buffer.observations.copy()
+            self.teacher = self.model.rollout_buffer.teacher.copy()
+
+        def _on_step(self):
+            return True
+    grab = Grab()
+    model2.learn(64, callback=grab)
+    np.testing.assert_allclose(grab.teacher, np.tanh(2.0 * grab.obs), rtol=1e-6, atol=1e-7)
+    obs = th.as_tensor(np.random.default_rng(1).uniform(-1, 1, (256, 3)), dtype=th.float32)
+    target = np.tanh(2.0 * obs.numpy())
+    free, pulled = (_labelled_model(anchor_coef=c, learning_rate=1e-2) for c in (0.0, 20.0))
+    for m in (free, pulled):
+        m.learn(4096)
+    err = {m: np.mean((m._mean_actions(obs).detach().numpy() - target) ** 2) for m in (free, pulled)}
+    assert err[pulled] < 0.1 * err[free] and err[pulled] < 0.02
+
+
+def test_the_oracle_anchor_refuses_an_env_without_labels_and_bad_targets():
+    with pytest.raises(ValueError, match="anchor_target 'teacher'"):
+        AnchoredPPO("MlpPolicy", gym.make("Pendulum-v1"), anchor_target="teacher")
+    model = AnchoredPPO("MlpPolicy", gym.make("Pendulum-v1"), anchor_target="oracle", **SETTINGS)
+    with pytest.raises(RuntimeError, match="teacher label"):
+        model.learn(64)
+
+
+def test_anchor_target_is_checked_in_the_config():
+    hp = str(ROOT / "agents" / "ppo_anchored.yml")
+
+    def resolve(*params, path=hp):
+        return resolve_config(train.make_parser().parse_args(["--hyperparams", path, "-p", *params]))
+
+    assert resolve("anchor_target=oracle")["anchor_target"] == "oracle"
+    with pytest.raises(ValueError, match="anchor_target 'teacher'"):
+        resolve("anchor_target=teacher")
+    with pytest.raises(ValueError, match="only for algo 'anchored_ppo'"):
+        resolve("algo=ppo", "anchor_target=oracle")
+    with pytest.raises(ValueError, match="student base"):
+        resolve("anchor_target=oracle", "residual={base: wear_pi}")
+    with pytest.raises(ValueError, match="shared_axles"):
+        resolve("anchor_target=oracle", "residual={shared_axles: true}", "asymmetric_critic=false")
+
+
+def test_the_residuals_teacher_label_is_the_oracles_creep_target_relative_to_the_student():
+    """r* = clip((ln s*_oracle − ln s_student) / scale, −1, 1): where it is not clipped, the student's threshold
+    scaled by exp(scale r*) is the oracle's creep target (the distillation's label, ThresholdLoop.teacher_log_s)."""
+    from agents.residual import ResidualVecWrapper
+    from loco_env.sb3 import SB3VecEnv
+    from loco_env.versions import version_kwargs
+    venv = SB3VecEnv(3, fixed_seed=[5, 6, 7], **{**version_kwargs("LocoTraction-v4"), "privileged": True,
+                                                  "scenario": "low_adhesion_mixed"})
+    w = ResidualVecWrapper(venv, base="student:distilled_v2", scale=0.5, target="log_thresholds", alpha=0.1,
+                           teacher=True)
+    loop = w.residual.base
+    n_raw = venv.observation_space.shape[0]
+    obs = w.reset()
+    for _ in range(30):
+        acted_on = obs[:, :n_raw]  # the env's observation the step acts on (the wrapper's first columns)
+        obs, _, _, infos = w.step(np.zeros((3, 6), np.float32))
+    r_star = np.stack([d[ResidualVecWrapper.TEACHER_KEY] for d in infos])
+    label = loop.last_label.reshape(3, 6)
+    np.testing.assert_allclose(label.ravel(), loop.teacher_log_s(acted_on))  # the acted-on state's, not the next
+    free = np.abs(r_star) < 1.0
+    assert free.any() and (~free).sum() < free.sum()
+    np.testing.assert_allclose((loop.log_s + 0.5 * r_star)[free], label[free], rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(np.abs(r_star[~free]), 1.0)
+    assert np.all(np.sign(r_star[~free]) == np.sign((label - loop.log_s)[~free]))
+    with pytest.raises(ValueError, match="student base"):
+        ResidualVecWrapper(venv, base="wear_pi", scale=0.5, target="log_thresholds", teacher=True)

@@ -52,17 +52,25 @@ def _ci(t: tuple[float, float, float], d: int = 3) -> str:
     return f"{t[0]:.{d}f} [{t[1]:.{d}f}, {t[2]:.{d}f}]"
 
 
-def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOOTSTRAP_REPS) -> list[str]:
+def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOOTSTRAP_REPS,
+            families: list[str] | None = None) -> list[str]:
     """Markdown lines: one table row per aggregate and per family (X's IQM, Y's IQM, paired difference, P(X > Y),
-    the lowest X seed's IQM), rows where a group lacks the family left out."""
+    the lowest X seed's IQM), rows where a group lacks the family left out.  ``families``: the episodes' own
+    families instead of suite v2's (one aggregate ``all`` over them, then each; ``tools/heldout.py``)."""
     known = {r["policy"] for r in episodes}
     missing = [p for p in (*x, *y) if p not in known]
     if missing:
         raise ValueError(f"policies {missing} are not in the episodes; there: {sorted(known)}")
-    fams = [f for f in SUITES["v2"].families if f.group is not None]
-    groups = bv.family_groups(fams)
-    rows = [(name, members) for name, members in groups.items() if members]
-    rows += [(f.name, [f.name]) for f in fams]
+    if families is None:
+        fams = [f for f in SUITES["v2"].families if f.group is not None]
+        rows = [(name, members) for name, members in bv.family_groups(fams).items() if members]
+        rows += [(f.name, [f.name]) for f in fams]
+    else:
+        there = {r["family"] for r in episodes}
+        absent = [f for f in families if f not in there]
+        if absent:
+            raise ValueError(f"families {absent} are not in the episodes; there: {sorted(there)}")
+        rows = [("all", list(families)), *((f, [f]) for f in families)]
     lines = ["| families | X IQM | Y IQM | X − Y (paired) | P(X > Y) | lowest X seed (name) | X seeds below Y (paired CI < 0) |",
              "|---|---|---|---|---|---|---|"]
     for name, members in rows:
@@ -87,9 +95,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--x", nargs="+", required=True, help="policy names of group X (its training seeds)")
     ap.add_argument("--y", nargs="+", required=True, help="policy names of group Y")
     ap.add_argument("--reps", type=int, default=sv.BOOTSTRAP_REPS, help="bootstrap resamples")
+    ap.add_argument("--families", nargs="*", default=None, help="the episodes' families instead of suite v2's "
+                    "(e.g. tools.heldout's cases; none given: every family in the episodes)")
     args = ap.parse_args(argv)
+    episodes = read_episodes(*args.episodes)
+    families = args.families
+    if families is not None and not families:
+        families = list(dict.fromkeys(r["family"] for r in episodes))
     print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {' '.join(map(str, args.episodes))}\n")
-    print("\n".join(compare(read_episodes(*args.episodes), args.x, args.y, args.reps)))
+    print("\n".join(compare(episodes, args.x, args.y, args.reps, families)))
 
 
 if __name__ == "__main__":
