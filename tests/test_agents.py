@@ -17,7 +17,7 @@ from agents import benchmark
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, check_train_seeds, suite
 from agents.training import PPO_HYPERPARAMS
 
-PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_anchored.yml)
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_teacher.yml)
 
 TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
@@ -194,7 +194,7 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students
     of agents/distill.yml (three seeds) and of agents/distill_v2.yml (five), and the PPO agents of train.py's default
-    config (agents/ppo_anchored.yml, five seeds)."""
+    config (agents/ppo_teacher.yml, five seeds) and of the default before it (agents/ppo_anchored.yml, five)."""
     import yaml
     from agents.distill import DistilledAgent
     from loco_env.versions import BENCHMARK_ENV_ID, VERSIONS, version_kwargs
@@ -226,10 +226,13 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
             if "env_kwargs" in cfg:  # shipped before each version's arguments named it
                 cfg["env_kwargs"] = {"version": cfg["env_id"], **cfg["env_kwargs"]}
             assert {k: cfg[k] for k in default} == default, name
-    for name in seeds("ppo_anchored"):  # train.py's default, resolved as train.py resolves it for that seed
+    anchored = training.ROOT / "agents" / "ppo_anchored.yml"  # the default before ppo_teacher.yml
+    for name, hyper in [*((n, training.DEFAULT_HYPERPARAMS) for n in seeds("ppo_teacher")),
+                        *((n, anchored) for n in seeds("ppo_anchored"))]:  # resolved as train.py resolves them
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
-        want = training.resolve_config(train.make_parser().parse_args(["--seed", str(cfg["seed"])]))
-        assert cfg.pop("hyperparams_file") == "agents/ppo_anchored.yml" and cfg == want, name
+        want = training.resolve_config(train.make_parser().parse_args(["--hyperparams", str(hyper),
+                                                                       "--seed", str(cfg["seed"])]))
+        assert cfg.pop("hyperparams_file") == training.recorded_path(hyper) and cfg == want, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
@@ -252,7 +255,7 @@ def test_superseded_agents_name_a_shipped_successor_and_leave_the_v2_benchmark()
     from loco_env.versions import BENCHMARK_ENV_ID
     old = [n for n in agents.available() if agents.superseded_by(n)]
     assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(old)
-    assert {"ppo_v4", "ppo"} <= set(old) and agents.successor("ppo") == "ppo_anchored"  # ppo -> ppo_v4 -> ...
+    assert {"ppo_v4", "ppo"} <= set(old) and agents.successor("ppo") == "ppo_teacher"  # ppo -> ppo_v4 -> ...
     for name in old:
         new = agents.successor(name)
         assert agents.superseded_by(name) in agents.available() and new in agents.current(), name
@@ -420,7 +423,7 @@ def test_training_config_names_its_env_version():
 
 def test_runs_record_repository_paths_relative():
     """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
-    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_anchored.yml"
+    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_teacher.yml"
     assert training.recorded_path("/elsewhere/x.yml") == "/elsewhere/x.yml"
     for name in agents.available():
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())

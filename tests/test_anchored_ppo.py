@@ -90,6 +90,13 @@ def test_the_anchored_config_is_ppo_v2_with_the_anchor():
     assert cfg["algo"] == "anchored_ppo" and cfg["anchor_coef"] == 1.0 and cfg["asymmetric_critic"] is True
 
 
+def test_the_default_config_is_the_anchored_one_anchored_to_the_oracle():
+    import yaml
+    anch, teach = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_anchored.yml", "ppo_teacher.yml"))
+    assert {k for k in {*anch, *teach} if anch.get(k) != teach.get(k)} == {"n_timesteps", "anchor_target"}
+    assert teach["anchor_target"] == "oracle"
+
+
 def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_critic(tmp_path):
     """Issue 41 item 1: ``python train.py`` trains PPO (anchored) on suite v2 from the shipped student, the
     critic reading the privileged columns and the trained actor only measurements; the distillation that made

@@ -54,3 +54,24 @@ def test_curves_draw_the_warm_start_per_step_on_the_runs_episodes(tmp_path, monk
     assert seen["levels"] == {"warm start (student:distilled_v2)": 0.5} and "--baselines" in seen["argv"]
     with pytest.raises(ValueError, match="one base"):
         warm_start_eval.main([runs[0], runs[2], "--curves", str(tmp_path / "c.png")])
+
+
+def test_the_teachers_residual_beats_the_student_where_the_oracle_does(tmp_path):
+    """``--teacher``: u = r* of the step before (the oracle's creep target relative to the student's threshold)
+    on the run's evaluation episodes; on very low adhesion, where the oracle is far above the student (suite v2:
+    0.999 against 0.930), it raises the student's return; a run on a designed base is refused."""
+    import yaml
+
+    from agents.training import DEFAULT_HYPERPARAMS
+    from tools import warm_start_eval
+    cfg = yaml.safe_load(DEFAULT_HYPERPARAMS.read_text())
+    cfg["suite"] = {"version": "v2", "families": ["very_low_adhesion"]}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    student, s_len = warm_start_eval.teacher_episodes(tmp_path, 2, follow=False)
+    teacher, t_len = warm_start_eval.teacher_episodes(tmp_path, 2)
+    assert len(teacher) == 2 and np.all(t_len == s_len) and np.all(t_len == 2000)
+    assert teacher.mean() > student.mean()
+    cfg["residual"] = {**cfg["residual"], "base": "wear_pi_retuned"}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="student base"):
+        warm_start_eval.teacher_episodes(tmp_path, 2)

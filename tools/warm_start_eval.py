@@ -7,6 +7,10 @@ evaluation of a run is its fresh policy, whose small outputs already move the re
     python -m tools.warm_start_eval agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* \\
         --curves docs/figures/learning_curves_ppo_anchored.png    # the runs' learning curves with it
 
+``--teacher``: also the privileged teacher's residual on the same episodes (the policy output u_k = r*_{k−1}, the
+oracle's residual of the step before, ``agents.residual.Residual.label_teacher``, at the run's residual scale):
+what the residual could reach if it knew the oracle's creep targets — the ceiling of row K's anchor.
+
 ``--curves``: ``agents.learning_curves`` of the runs (which must share their residual base) with their warm
 start as a line on the same episodes (mean reward per step, the curves' measure).
 """
@@ -57,22 +61,60 @@ def warm_start_episodes(run: Path, eval_envs: int = 16) -> tuple[np.ndarray, np.
     return returns, lengths
 
 
+def teacher_episodes(run: Path, eval_envs: int = 16, follow: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(env return, env steps) of ``run``'s evaluation episodes driven by the privileged teacher's residual
+    u_k = r*_{k−1} (u_0 = 0) on the run's residual (``follow`` False: u = 0 throughout, the student itself);
+    ``ValueError`` unless the run is a suite residual run on a student (whose threshold r* is relative to)."""
+    import train
+    from agents.residual import ResidualVecWrapper, is_student, residual_args
+    from agents.suite_env import suite_vec_env
+    from agents.training import evaluation_episodes, resolve_config
+    cfg = resolve_config(train.make_parser().parse_args(["--hyperparams", str(run / "config.yaml")]))
+    res = cfg.get("residual") or {}
+    if cfg.get("action_mode") != "residual" or not is_student(res.get("base")) or not cfg.get("suite"):
+        raise ValueError(f"{run}: the teacher's residual needs a suite residual run on a student base")
+    env = suite_vec_env(cfg["suite"], evaluation_episodes(cfg, eval_envs), "tune",
+                        {**cfg["env_kwargs"], "privileged": True}, (),
+                        lambda v: ResidualVecWrapper(v, **residual_args(res), teacher=True), fixed=True)
+    env.reset()
+    n = env.num_envs
+    returns, lengths, done = np.zeros(n), np.zeros(n), np.zeros(n, bool)
+    u = np.zeros((n, 6), np.float32)
+    while not done.all():  # one episode per copy, as EvalCallback counts them
+        _, reward, ended, infos = env.step(u)
+        returns += np.where(done, 0.0, reward)
+        lengths += ~done
+        done |= ended
+        if follow:
+            u = np.stack([d[ResidualVecWrapper.TEACHER_KEY] for d in infos])
+    env.close()
+    return returns, lengths
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("runs", type=Path, nargs="+", help="train.py output directories of residual runs (one base)")
     ap.add_argument("--eval-envs", type=int, default=16, help="as train.py's --eval-envs")
     ap.add_argument("--curves", type=Path, default=None, help="also draw the runs' learning curves with it (.png)")
+    ap.add_argument("--teacher", action="store_true", help="also the privileged teacher's residual (u = r* of the "
+                    "step before) on the same episodes")
     args = ap.parse_args(argv)
     from agents.learning_curves import warm_start_base
     base = warm_start_base(args.runs) if len(args.runs) > 1 or args.curves else None
     returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
     print(f"{args.runs[0]}: warm start (residual 0) mean return {returns.mean():.2f} over {len(returns)} "
           f"evaluation episodes")
+    levels = {f"warm start ({base})": float(returns.mean() / lengths.mean())} if args.curves is not None else {}
+    if args.teacher:
+        t_ret, t_len = teacher_episodes(args.runs[0], args.eval_envs)
+        print(f"{args.runs[0]}: the oracle's residual (u = r* of the step before) mean return {t_ret.mean():.2f} "
+              f"over {len(t_ret)} evaluation episodes")
+        levels["the oracle's residual (privileged)"] = float(t_ret.mean() / t_len.mean())
     if args.curves is not None:
         from agents import learning_curves
         learning_curves.main([*map(str, args.runs), "--baselines", "--eval-envs", str(args.eval_envs), "-o",
-                              str(args.curves)], levels={f"warm start ({base})": float(returns.mean() / lengths.mean())})
+                              str(args.curves)], levels=levels)
 
 
 if __name__ == "__main__":
