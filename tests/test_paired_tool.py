@@ -8,7 +8,7 @@ from agents.training import ROOT
 from tools import paired
 
 PUBLISHED = ROOT / "docs" / "benchmark_v2"
-PPO = ["ppo_anchored", *(f"ppo_anchored_seed{s}" for s in (1000, 2000, 3000, 4000))]  # the default's seeds
+PPO = ["ppo_teacher", *(f"ppo_teacher_seed{s}" for s in (1000, 2000, 3000, 4000))]  # the default's seeds
 
 
 def _published(aggregate: str, policy: str) -> tuple[float, float, float]:
@@ -22,7 +22,7 @@ def test_the_comparison_reads_back_the_published_aggregates():
     rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in lines[2:]}
     assert {"headline", "sensor", "all scored", "thesis", "part_throttle"} <= set(rows)
     for agg in ("headline", "all scored"):
-        assert rows[agg][1] == paired._ci(_published(agg, "ppo_anchored (5 seeds)"))
+        assert rows[agg][1] == paired._ci(_published(agg, "ppo_teacher (5 seeds)"))
         assert rows[agg][2] == paired._ci(_published(agg, "wear_pi_retuned"))
 
 
