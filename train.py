@@ -1,7 +1,8 @@
-"""Train the learned controller: by default PPO from the distilled student (agents/ppo_anchored.yml).
+"""Train the learned controller: by default PPO from the distilled student (agents/ppo_teacher.yml).
 
-    python train.py                                   # agents/ppo_anchored.yml -> runs/train (the shipped `ppo_anchored`)
-    python train.py --seed 1000 -o runs/ppo_anchored_s1000
+    python train.py                                   # agents/ppo_teacher.yml -> runs/train (the shipped `ppo_teacher`)
+    python train.py --seed 1000 -o runs/ppo_teacher_s1000
+    python train.py --hyperparams agents/ppo_anchored.yml # the default before it, anchored to the student
     python train.py --hyperparams agents/distill_v2.yml   # the distilled student it starts from (`distilled_v2`)
     python train.py --hyperparams agents/ppo_v2.yml   # the same PPO without the anchor (issue 41, row G)
     python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
@@ -13,11 +14,13 @@
 The default (``algo: anchored_ppo``, ``agents/anchored_ppo.py``): PPO on suite v2's training seeds
 (LocoTraction-v4, all families) as a per-axle residual on the shipped student ``distilled_v2`` (the residual's
 zero is the student, where training starts), with an asymmetric critic (privileged true μ0 for the critic, only
-measurements for the actor) and PPO's loss plus ``anchor_coef`` · mean μ² pulling the policy back to the student.
+measurements for the actor) and PPO's loss plus ``anchor_coef`` · mean (μ − r*)² pulling the policy's mean to the
+oracle's residual r* (``anchor_target: oracle``: the correction that would set the privileged oracle's creep target,
+read from the privileged training env only).
 ``--hyperparams agents/distill_v2.yml`` (``algo: distill``, ``agents/distill.py``): the DAgger distillation of the
 privileged oracle's creep targets that made the student; ``--seed`` offsets its training episodes in each
 family's seed block.  Without ``--hyperparams``, ``--resume`` takes the checkpoint's own run config
-(its config.yaml), else agents/ppo.yml.
+(its config.yaml), else agents/ppo.yml, and without ``--seed`` the seed that run recorded.
 
 Flags follow RL-Zoo: total timesteps, number of envs, seed, env kwargs, hyperparameters
 from a YAML file (``--hyperparams``; ``--params k=v`` overrides single entries), output
@@ -41,14 +44,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.training import DEFAULT_HYPERPARAMS, DEFAULT_SEED, OUTPUT_DEFAULT, train
+from agents.training import DEFAULT_HYPERPARAMS, DEFAULT_SEED, DISTILL_HYPERPARAMS, OUTPUT_DEFAULT, recorded_path, train
 
 
 def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help="YAML file (default agents/ppo_anchored.yml; the "
-                    "distillation: agents/distill_v2.yml; other PPO: agents/ppo_v2.yml, agents/ppo.yml)")
+    ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help=f"YAML file (default {recorded_path(DEFAULT_HYPERPARAMS)}; "
+                    f"the distillation: {recorded_path(DISTILL_HYPERPARAMS)}; other PPO: agents/ppo_anchored.yml, "
+                    "agents/ppo_v2.yml, agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

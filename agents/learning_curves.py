@@ -2,8 +2,8 @@
 
     python -m agents.learning_curves agents/zoo/ppo agents/zoo/ppo_seed1000 agents/zoo/ppo_seed2000 \\
         -o docs/figures/learning_curves.png --baselines wear_pi mat_pno fuzzy oracle planner
-    python -m tools.warm_start_eval agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* \\
-        --curves docs/figures/learning_curves_ppo_anchored.png    # suite runs against their warm start
+    python -m tools.warm_start_eval agents/zoo/ppo_teacher agents/zoo/ppo_teacher_seed* \\
+        --teacher --curves docs/figures/learning_curves_ppo_teacher.png    # suite runs against their warm start
 
 Each run's ``evaluations.npz`` (written by train.py's ``EvalCallback``: the deterministic policy on
 the evaluation episodes, random scenarios seeded ``loco_env.suite.EVAL_SEED + i``) gives one line:

@@ -6,7 +6,7 @@ exists off the suite, and the oracle alone is no upper bound from rest: on 2 of 
 on mixed rail it spins, mean reward −6.8, and on another ``wear_pi_retuned`` beats it); then ``tools.paired``'s comparison of two
 policy groups (two-level bootstrap, paired on the same episodes, the seeds whose own CI lies below).
 
-    python -m tools.heldout --agents ppo_anchored ppo_anchored_seed1000 ... --x ppo_anchored ... \\
+    python -m tools.heldout --agents ppo_teacher ppo_teacher_seed1000 ... --x ppo_teacher ... \\
         --y wear_pi_retuned --episodes 32 -o runs/heldout          # writes runs/heldout/episodes.csv
     python -m tools.paired runs/heldout/episodes.csv --families --x ... --y distilled_v2 ...
 

@@ -3,9 +3,9 @@ layer zeroed (residual r = 0: the base or student itself), evaluated as ``EvalCa
 one episode per evaluation copy).  The level the run's ``evaluations.npz`` is to be read against: the first
 evaluation of a run is its fresh policy, whose small outputs already move the return (issue 41).
 
-    python -m tools.warm_start_eval runs/ppo_anchored_s0 [--eval-envs 16]
-    python -m tools.warm_start_eval agents/zoo/ppo_anchored agents/zoo/ppo_anchored_seed* \\
-        --curves docs/figures/learning_curves_ppo_anchored.png    # the runs' learning curves with it
+    python -m tools.warm_start_eval runs/ppo_teacher_s0 [--eval-envs 16] [--teacher]
+    python -m tools.warm_start_eval agents/zoo/ppo_teacher agents/zoo/ppo_teacher_seed* \\
+        --teacher --curves docs/figures/learning_curves_ppo_teacher.png    # the runs' learning curves with it
 
 ``--teacher``: also the privileged teacher's residual on the same episodes (the policy output u_k = r*_{k−1}, the
 oracle's residual of the step before, ``agents.residual.Residual.label_teacher``, at the run's residual scale):
