@@ -412,6 +412,24 @@ def train_distilled(args: argparse.Namespace, cfg: dict[str, Any]) -> Path:
     return out
 
 
+def resume_arguments(args: argparse.Namespace) -> tuple[Path | None, bool]:
+    """(the checkpoint to resume, whether a killed run continues) for ``--resume``, (None, False) without it; fills
+    what the command line left out from the checkpoint's own run: ``--hyperparams`` (its config, else
+    agents/ppo.yml), ``--seed`` (the seed it recorded, else ``DEFAULT_SEED``) and a continued run's output."""
+    run_dir = Path(args.resume) if args.resume else None
+    resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
+    saved_path = run_config(run_dir if continue_run else resume) if resume is not None else None
+    if resume is not None and args.hyperparams == str(DEFAULT_HYPERPARAMS):  # no --hyperparams given
+        args.hyperparams = str(saved_path or PPO_HYPERPARAMS)
+    if args.seed is None and saved_path is not None:  # no --seed given: the seed the checkpoint's run recorded
+        args.seed = (yaml.safe_load(saved_path.read_text()) or {}).get("seed")
+    if args.seed is None:
+        args.seed = DEFAULT_SEED
+    if continue_run and args.output == OUTPUT_DEFAULT:
+        args.output = str(run_dir)
+    return resume, continue_run
+
+
 def train(args: argparse.Namespace) -> Path:
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
@@ -420,19 +438,8 @@ def train(args: argparse.Namespace) -> Path:
     from agents.algorithms import algorithm_class, stack_frames
     from agents.callbacks import DomainMetricsCallback
 
+    resume, continue_run = resume_arguments(args)
     run_dir = Path(args.resume) if args.resume else None
-    resume, continue_run = resolve_resume(args.resume) if args.resume else (None, False)
-    if resume is not None and args.hyperparams == str(DEFAULT_HYPERPARAMS):  # no --hyperparams given
-        saved_path = run_config(run_dir if continue_run else resume)  # the checkpoint's own run, else agents/ppo.yml
-        args.hyperparams = str(saved_path or PPO_HYPERPARAMS)
-    if resume is not None and args.seed is None:  # no --seed given: the seed the checkpoint's run recorded
-        saved_path = run_config(run_dir if continue_run else resume)
-        if saved_path is not None:
-            args.seed = (yaml.safe_load(saved_path.read_text()) or {}).get("seed")
-    if args.seed is None:
-        args.seed = DEFAULT_SEED
-    if continue_run and args.output == OUTPUT_DEFAULT:
-        args.output = str(run_dir)
     raw = yaml.safe_load(Path(args.hyperparams).read_text()) if Path(args.hyperparams).is_file() else {}
     if (raw or {}).get("algo") == "distill":
         return train_distilled(args, raw)
