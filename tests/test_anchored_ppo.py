@@ -167,13 +167,11 @@ def _labelled_model(**kw):
 def test_the_oracle_anchor_stores_each_observation_with_its_own_label_and_pulls_the_mean_to_it():
     """anchor_target 'oracle': the rollout buffer keeps, beside each observation, the label the env reported
     for the step that acted on it (not the next one's), and the anchor pulls the mean to those labels."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
     from agents.anchored_ppo import TeacherRolloutBuffer
     model = _labelled_model(anchor_coef=0.0)
-    model.learn(64)  # one rollout, stored before train() flattens it
-    buf = model.rollout_buffer
-    assert isinstance(buf, TeacherRolloutBuffer)
-    model2 = _labelled_model(anchor_coef=0.0)
-    from stable_baselines3.common.callbacks import BaseCallback
+    assert isinstance(model.rollout_buffer, TeacherRolloutBuffer)
 
     class Grab(BaseCallback):  # the buffer as collected, before train() flattens it
         def _on_rollout_end(self):
@@ -183,7 +181,7 @@ def test_the_oracle_anchor_stores_each_observation_with_its_own_label_and_pulls_
         def _on_step(self):
             return True
     grab = Grab()
-    model2.learn(64, callback=grab)
+    model.learn(64, callback=grab)  # one rollout
     np.testing.assert_allclose(grab.teacher, np.tanh(2.0 * grab.obs), rtol=1e-6, atol=1e-7)
     obs = th.as_tensor(np.random.default_rng(1).uniform(-1, 1, (256, 3)), dtype=th.float32)
     target = np.tanh(2.0 * obs.numpy())
