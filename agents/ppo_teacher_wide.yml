@@ -6,6 +6,8 @@
 # row K's pilot at scale 1.0 (runs/kick_b) ended level with scale 0.5 on the tuning episodes (1172.45 against
 # 1172.36) with a higher ceiling (the oracle's own residual: 1178.09 against 1176.35).
 #   python train.py --hyperparams agents/ppo_teacher_wide.yml --seed S -o runs/ppo_teacher_wide_sS
+# Result (row L): five seeds level with ppo_teacher's on the benchmark (headline −0.001 [−0.002, 0.000], part
+# throttle −0.008 [−0.035, 0.018]): tried, not shipped, not the default.
 n_envs: 128
 n_timesteps: 2_000_000
 suite:

@@ -97,6 +97,15 @@ def test_the_default_config_is_the_anchored_one_anchored_to_the_oracle():
     assert teach["anchor_target"] == "oracle"
 
 
+def test_the_wide_config_is_the_default_with_the_residual_scale_doubled():
+    """agents/ppo_teacher_wide.yml (docs/training.md row L) changes one entry of agents/ppo_teacher.yml."""
+    import yaml
+    teach, wide = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_teacher.yml", "ppo_teacher_wide.yml"))
+    assert {k for k in {*teach, *wide} if teach.get(k) != wide.get(k)} == {"residual"}
+    assert {k for k in teach["residual"] if teach["residual"][k] != wide["residual"][k]} == {"scale"}
+    assert (teach["residual"]["scale"], wide["residual"]["scale"]) == (0.5, 1.0)
+
+
 def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_critic(tmp_path):
     """Issue 41 item 1: ``python train.py`` trains PPO (anchored) on suite v2 from the shipped student, the
     critic reading the privileged columns and the trained actor only measurements; the distillation that made

@@ -75,3 +75,27 @@ def test_the_teachers_residual_beats_the_student_where_the_oracle_does(tmp_path)
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="student base"):
         warm_start_eval.teacher_episodes(tmp_path, 2)
+
+
+def test_agreement_reads_the_actor_against_the_teachers_residual(tmp_path):
+    """``--agreement``: a run of train.py's default (student base, teacher labels); with its output layer zeroed
+    the actor's action is 0 everywhere, so it explains none of r* (which is not 0: the student is not the oracle);
+    an unknown family is refused by name."""
+    import torch as th
+
+    from agents.algorithms import algorithm_class
+    from agents.training import DEFAULT_HYPERPARAMS
+    from tools import warm_start_eval
+    out = tmp_path / "run"
+    train.main(["--hyperparams", str(DEFAULT_HYPERPARAMS), *TINY, "-o", str(out)])
+    cls = algorithm_class("anchored_ppo")
+    model = cls.load(str(out / "model.zip"), device="cpu")
+    with th.no_grad():
+        model.policy.action_net.weight.zero_()
+        model.policy.action_net.bias.zero_()
+    model.save(str(out / "model.zip"))
+    row = warm_start_eval.agreement(out, "part_throttle", 2)
+    assert row["episodes"] == 2 and row["mean u"] == 0.0 and row["|u| > 0.5"] == 0.0 and row["explained"] == 0.0 and row["mean r*"] != 0.0
+    assert "| part_throttle | 2 | 0.000 |" in warm_start_eval.agreement_table([row])
+    with pytest.raises(ValueError, match="no_such_family"):
+        warm_start_eval.agreement(out, "no_such_family", 2)

@@ -6,10 +6,15 @@ evaluation of a run is its fresh policy, whose small outputs already move the re
     python -m tools.warm_start_eval runs/ppo_teacher_s0 [--eval-envs 16] [--teacher]
     python -m tools.warm_start_eval agents/zoo/ppo_teacher agents/zoo/ppo_teacher_seed* \\
         --teacher --curves docs/figures/learning_curves_ppo_teacher.png    # the runs' learning curves with it
+    python -m tools.warm_start_eval agents/zoo/ppo_teacher --agreement part_throttle thesis   # actor against r*
 
 ``--teacher``: also the privileged teacher's residual on the same episodes (the policy output u_k = r*_{k−1}, the
 oracle's residual of the step before, ``agents.residual.Residual.label_teacher``, at the run's residual scale):
 what the residual could reach if it knew the oracle's creep targets — the ceiling of row K's anchor.
+
+``--agreement FAMILY ...``: how much of the teacher's residual the trained actor learned, per family, on
+``--episodes`` of the family's tuning episodes (privileged env, teacher labels on): its deterministic action u_k
+(the mean, clipped to ±1) against r*_k of the same step, as the anchor pairs them (docs/training.md, row L).
 
 ``--curves``: ``agents.learning_curves`` of the runs (which must share their residual base) with their warm
 start as a line on the same episodes (mean reward per step, the curves' measure).
@@ -61,18 +66,27 @@ def warm_start_episodes(run: Path, eval_envs: int = 16) -> tuple[np.ndarray, np.
     return returns, lengths
 
 
-def teacher_episodes(run: Path, eval_envs: int = 16, follow: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(env return, env steps) of ``run``'s evaluation episodes driven by the privileged teacher's residual
-    u_k = r*_{k−1} (u_0 = 0) on the run's residual (``follow`` False: u = 0 throughout, the student itself);
-    ``ValueError`` unless the run is a suite residual run on a student (whose threshold r* is relative to)."""
+def teacher_run_config(run: Path) -> tuple[dict, dict]:
+    """(resolved config, residual config) of ``run``; ``ValueError`` unless it is a suite residual run on a
+    student base (whose threshold the teacher's residual r* is relative to)."""
     import train
-    from agents.residual import ResidualVecWrapper, is_student, residual_args
-    from agents.suite_env import suite_vec_env
-    from agents.training import evaluation_episodes, resolve_config
+    from agents.residual import is_student
+    from agents.training import resolve_config
     cfg = resolve_config(train.make_parser().parse_args(["--hyperparams", str(run / "config.yaml")]))
     res = cfg.get("residual") or {}
     if cfg.get("action_mode") != "residual" or not is_student(res.get("base")) or not cfg.get("suite"):
         raise ValueError(f"{run}: the teacher's residual needs a suite residual run on a student base")
+    return cfg, res
+
+
+def teacher_episodes(run: Path, eval_envs: int = 16, follow: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(env return, env steps) of ``run``'s evaluation episodes driven by the privileged teacher's residual
+    u_k = r*_{k−1} (u_0 = 0) on the run's residual (``follow`` False: u = 0 throughout, the student itself);
+    ``ValueError`` unless the run is a suite residual run on a student (whose threshold r* is relative to)."""
+    from agents.residual import ResidualVecWrapper, residual_args
+    from agents.suite_env import suite_vec_env
+    from agents.training import evaluation_episodes
+    cfg, res = teacher_run_config(run)
     env = suite_vec_env(cfg["suite"], evaluation_episodes(cfg, eval_envs), "tune",
                         {**cfg["env_kwargs"], "privileged": True}, (),
                         lambda v: ResidualVecWrapper(v, **residual_args(res), teacher=True), fixed=True)
@@ -91,6 +105,49 @@ def teacher_episodes(run: Path, eval_envs: int = 16, follow: bool = True) -> tup
     return returns, lengths
 
 
+AGREEMENT_COLUMNS = ("family", "episodes", "mean u", "mean r*", "corr(u, r*)", "explained", "|r*| at the clip",
+                     "|u| > 0.5")
+
+
+def agreement(run: Path, family: str, episodes: int = 8) -> dict[str, float]:
+    """The trained actor of ``run`` against the oracle's residual on ``episodes`` tuning episodes of ``family``
+    (suite v2 name): mean u, mean r*, their correlation, the share of r*'s mean square the actor explains
+    (1 − mean (u − r*)² / mean r*², the anchor's measure: 0 for u = 0) and the shares of axle-steps where
+    |r*| = 1 (clipped) and |u| > 0.5, over the steps until each copy's first episode ends."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.algorithms import algorithm_class, stack_frames
+    from agents.residual import ResidualVecWrapper, residual_args
+    from agents.suite_env import check_suite, suite_vec_env
+    cfg, res = teacher_run_config(run)
+    suite = check_suite({"version": cfg["suite"]["version"], "families": [family]})  # ValueError names the families
+    env = suite_vec_env(suite, episodes, "tune", {**cfg["env_kwargs"], "privileged": True}, (),
+                        lambda v: ResidualVecWrapper(v, **residual_args(res), teacher=True), fixed=True)
+    env = VecNormalize.load(str(run / "vecnormalize.pkl"), stack_frames(env, cfg["frame_stack"]))
+    env.training, env.norm_reward = False, False
+    model = algorithm_class(cfg["algo"]).load(str(run / "model.zip"), device="cpu")
+    obs, done, us, rs = env.reset(), np.zeros(env.num_envs, bool), [], []
+    while not done.all():
+        u, _ = model.predict(obs, deterministic=True)
+        obs, _, ended, infos = env.step(u)
+        us.append(np.clip(u, -1.0, 1.0)[~done])
+        rs.append(np.stack([d[ResidualVecWrapper.TEACHER_KEY] for d in infos])[~done])
+        done |= ended
+    env.close()
+    u, r = np.concatenate(us).ravel(), np.concatenate(rs).ravel()
+    corr = float(np.corrcoef(u, r)[0, 1]) if u.std() > 0 and r.std() > 0 else float("nan")
+    return {"family": family, "episodes": env.num_envs, "mean u": float(u.mean()), "mean r*": float(r.mean()),
+            "corr(u, r*)": corr, "explained": float(1.0 - np.mean((u - r) ** 2) / np.mean(r ** 2)),
+            "|r*| at the clip": float(np.mean(np.abs(r) >= 1.0 - 1e-6)), "|u| > 0.5": float(np.mean(np.abs(u) > 0.5))}
+
+
+def agreement_table(rows: list[dict[str, float]]) -> str:
+    """``agreement`` rows as a markdown table."""
+    fmt = lambda v: v if isinstance(v, str) else (str(v) if isinstance(v, int) else f"{v:.3f}")
+    lines = ["| " + " | ".join(AGREEMENT_COLUMNS) + " |", "|" + "---|" * len(AGREEMENT_COLUMNS)]
+    return "\n".join(lines + ["| " + " | ".join(fmt(row[c]) for c in AGREEMENT_COLUMNS) + " |" for row in rows])
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -99,7 +156,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--curves", type=Path, default=None, help="also draw the runs' learning curves with it (.png)")
     ap.add_argument("--teacher", action="store_true", help="also the privileged teacher's residual (u = r* of the "
                     "step before) on the same episodes")
+    ap.add_argument("--agreement", nargs="+", default=None, metavar="FAMILY",
+                    help="only the trained actor against the teacher's residual on these suite v2 families")
+    ap.add_argument("--episodes", type=int, default=8, help="tuning episodes per family for --agreement")
     args = ap.parse_args(argv)
+    if args.agreement:
+        for run in args.runs:
+            print(f"{run}:\n" + agreement_table([agreement(run, f, args.episodes) for f in args.agreement]))
+        return
     from agents.learning_curves import warm_start_base
     base = warm_start_base(args.runs) if len(args.runs) > 1 or args.curves else None
     returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
