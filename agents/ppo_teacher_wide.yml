@@ -1,8 +1,8 @@
 # PPO from the distilled student anchored to the oracle's residual (agents/ppo_teacher.yml) with the residual's
 # authority doubled: residual scale 1.0 (the threshold moves by up to e^±1 from the student's, not e^±0.5).
 # Why (docs/training.md, row L): at part throttle the student's creep threshold is off the oracle's s* by more than
-# scale 0.5 can correct on up to a quarter of the axle-steps (part_throttle's first 8 tuning episodes, 1 s on:
-# ln s* − ln s_student < −0.5 on 0–26 % of them; axle means from −0.83 to +0.85), where r* is clipped at ±1;
+# scale 0.5 can correct on part of the axle-steps (r* at its clip on 13 % of them on part_throttle's first 8 tuning
+# episodes: python -m tools.warm_start_eval agents/zoo/ppo_teacher --agreement part_throttle);
 # row K's pilot at scale 1.0 (runs/kick_b) ended level with scale 0.5 on the tuning episodes (1172.45 against
 # 1172.36) with a higher ceiling (the oracle's own residual: 1178.09 against 1176.35).
 #   python train.py --hyperparams agents/ppo_teacher_wide.yml --seed S -o runs/ppo_teacher_wide_sS

@@ -100,7 +100,8 @@ def test_the_default_config_is_the_anchored_one_anchored_to_the_oracle():
 def test_the_wide_config_is_the_default_with_the_residual_scale_doubled():
     """agents/ppo_teacher_wide.yml (docs/training.md row L) changes one entry of agents/ppo_teacher.yml."""
     import yaml
-    teach, wide = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_teacher.yml", "ppo_teacher_wide.yml"))
+    teach, wide = (yaml.safe_load((ROOT / "agents" / f).read_text())
+                   for f in ("ppo_teacher.yml", "ppo_teacher_wide.yml"))
     assert {k for k in {*teach, *wide} if teach.get(k) != wide.get(k)} == {"residual"}
     assert {k for k in teach["residual"] if teach["residual"][k] != wide["residual"][k]} == {"scale"}
     assert (teach["residual"]["scale"], wide["residual"]["scale"]) == (0.5, 1.0)

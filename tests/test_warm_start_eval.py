@@ -77,10 +77,11 @@ def test_the_teachers_residual_beats_the_student_where_the_oracle_does(tmp_path)
         warm_start_eval.teacher_episodes(tmp_path, 2)
 
 
-def test_agreement_reads_the_actor_against_the_teachers_residual(tmp_path):
+def test_agreement_reads_the_actor_against_the_teachers_residual(tmp_path, monkeypatch):
     """``--agreement``: a run of train.py's default (student base, teacher labels); with its output layer zeroed
     the actor's action is 0 everywhere, so it explains none of r* (which is not 0: the student is not the oracle);
-    an unknown family is refused by name."""
+    an unknown family and runs it cannot replay (shared axles, another algorithm, no privileged env) are refused
+    (paired_actions' pairing: the test below)."""
     import torch as th
 
     from agents.algorithms import algorithm_class
@@ -95,7 +96,46 @@ def test_agreement_reads_the_actor_against_the_teachers_residual(tmp_path):
         model.policy.action_net.bias.zero_()
     model.save(str(out / "model.zip"))
     row = warm_start_eval.agreement(out, "part_throttle", 2)
-    assert row["episodes"] == 2 and row["mean u"] == 0.0 and row["|u| > 0.5"] == 0.0 and row["explained"] == 0.0 and row["mean r*"] != 0.0
+    assert row["episodes"] == 2 and row["mean u"] == 0.0 and row["|u| > 0.5"] == 0.0
+    assert row["explained"] == 0.0 and row["mean r*"] != 0.0
     assert "| part_throttle | 2 | 0.000 |" in warm_start_eval.agreement_table([row])
     with pytest.raises(ValueError, match="no_such_family"):
         warm_start_eval.agreement(out, "no_such_family", 2)
+    cfg, res = warm_start_eval.teacher_run_config(out)
+    for bad in ({"residual": {**res, "shared_axles": True}}, {"algo": "tqc"},
+                {"env_kwargs": {**cfg["env_kwargs"], "privileged": False}}):  # what its replay does not rebuild
+        changed = {**cfg, **bad}
+        monkeypatch.setattr(warm_start_eval, "teacher_run_config", lambda run: (changed, changed["residual"]))
+        with pytest.raises(ValueError, match="replays a PPO actor"):
+            warm_start_eval.agreement(out, "part_throttle", 2)
+
+
+class _LabelledEnv:
+    """Two copies whose observation and teacher label at step k are k (copy 0) and 10 + k (copy 1); copy 0's
+    episode ends on step 2, copy 1's on step 4 (then each auto-resets, as SB3's VecEnvs do)."""
+    num_envs = 2
+
+    def __init__(self):
+        self.k = 0
+
+    def _obs(self):
+        return np.array([[self.k % 3] * 6, [10 + self.k % 5] * 6], float)
+
+    def reset(self):
+        return self._obs()
+
+    def step(self, u):
+        label = self._obs()  # the label of the act u drove: this step's
+        self.k += 1
+        ended = np.array([self.k % 3 == 0, self.k % 5 == 0])
+        return self._obs(), np.zeros(2), ended, [{"teacher_residual": row} for row in label]
+
+
+def test_paired_actions_pair_each_action_with_the_label_of_its_step_until_the_first_episode_ends():
+    from tools.warm_start_eval import paired_actions
+    u, r = paired_actions(lambda obs: obs / 100.0, _LabelledEnv())
+    # copy 0: steps 0, 1, 2; copy 1: steps 0 … 4; u clipped to ±1 (copy 1's 0.1 … 0.14 pass, nothing beyond)
+    assert np.array_equal(r.reshape(-1, 6)[:, 0], [0, 10, 1, 11, 2, 12, 13, 14])
+    assert np.allclose(u.reshape(-1, 6)[:, 0], np.array([0, 10, 1, 11, 2, 12, 13, 14]) / 100.0)
+    u, _ = paired_actions(lambda obs: obs, _LabelledEnv())
+    assert u.max() == 1.0 and u.min() == 0.0  # clipped to the action space

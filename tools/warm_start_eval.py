@@ -111,39 +111,55 @@ AGREEMENT_COLUMNS = ("family", "episodes", "mean u", "mean r*", "corr(u, r*)", "
 
 def agreement(run: Path, family: str, episodes: int = 8) -> dict[str, float]:
     """The trained actor of ``run`` against the oracle's residual on ``episodes`` tuning episodes of ``family``
-    (suite v2 name): mean u, mean r*, their correlation, the share of r*'s mean square the actor explains
-    (1 − mean (u − r*)² / mean r*², the anchor's measure: 0 for u = 0) and the shares of axle-steps where
-    |r*| = 1 (clipped) and |u| > 0.5, over the steps until each copy's first episode ends."""
+    (a family of the run's suite): mean u, mean r*, their correlation, the share of r*'s mean square the actor
+    explains (1 − mean (u − r*)² / mean r*², the anchor's loss relative to u = 0, here with the deterministic
+    action) and the shares of axle-steps where |r*| = 1 (clipped) and |u| > 0.5, over the steps until each copy's first
+    episode ends.  ``ValueError`` for a run it cannot replay (not PPO's policy, shared axles, no privileged env)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.algorithms import algorithm_class, stack_frames
+    from agents.algorithms import PPO_VARIANTS, algorithm_class, stack_frames
     from agents.residual import ResidualVecWrapper, residual_args
     from agents.suite_env import check_suite, suite_vec_env
     cfg, res = teacher_run_config(run)
-    suite = check_suite({"version": cfg["suite"]["version"], "families": [family]})  # ValueError names the families
-    env = suite_vec_env(suite, episodes, "tune", {**cfg["env_kwargs"], "privileged": True}, (),
+    if cfg["algo"] not in PPO_VARIANTS or res.get("shared_axles") or not cfg["env_kwargs"].get("privileged"):
+        raise ValueError(f"{run}: --agreement replays a PPO actor ({list(PPO_VARIANTS)}) trained on the privileged "
+                         f"env with per-copy residuals, not algo {cfg['algo']!r} / shared_axles "
+                         f"{res.get('shared_axles')!r} / privileged {cfg['env_kwargs'].get('privileged')!r}")
+    suite = check_suite({"version": cfg["suite"]["version"], "families": [family]})  # ValueError names families
+    env = suite_vec_env(suite, episodes, "tune", cfg["env_kwargs"], (),
                         lambda v: ResidualVecWrapper(v, **residual_args(res), teacher=True), fixed=True)
-    env = VecNormalize.load(str(run / "vecnormalize.pkl"), stack_frames(env, cfg["frame_stack"]))
+    env = VecNormalize.load(str(run / "vecnormalize.pkl"), env)  # as agents.training.build_envs, frames outside
     env.training, env.norm_reward = False, False
+    env = stack_frames(env, cfg["frame_stack"])
     model = algorithm_class(cfg["algo"]).load(str(run / "model.zip"), device="cpu")
+    u, r = paired_actions(lambda obs: model.predict(obs, deterministic=True)[0], env)
+    env.close()
+    corr = float(np.corrcoef(u, r)[0, 1]) if u.std() > 0 and r.std() > 0 else float("nan")
+    ms = float(np.mean(r ** 2))
+    return {"family": family, "episodes": env.num_envs, "mean u": float(u.mean()), "mean r*": float(r.mean()),
+            "corr(u, r*)": corr, "explained": 1.0 - float(np.mean((u - r) ** 2)) / ms if ms > 0 else float("nan"),
+            "|r*| at the clip": float(np.mean(np.abs(r) >= 1.0 - 1e-6)), "|u| > 0.5": float(np.mean(np.abs(u) > 0.5))}
+
+
+def paired_actions(act, env) -> tuple[np.ndarray, np.ndarray]:
+    """(u, r*) flattened over the axle-steps of each copy's first episode: u_k = clip(act(obs_k), −1, 1) and r*_k
+    the teacher's residual in the infos of the step u_k drove (``ResidualVecWrapper(teacher=True)``: the label of
+    that step's act), the step an episode ends on included, the steps after a copy's auto-reset not."""
+    from agents.residual import ResidualVecWrapper
     obs, done, us, rs = env.reset(), np.zeros(env.num_envs, bool), [], []
     while not done.all():
-        u, _ = model.predict(obs, deterministic=True)
+        u = np.clip(np.asarray(act(obs), np.float64), -1.0, 1.0)
         obs, _, ended, infos = env.step(u)
-        us.append(np.clip(u, -1.0, 1.0)[~done])
-        rs.append(np.stack([d[ResidualVecWrapper.TEACHER_KEY] for d in infos])[~done])
-        done |= ended
-    env.close()
-    u, r = np.concatenate(us).ravel(), np.concatenate(rs).ravel()
-    corr = float(np.corrcoef(u, r)[0, 1]) if u.std() > 0 and r.std() > 0 else float("nan")
-    return {"family": family, "episodes": env.num_envs, "mean u": float(u.mean()), "mean r*": float(r.mean()),
-            "corr(u, r*)": corr, "explained": float(1.0 - np.mean((u - r) ** 2) / np.mean(r ** 2)),
-            "|r*| at the clip": float(np.mean(np.abs(r) >= 1.0 - 1e-6)), "|u| > 0.5": float(np.mean(np.abs(u) > 0.5))}
+        us.append(u[~done])
+        rs.append(np.stack([d[ResidualVecWrapper.TEACHER_KEY] for d in infos]).astype(np.float64)[~done])
+        done |= np.asarray(ended, bool)
+    return np.concatenate(us).ravel(), np.concatenate(rs).ravel()
 
 
 def agreement_table(rows: list[dict[str, float]]) -> str:
     """``agreement`` rows as a markdown table."""
-    fmt = lambda v: v if isinstance(v, str) else (str(v) if isinstance(v, int) else f"{v:.3f}")
+    def fmt(v) -> str:
+        return v if isinstance(v, str) else (str(v) if isinstance(v, int) else f"{v:.3f}")
     lines = ["| " + " | ".join(AGREEMENT_COLUMNS) + " |", "|" + "---|" * len(AGREEMENT_COLUMNS)]
     return "\n".join(lines + ["| " + " | ".join(fmt(row[c]) for c in AGREEMENT_COLUMNS) + " |" for row in rows])
 
@@ -157,7 +173,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--teacher", action="store_true", help="also the privileged teacher's residual (u = r* of the "
                     "step before) on the same episodes")
     ap.add_argument("--agreement", nargs="+", default=None, metavar="FAMILY",
-                    help="only the trained actor against the teacher's residual on these suite v2 families")
+                    help="only the trained actor against the teacher's residual on these families of the "
+                    "run's suite (then --teacher, --curves and --eval-envs do not apply)")
     ap.add_argument("--episodes", type=int, default=8, help="tuning episodes per family for --agreement")
     args = ap.parse_args(argv)
     if args.agreement:
