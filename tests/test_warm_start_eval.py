@@ -111,8 +111,8 @@ def test_agreement_reads_the_actor_against_the_teachers_residual(tmp_path, monke
 
 
 class _LabelledEnv:
-    """Two copies whose observation and teacher label at step k are k (copy 0) and 10 + k (copy 1); copy 0's
-    episode ends on step 2, copy 1's on step 4 (then each auto-resets, as SB3's VecEnvs do)."""
+    """Two copies whose observation and teacher label at step k are k mod 3 (copy 0) and 10 + k mod 5 (copy 1):
+    copy 0's episode ends on step 2, copy 1's on step 4, then each auto-resets, as SB3's VecEnvs do."""
     num_envs = 2
 
     def __init__(self):
