@@ -49,11 +49,12 @@ MIN_CREEP, MAX_CREEP = 1e-3, 0.5  # the threshold's range; the teacher's s* wher
 DEFAULTS: dict[str, Any] = {
     "base": "wear_pi_retuned", "tuning": "v1", "alpha": 0.5, "suite": "v1", "families": "all",
     "episodes_per_family": 8, "rounds": 4, "epochs": 20, "batch_size": 8192, "learning_rate": 1e-3,
-    "hidden": [64, 64], "seed": 0,
+    "hidden": [64, 64], "seed": 0, "fresh_episodes": False,
 }
 """The default config: base loop and its tuning (when not given: the suite's, ``check_config``), the
 low-pass of ln s per control period, the suite (``loco_env.suite.SUITES``) and its families, training
-episodes per family and DAgger round, the fit."""
+episodes per family and DAgger round, the fit; ``fresh_episodes`` True: each round rolls out new training
+episodes (round r the ``episodes_per_family`` after round r − 1's) instead of the same ones every round."""
 
 
 def check_config(cfg: dict[str, Any] | None) -> dict[str, Any]:
@@ -75,6 +76,8 @@ def check_config(cfg: dict[str, Any] | None) -> dict[str, Any]:
     for key in ("episodes_per_family", "rounds", "epochs", "batch_size"):
         if isinstance(cfg[key], bool) or not isinstance(cfg[key], int) or cfg[key] < 1:
             raise ValueError(f"distill {key} {cfg[key]!r}: must be a positive integer")
+    if not isinstance(cfg["fresh_episodes"], bool):
+        raise ValueError(f"distill fresh_episodes {cfg['fresh_episodes']!r}: must be true or false")
     if not (0.0 < float(cfg["alpha"]) <= 1.0):
         raise ValueError(f"distill alpha {cfg['alpha']!r}: must lie in (0, 1]")
     from agents.residual import check_residual
@@ -294,11 +297,13 @@ def train(cfg: dict[str, Any], output: Path, progress: bool = True) -> Path:
     t0 = time.perf_counter()
     xs, ys, log = [], [], []
     for r in range(cfg["rounds"]):
-        x, y, reward = collect(cfg, None if r == 0 else student, "train", cfg["seed"], progress)
+        offset = cfg["seed"] + (r * cfg["episodes_per_family"] if cfg["fresh_episodes"] else 0)
+        x, y, reward = collect(cfg, None if r == 0 else student, "train", offset, progress)
         xs.append(x)
         ys.append(y)
         loss = student.fit(np.concatenate(xs), np.concatenate(ys), cfg, rng)
-        log.append({"round": r, "driver": "teacher" if r == 0 else "student", "samples": int(sum(map(len, xs))),
+        log.append({"round": r, "driver": "teacher" if r == 0 else "student", "episode_offset": offset,
+                    "samples": int(sum(map(len, xs))),
                     "driver_mean_reward": round(reward, 5), "fit_mse_log_s": round(loss, 5),
                     "wall_s": round(time.perf_counter() - t0, 1)})
         if progress:

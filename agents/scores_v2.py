@@ -157,16 +157,21 @@ def _poi(x: list[np.ndarray], y: list[np.ndarray]) -> np.ndarray:
     return np.mean(per_family, axis=0)
 
 
-def paired(x: list[np.ndarray], y: list[np.ndarray], reps: int = BOOTSTRAP_REPS, seed: int = BOOTSTRAP_SEED
-           ) -> dict[str, tuple[float, float, float]]:
+def paired(x: list[np.ndarray], y: list[np.ndarray], reps: int = BOOTSTRAP_REPS, seed: int = BOOTSTRAP_SEED,
+           pair_seeds: bool = False) -> dict[str, tuple[float, float, float]]:
     """X against Y on the same episodes (per family the same episode columns): ``iqm_difference``
     IQM(X) − IQM(Y) and ``poi`` P(X > Y), each (point, CI low, CI high) from a paired two-level
-    bootstrap: each resample draws one set of episodes for both, the seeds of each policy apart."""
+    bootstrap: each resample draws one set of episodes for both, the seeds of each policy apart —
+    or, ``pair_seeds``, one draw of seed rows for both (row i of X was trained from row i of Y, e.g. a
+    PPO seed warm-started from that seed's student: the students' spread then cancels as the episodes' does)."""
     if [t.shape[1] for t in x] != [t.shape[1] for t in y]:
         raise ValueError("paired comparison needs the same episodes per family")
+    if pair_seeds and x[0].shape[0] != y[0].shape[0]:
+        raise ValueError(f"pair_seeds needs as many X seeds as Y seeds, got {x[0].shape[0]} and {y[0].shape[0]}")
     rng = np.random.default_rng(seed)
     ep = _episode_draws(rng, x, reps)
-    sx, sy = _seed_draws(rng, x[0].shape[0], reps), _seed_draws(rng, y[0].shape[0], reps)
+    sx = _seed_draws(rng, x[0].shape[0], reps)
+    sy = sx if pair_seeds else _seed_draws(rng, y[0].shape[0], reps)
     diff = _batched_iqm(_resampled(x, sx, ep)) - _batched_iqm(_resampled(y, sy, ep))
     rx = [np.take_along_axis(t[sx], e[:, None, :].repeat(sx.shape[1], axis=1), axis=2) for t, e in zip(x, ep)]
     ry = [np.take_along_axis(t[sy], e[:, None, :].repeat(sy.shape[1], axis=1), axis=2) for t, e in zip(y, ep)]

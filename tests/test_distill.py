@@ -1,4 +1,6 @@
 """The distilled creep-target student (agents/distill.py): features, teacher labels, training, loading."""
+import json
+
 import numpy as np
 import pytest
 
@@ -62,7 +64,8 @@ def test_the_oracles_creep_as_threshold_beats_the_designed_loop_where_it_crawls(
 @pytest.mark.parametrize("cfg, match", [({"rounds": 0}, "rounds"), ({"alpha": 0}, "alpha"), ({"base": "fuzzy"}, "fuzzy"),
                                         ({"tuning": "v9"}, "v9"), ({"bogus": 1}, "bogus"), ({"suite": "v7"}, "v7"),
                                         ({"families": ["part_throttle"]}, "part_throttle.*suite v1"),
-                                        ({"families": "thesis"}, "families")])
+                                        ({"families": "thesis"}, "families"),
+                                        ({"fresh_episodes": "yes"}, "fresh_episodes")])
 def test_bad_distill_settings_raise(cfg, match):
     with pytest.raises(ValueError, match=match):
         check_config(cfg)
@@ -119,6 +122,31 @@ def test_tiny_distillation_trains_loads_and_acts_deterministically(tmp_path):
     assert np.all(np.abs(acts[0]) <= 1) and set(DEFAULTS) == set(a.cfg)
     with pytest.raises(ValueError, match="bind"):
         DistilledAgent(out).predict(obs)
+
+
+def test_fresh_episodes_roll_out_the_next_block_each_round(tmp_path, monkeypatch):
+    import agents.distill as distill
+    offsets = []
+    real = distill.collect
+
+    def spy(cfg, student, split, offset, progress=True):
+        offsets.append(offset)
+        return real(cfg, student, split, offset, progress)
+    monkeypatch.setattr(distill, "collect", spy)
+    cfg = {"families": ["thesis"], "episodes_per_family": 2, "rounds": 3, "epochs": 1, "hidden": [8], "seed": 10}
+    same = train(cfg, tmp_path / "same", progress=False)
+    fresh = train({**cfg, "fresh_episodes": True}, tmp_path / "fresh", progress=False)
+    assert offsets == [10, 10, 10, 10, 12, 14]
+    meta = [json.loads((d / "metadata.json").read_text())["rounds"] for d in (same, fresh)]
+    assert [r["episode_offset"] for r in meta[1]] == [10, 12, 14]
+    assert meta[0][0]["samples"] == meta[1][0]["samples"]  # round 0 the same episodes
+
+
+def test_shipped_fresh_config_is_distill_v2_with_fresh_rounds():
+    import yaml
+    from agents.training import ROOT
+    v2, fresh = (yaml.safe_load((ROOT / "agents" / n).read_text()) for n in ("distill_v2.yml", "distill_v2_fresh.yml"))
+    assert check_config(fresh["distill"]) == {**check_config(v2["distill"]), "fresh_episodes": True, "rounds": 5}
 
 
 def test_tiny_distillation_on_suite_v2_records_its_env(tmp_path):

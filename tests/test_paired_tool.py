@@ -43,3 +43,15 @@ def test_joined_runs_keep_an_episode_once_and_refuse_a_disagreement(tmp_path):
 def test_unknown_policies_are_named():
     with pytest.raises(ValueError, match="no_such_agent"):
         paired.compare(paired.read_episodes(PUBLISHED / "episodes.csv"), ["no_such_agent"], ["wear_pi_retuned"])
+
+
+def test_paired_seeds_keep_the_point_estimates_and_need_equal_groups():
+    episodes = paired.read_episodes(PUBLISHED / "episodes.csv")
+    students = ["distilled_v2", *(f"distilled_v2_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    apart = paired.compare(episodes, PPO, students, reps=200)
+    together = paired.compare(episodes, PPO, students, reps=200, pair_seeds=True)
+    for a, b in zip(apart[2:], together[2:]):
+        a, b = a.split(" | "), b.split(" | ")
+        assert a[:3] == b[:3] and a[3].split(" [")[0] == b[3].split(" [")[0] and a[5] == b[5]
+    with pytest.raises(ValueError, match="as many X policies"):
+        paired.compare(episodes, PPO, students[:4], pair_seeds=True)

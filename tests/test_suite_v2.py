@@ -145,6 +145,20 @@ def test_paired_comparison_sees_a_small_consistent_gain_that_unpaired_noise_hide
         sv.paired(x, [y[0][:, :10]])
 
 
+def test_paired_seeds_cancel_a_spread_that_each_x_seed_inherits_from_its_y_seed():
+    rng = np.random.default_rng(3)
+    base = rng.normal(0.5, 0.3, 32)
+    seed_effect = rng.normal(0, 0.1, (5, 1))  # the students differ; each X seed keeps its student's offset
+    y = [base[None, :] + seed_effect + rng.normal(0, 0.005, (5, 32))]
+    x = [y[0] + 0.01 + rng.normal(0, 0.002, (5, 32))]
+    apart, together = sv.paired(x, y, reps=500), sv.paired(x, y, reps=500, pair_seeds=True)
+    assert apart["iqm_difference"][0] == together["iqm_difference"][0]  # the same point estimate
+    assert apart["iqm_difference"][1] < 0 < together["iqm_difference"][1]  # only the seed-paired CI excludes 0
+    assert sv.paired(x, y, reps=500) == apart  # the default draws as before
+    with pytest.raises(ValueError, match="as many X seeds"):
+        sv.paired(x, [y[0][:4]], pair_seeds=True)
+
+
 def test_quick_v2_benchmark_scores_against_the_given_reference_only(tmp_path):
     from agents import benchmark, reference
     from loco_env.rollout import steps_for  # noqa: F401

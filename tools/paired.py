@@ -5,6 +5,7 @@ below Y by more than its CI").
 
     python -m tools.paired runs/bench/episodes.csv --x ppo_anchored_s0 ... --y distilled_v2 ...
     python -m tools.paired runs/a/episodes.csv runs/b/episodes.csv --x ... --y ...   # runs joined
+    python -m tools.paired ... --x ppo_s0 ppo_s1000 --y student_s0 student_s1000 --pair-seeds  # X[i] from Y[i]
     python -m tools.paired docs/benchmark_v2/episodes.csv --x distilled_v2 distilled_v2_seed1000 --y wear_pi_retuned
 
 A group is a list of the CSV's ``policy`` names (training seeds of one config); the statistics are
@@ -53,10 +54,14 @@ def _ci(t: tuple[float, float, float], d: int = 3) -> str:
 
 
 def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOOTSTRAP_REPS,
-            families: list[str] | None = None) -> list[str]:
+            families: list[str] | None = None, pair_seeds: bool = False) -> list[str]:
     """Markdown lines: one table row per aggregate and per family (X's IQM, Y's IQM, paired difference, P(X > Y),
     the lowest X seed's IQM), rows where a group lacks the family left out.  ``families``: the episodes' own
-    families instead of suite v2's (one aggregate ``all`` over them, then each; ``tools/heldout.py``)."""
+    families instead of suite v2's (one aggregate ``all`` over them, then each; ``tools/heldout.py``).
+    ``pair_seeds``: X's i-th seed was trained from Y's i-th (``scores_v2.paired``); the per-seed column
+    then sets each X seed against its own Y seed."""
+    if pair_seeds and len(x) != len(y):
+        raise ValueError(f"--pair-seeds needs as many X policies as Y policies, got {len(x)} and {len(y)}")
     known = {r["policy"] for r in episodes}
     missing = [p for p in (*x, *y) if p not in known]
     if missing:
@@ -79,11 +84,12 @@ def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOO
         if pair is None:
             continue
         ix, iy = sv.interval(pair[0], reps), sv.interval(pair[1], reps)
-        p = sv.paired(*pair, reps=reps)
+        p = sv.paired(*pair, reps=reps, pair_seeds=pair_seeds)
         one = [[t[k:k + 1] for t in pair[0]] for k in range(len(x))]  # each X seed on its own
         low = min((sv.iqm(np.concatenate([t.ravel() for t in o])), m) for o, m in zip(one, x))
         # a seed is below Y where its paired difference's whole CI is below 0 (the same episodes for both)
-        below = [m for o, m in zip(one, x) if sv.paired(o, pair[1], reps=reps)["iqm_difference"][2] < 0]
+        own = [[t[k:k + 1] for t in pair[1]] for k in range(len(y))] if pair_seeds else [pair[1]] * len(x)
+        below = [m for o, w, m in zip(one, own, x) if sv.paired(o, w, reps=reps)["iqm_difference"][2] < 0]
         lines.append(f"| {name} | {_ci(ix)} | {_ci(iy)} | {_ci(p['iqm_difference'])} | {_ci(p['poi'], 2)} | "
                      f"{low[0]:.3f} ({low[1]}) | {', '.join(below) or '–'} |")
     return lines
@@ -95,6 +101,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--x", nargs="+", required=True, help="policy names of group X (its training seeds)")
     ap.add_argument("--y", nargs="+", required=True, help="policy names of group Y")
     ap.add_argument("--reps", type=int, default=sv.BOOTSTRAP_REPS, help="bootstrap resamples")
+    ap.add_argument("--pair-seeds", action="store_true", help="X's i-th policy was trained from Y's i-th (a PPO "
+                    "seed from that seed's student): resample seed rows together, each X seed against its own Y seed")
     ap.add_argument("--families", nargs="*", default=None, help="the episodes' families instead of suite v2's "
                     "(e.g. tools.heldout's cases; none given: every family in the episodes)")
     args = ap.parse_args(argv)
@@ -103,7 +111,7 @@ def main(argv: list[str] | None = None) -> None:
     if families is not None and not families:
         families = list(dict.fromkeys(r["family"] for r in episodes))
     print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {' '.join(map(str, args.episodes))}\n")
-    print("\n".join(compare(episodes, args.x, args.y, args.reps, families)))
+    print("\n".join(compare(episodes, args.x, args.y, args.reps, families, args.pair_seeds)))
 
 
 if __name__ == "__main__":
