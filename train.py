@@ -1,9 +1,11 @@
-"""Train the learned controller: by default PPO from the distilled student (agents/ppo_teacher.yml).
+"""Train the learned controller: by default PPO from each seed's distilled student (agents/ppo_fresh.yml).
 
-    python train.py                                   # agents/ppo_teacher.yml -> runs/train (the shipped `ppo_teacher`)
-    python train.py --seed 1000 -o runs/ppo_teacher_s1000
-    python train.py --hyperparams agents/ppo_anchored.yml # the default before it, anchored to the student
-    python train.py --hyperparams agents/distill_v2.yml   # the distilled student it starts from (`distilled_v2`)
+    python train.py                                   # agents/ppo_fresh.yml -> runs/train (the shipped `ppo_fresh`)
+    python train.py --seed 1000 -o runs/ppo_fresh_s1000  # from the student `distilled_v2_fresh_seed1000`
+    python train.py --hyperparams agents/ppo_teacher.yml  # the default before it, every seed from `distilled_v2`
+    python train.py --hyperparams agents/ppo_anchored.yml # the one before that, anchored to the student
+    python train.py --hyperparams agents/distill_v2_fresh.yml --seed S  # the students it starts from
+    python train.py --hyperparams agents/distill_v2.yml   # the students before them (`distilled_v2`)
     python train.py --hyperparams agents/ppo_v2.yml   # the same PPO without the anchor (issue 41, row G)
     python train.py --hyperparams agents/ppo.yml      # PPO (stable-baselines3) on the native batched env
     python train.py --hyperparams agents/ppo.yml --timesteps 200000 --n-envs 16 --seed 3 --output runs/try
@@ -12,13 +14,14 @@
     python train.py --resume runs/train               # after a crash: continue the run to its target
 
 The default (``algo: anchored_ppo``, ``agents/anchored_ppo.py``): PPO on suite v2's training seeds
-(LocoTraction-v4, all families) as a per-axle residual on the shipped student ``distilled_v2`` (the residual's
-zero is the student, where training starts), with an asymmetric critic (privileged true μ0 for the critic, only
+(LocoTraction-v4, all families) as a per-axle residual on a shipped student (``student_per_seed``: seed 0 from
+``distilled_v2_fresh``, seed S from ``distilled_v2_fresh_seedS``; the residual's zero is the student, where
+training starts), with an asymmetric critic (privileged true μ0 for the critic, only
 measurements for the actor) and PPO's loss plus ``anchor_coef`` · mean (μ − r*)² pulling the policy's mean to the
 oracle's residual r* (``anchor_target: oracle``: the correction that would set the privileged oracle's creep target,
 read from the privileged training env only).
-``--hyperparams agents/distill_v2.yml`` (``algo: distill``, ``agents/distill.py``): the DAgger distillation of the
-privileged oracle's creep targets that made the student; ``--seed`` offsets its training episodes in each
+``--hyperparams agents/distill_v2_fresh.yml`` (``algo: distill``, ``agents/distill.py``): the DAgger distillation of
+the privileged oracle's creep targets that made the students (fresh training episodes every round); ``--seed`` offsets its training episodes in each
 family's seed block.  Without ``--hyperparams``, ``--resume`` takes the checkpoint's own run config
 (its config.yaml), else agents/ppo.yml, and without ``--seed`` the seed that run recorded.
 
@@ -52,7 +55,7 @@ def make_parser() -> argparse.ArgumentParser:
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--hyperparams", default=str(DEFAULT_HYPERPARAMS), help=f"YAML file (default {recorded_path(DEFAULT_HYPERPARAMS)}; "
                     f"the distillation: {recorded_path(DISTILL_HYPERPARAMS)}; other PPO: agents/ppo_anchored.yml, "
-                    "agents/ppo_v2.yml, agents/ppo.yml)")
+                    "agents/ppo_teacher.yml, agents/ppo_v2.yml, agents/ppo.yml)")
     ap.add_argument("-p", "--params", nargs="*", metavar="KEY=VALUE", help="override hyperparameters")
     ap.add_argument("--env-kwargs", nargs="*", metavar="KEY=VALUE", help="LocoTraction-v0 keyword arguments")
     ap.add_argument("-n", "--timesteps", type=int, default=None, help="total timesteps (default: YAML)")

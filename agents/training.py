@@ -19,8 +19,8 @@ import yaml
 from agents.kv import parse_kv
 
 ROOT = Path(__file__).resolve().parents[1]  # the repository (agents/ppo.yml, git)
-DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo_teacher.yml"  # train.py's default: PPO from the student, anchored to the oracle (issue 41)
-DISTILL_HYPERPARAMS = ROOT / "agents" / "distill_v2.yml"  # the distilled student, the default's warm start
+DEFAULT_HYPERPARAMS = ROOT / "agents" / "ppo_fresh.yml"  # train.py's default: PPO from each seed's own student, anchored to the oracle (issue 41)
+DISTILL_HYPERPARAMS = ROOT / "agents" / "distill_v2_fresh.yml"  # the distilled students, the default's warm starts
 DISTILL_V1_HYPERPARAMS = ROOT / "agents" / "distill.yml"  # the suite v1 students it supersedes
 PPO_HYPERPARAMS = ROOT / "agents" / "ppo.yml"          # PPO (stable-baselines3) on the residual
 
@@ -36,6 +36,16 @@ MONITOR_INFO_KEYS = ("total_mass_loss",)  # the info entries VecMonitor adds to 
 # Entries of the YAML file that are not keyword arguments of the algorithm (PPO, RecurrentPPO, TQC).
 NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_kwargs", "action_mode", "residual", "critic_warmup",
                 "hyperparams_file", "algo", "frame_stack", "bc", "suite", "asymmetric_critic")
+
+
+def seed_student(base: Any, seed: int) -> str:
+    """The residual base of seed ``seed`` under ``student_per_seed: true``: base ``"student:NAME"`` is the shipped
+    student NAME for seed 0 and ``NAME_seed<seed>`` for any other (the zoo's names of one config's seeds), so each
+    PPO seed starts from the student of its own seed; ``ValueError`` for a base that names no student."""
+    from agents.residual import STUDENT
+    if not (isinstance(base, str) and base.startswith(STUDENT)):
+        raise ValueError(f"student_per_seed needs a residual base 'student:<agent>', not {base!r}")
+    return base if seed == 0 else f"{base}_seed{seed}"
 
 
 def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
@@ -65,6 +75,12 @@ def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
             raise ValueError("suite training: the families choose the scenarios; drop env_kwargs scenario")
     resolve_env(cfg)
     cfg["seed"] = DEFAULT_SEED if args.seed is None else args.seed
+    per_seed = cfg.pop("student_per_seed", False)
+    if not isinstance(per_seed, bool):
+        raise ValueError(f"student_per_seed {per_seed!r}: must be true or false")
+    if per_seed:  # recorded resolved: config.yaml names the student this seed started from
+        cfg["residual"] = {**(cfg.get("residual") or {}),
+                           "base": seed_student((cfg.get("residual") or {}).get("base"), cfg["seed"])}
     for key in ("n_envs", "n_timesteps"):
         if not (isinstance(cfg.get(key), int) and cfg[key] >= 1):
             raise ValueError(f"{key} must be a positive integer, got {cfg.get(key)!r}")

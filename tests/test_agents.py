@@ -421,6 +421,18 @@ def test_training_config_names_its_env_version():
         training.resolve_config(train.make_parser().parse_args([*PPO, "--seed", "0", "-p", "env_id=LocoTraction-v7"]))
 
 
+def test_student_per_seed_starts_each_seed_from_its_own_student():
+    assert training.seed_student("student:distilled_v2", 0) == "student:distilled_v2"
+    assert training.seed_student("student:distilled_v2", 3000) == "student:distilled_v2_seed3000"
+    with pytest.raises(ValueError, match="wear_pi_retuned"):
+        training.seed_student("wear_pi_retuned", 1000)
+    base = ["--hyperparams", str(training.ROOT / "agents" / "ppo_teacher.yml")]
+    cfg = training.resolve_config(train.make_parser().parse_args([*base, "--seed", "2000", "-p", "student_per_seed=true"]))
+    assert cfg["residual"]["base"] == "student:distilled_v2_seed2000" and "student_per_seed" not in cfg  # recorded resolved
+    with pytest.raises(ValueError, match="student_per_seed 2"):
+        training.resolve_config(train.make_parser().parse_args([*base, "-p", "student_per_seed=2"]))
+
+
 def test_runs_record_repository_paths_relative():
     """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
     assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_teacher.yml"
