@@ -41,11 +41,22 @@ NON_PPO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_id", "env_k
 def seed_student(base: Any, seed: int) -> str:
     """The residual base of seed ``seed`` under ``student_per_seed: true``: base ``"student:NAME"`` is the shipped
     student NAME for seed 0 and ``NAME_seed<seed>`` for any other (the zoo's names of one config's seeds), so each
-    PPO seed starts from the student of its own seed; ``ValueError`` for a base that names no student."""
+    PPO seed starts from the student of its own seed; ``ValueError`` for a base that names no student, or a seed
+    whose student is not shipped (saying how to train it)."""
     from agents.residual import STUDENT
     if not (isinstance(base, str) and base.startswith(STUDENT)):
         raise ValueError(f"student_per_seed needs a residual base 'student:<agent>', not {base!r}")
-    return base if seed == 0 else f"{base}_seed{seed}"
+    name = base if seed == 0 else f"{base}_seed{seed}"
+    from agents import student_directory
+    try:
+        student_directory(name[len(STUDENT):])
+    except ValueError:
+        trained = recorded_path(DISTILL_HYPERPARAMS)
+        raise ValueError(f"student_per_seed: seed {seed} starts from the student {name[len(STUDENT):]!r}, which is not "
+                         f"shipped; train it (python train.py --hyperparams {trained} --seed {seed} -o runs/student_s{seed}) "
+                         f"and pass -p student_per_seed=false 'residual={{base: \"student:runs/student_s{seed}\"}}', "
+                         f"or start from the seed-0 student with -p student_per_seed=false") from None
+    return name
 
 
 def resolve_config(args: argparse.Namespace) -> dict[str, Any]:

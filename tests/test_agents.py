@@ -17,7 +17,7 @@ from agents import benchmark
 from loco_env.suite import BENCHMARK_SEED, EVAL_SEED, check_train_seeds, suite
 from agents.training import PPO_HYPERPARAMS
 
-PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_teacher.yml)
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_fresh.yml)
 
 TINY = ["-n", "1024", "--n-envs", "4", "-p", "n_steps=128", "batch_size=256", "n_epochs=1", "action_mode=envelope_relative",
         "--env-kwargs", "max_episode_steps=200", "--eval-freq", "512", "--eval-envs", "2",
@@ -193,8 +193,9 @@ def test_a_loaded_agent_infers_on_the_inference_thread_count(name):
 def test_shipped_agents_load_and_their_config_retrains(tmp_path):
     """Every shipped agent loads, acts in the action space, and its saved config.yaml is a valid
     --hyperparams file (how to reproduce it): the PPO agents of agents/ppo.yml, the distilled students
-    of agents/distill.yml (three seeds) and of agents/distill_v2.yml (five), and the PPO agents of train.py's default
-    config (agents/ppo_teacher.yml, five seeds) and of the default before it (agents/ppo_anchored.yml, five)."""
+    of agents/distill.yml (three seeds), agents/distill_v2.yml and agents/distill_v2_fresh.yml (five each), and the PPO
+    agents of train.py's default config (agents/ppo_fresh.yml, five seeds) and of the defaults before it
+    (agents/ppo_teacher.yml, agents/ppo_anchored.yml, five each)."""
     import yaml
     from agents.distill import DistilledAgent
     from loco_env.versions import BENCHMARK_ENV_ID, VERSIONS, version_kwargs
@@ -218,7 +219,8 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
         return (name, *(f"{name}_seed{s}" for s in (1000, 2000, 3000, 4000)))
     for hyper, names in ((training.PPO_HYPERPARAMS, ("ppo", "ppo_seed1000", "ppo_seed2000")),
                          (training.DISTILL_V1_HYPERPARAMS, ("distilled", "distilled_seed1000", "distilled_seed2000")),
-                         (training.DISTILL_HYPERPARAMS, seeds("distilled_v2"))):
+                         (training.ROOT / "agents" / "distill_v2.yml", seeds("distilled_v2")),
+                         (training.DISTILL_HYPERPARAMS, seeds("distilled_v2_fresh"))):
         default = yaml.safe_load(open(hyper))
         default = training.resolve_env(default) if default.get("algo") != "distill" else default
         for name in names:  # the config, trained as shipped
@@ -226,13 +228,15 @@ def test_shipped_agents_load_and_their_config_retrains(tmp_path):
             if "env_kwargs" in cfg:  # shipped before each version's arguments named it
                 cfg["env_kwargs"] = {"version": cfg["env_id"], **cfg["env_kwargs"]}
             assert {k: cfg[k] for k in default} == default, name
-    anchored = training.ROOT / "agents" / "ppo_anchored.yml"  # the default before ppo_teacher.yml
-    for name, hyper in [*((n, training.DEFAULT_HYPERPARAMS) for n in seeds("ppo_teacher")),
-                        *((n, anchored) for n in seeds("ppo_anchored"))]:  # resolved as train.py resolves them
+    teacher, anchored = (training.ROOT / "agents" / f for f in ("ppo_teacher.yml", "ppo_anchored.yml"))  # defaults before
+    for name, hyper, ran in [*((n, training.DEFAULT_HYPERPARAMS, teacher) for n in seeds("ppo_fresh")),
+                             *((n, teacher, teacher) for n in seeds("ppo_teacher")),
+                             *((n, anchored, anchored) for n in seeds("ppo_anchored"))]:  # resolved as train.py does
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())
         want = training.resolve_config(train.make_parser().parse_args(["--hyperparams", str(hyper),
                                                                        "--seed", str(cfg["seed"])]))
-        assert cfg.pop("hyperparams_file") == training.recorded_path(hyper) and cfg == want, name
+        # ppo_fresh ran as ppo_teacher.yml with its seed's student given by -p: the config agents/ppo_fresh.yml resolves to
+        assert cfg.pop("hyperparams_file") == training.recorded_path(ran) and cfg == want, name
     cfg = agents.load("ppo").directory / "config.yaml"
     train.main(["--hyperparams", str(cfg), "-n", "512", "--n-envs", "2", "-p", "n_steps=256", "batch_size=256",
                 "n_epochs=1", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress", "-v", "0",
@@ -255,7 +259,7 @@ def test_superseded_agents_name_a_shipped_successor_and_leave_the_v2_benchmark()
     from loco_env.versions import BENCHMARK_ENV_ID
     old = [n for n in agents.available() if agents.superseded_by(n)]
     assert {"distilled", "distilled_seed1000", "distilled_seed2000"} <= set(old)
-    assert {"ppo_v4", "ppo"} <= set(old) and agents.successor("ppo") == "ppo_teacher"  # ppo -> ppo_v4 -> ...
+    assert {"ppo_v4", "ppo"} <= set(old) and agents.successor("ppo") == "ppo_fresh"  # ppo -> ppo_v4 -> ...
     for name in old:
         new = agents.successor(name)
         assert agents.superseded_by(name) in agents.available() and new in agents.current(), name
@@ -429,13 +433,15 @@ def test_student_per_seed_starts_each_seed_from_its_own_student():
     base = ["--hyperparams", str(training.ROOT / "agents" / "ppo_teacher.yml")]
     cfg = training.resolve_config(train.make_parser().parse_args([*base, "--seed", "2000", "-p", "student_per_seed=true"]))
     assert cfg["residual"]["base"] == "student:distilled_v2_seed2000" and "student_per_seed" not in cfg  # recorded resolved
+    with pytest.raises(ValueError, match="seed 7 starts from the student 'distilled_v2_seed7', which is not shipped"):
+        training.seed_student("student:distilled_v2", 7)
     with pytest.raises(ValueError, match="student_per_seed 2"):
         training.resolve_config(train.make_parser().parse_args([*base, "-p", "student_per_seed=2"]))
 
 
 def test_runs_record_repository_paths_relative():
     """A shipped config names its hyperparameter file relative to the repository, not by a machine's path."""
-    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_teacher.yml"
+    assert training.recorded_path(training.DEFAULT_HYPERPARAMS) == "agents/ppo_fresh.yml"
     assert training.recorded_path("/elsewhere/x.yml") == "/elsewhere/x.yml"
     for name in agents.available():
         cfg = yaml.safe_load((agents.ZOO / name / "config.yaml").read_text())

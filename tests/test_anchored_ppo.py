@@ -97,6 +97,18 @@ def test_the_default_config_is_the_anchored_one_anchored_to_the_oracle():
     assert teach["anchor_target"] == "oracle"
 
 
+def test_the_default_config_is_ppo_teacher_from_each_seeds_own_student():
+    """agents/ppo_fresh.yml (docs/training.md rows N and O): ppo_teacher.yml with student_per_seed and the base
+    student distilled_v2_fresh; seed S resolves to the student distilled_v2_fresh_seedS."""
+    import yaml
+    teach, fresh = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_teacher.yml", "ppo_fresh.yml"))
+    assert {k for k in {*teach, *fresh} if teach.get(k) != fresh.get(k)} == {"residual", "student_per_seed"}
+    assert {k for k in teach["residual"] if teach["residual"][k] != fresh["residual"][k]} == {"base"}
+    for seed, student in ((0, "distilled_v2_fresh"), (3000, "distilled_v2_fresh_seed3000")):
+        cfg = resolve_config(train.make_parser().parse_args(["--seed", str(seed)]))
+        assert cfg["residual"]["base"] == f"student:{student}"
+
+
 def test_the_wide_config_is_the_default_with_the_residual_scale_doubled():
     """agents/ppo_teacher_wide.yml (docs/training.md row L) changes one entry of agents/ppo_teacher.yml."""
     import yaml
@@ -118,15 +130,15 @@ def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_cr
     from agents.asymmetric import AsymmetricActorCriticPolicy
     from loco_env.suite import SUITES
     from loco_env.task import observation_names
-    assert training.DEFAULT_HYPERPARAMS.name == "ppo_teacher.yml"
+    assert training.DEFAULT_HYPERPARAMS.name == "ppo_fresh.yml"
     cfg = resolve_config(train.make_parser().parse_args([]))
     assert cfg["algo"] == "anchored_ppo" and cfg["asymmetric_critic"] is True and cfg["anchor_target"] == "oracle"
-    assert cfg["residual"]["base"] == "student:distilled_v2" and cfg["env_kwargs"]["privileged"] is True
+    assert cfg["residual"]["base"] == "student:distilled_v2_fresh" and cfg["env_kwargs"]["privileged"] is True
     assert cfg["suite"]["families"] == list(SUITES["v2"].names) and cfg["env_id"] == "LocoTraction-v4"
     out = tmp_path / "run"  # the default, shrunk to a smoke run on one family
     train.main(["-n", "256", "--n-envs", "2", "--eval-envs", "2", "-p", "suite={version: v2, families: [part_throttle]}",
                 "n_steps=64", "batch_size=64", "n_epochs=1", "critic_warmup=128", "--eval-freq", "0",
-                "--checkpoint-freq", "0", "--no-progress", "-v", "0", "--seed", "7", "-o", str(out)])
+                "--checkpoint-freq", "0", "--no-progress", "-v", "0", "--seed", "1000", "-o", str(out)])
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["algorithm"] == "AnchoredPPO" and meta["asymmetric_critic"] is True
     a = agents.load(out)
@@ -143,8 +155,9 @@ def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_cr
                 "-v", "0", "-o", str(again)])
     resumed = json.loads((again / "metadata.json").read_text())
     assert resumed["algorithm"] == "AnchoredPPO" and resumed["asymmetric_critic"] is True
-    assert resumed["timesteps"] > meta["timesteps"] and resumed["residual"]["base"] == "student:distilled_v2"
-    assert meta["seed"] == 7 and resumed["seed"] == 7  # no --seed: the run's own
+    assert meta["residual"]["base"] == "student:distilled_v2_fresh_seed1000"  # seed 1000's own student
+    assert resumed["timesteps"] > meta["timesteps"] and resumed["residual"]["base"] == meta["residual"]["base"]
+    assert meta["seed"] == 1000 and resumed["seed"] == 1000  # no --seed: the run's own
     with pytest.raises(ValueError, match="distill"):  # the distillation: its own config, its own keys
         train.main(["--hyperparams", str(training.DISTILL_HYPERPARAMS), "-p", "rounds=1", "-o", str(tmp_path / "x")])
 

@@ -231,7 +231,7 @@ def test_train_py_trains_on_a_detailed_drive(tmp_path):
     import train
 
     out = tmp_path / "dc"
-    from agents.training import PPO_HYPERPARAMS  # agents/ppo.yml, not train.py's default (agents/ppo_teacher.yml)
+    from agents.training import PPO_HYPERPARAMS  # agents/ppo.yml, not train.py's default (agents/ppo_fresh.yml)
     train.main(["--hyperparams", str(PPO_HYPERPARAMS), "-n", "256", "--n-envs", "2", "-p", "n_steps=64", "batch_size=128", "n_epochs=1",
                 "action_mode=envelope_relative", "critic_warmup=0", "--env-kwargs", "drive=dc", "max_episode_steps=100",
                 "--eval-freq", "0", "--no-progress", "-v", "0", "-o", str(out)])

@@ -16,7 +16,7 @@ from loco_env.sb3 import SB3VecEnv
 from loco_env.vector import LocoTractionVectorEnv
 from agents.training import PPO_HYPERPARAMS
 
-PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_teacher.yml)
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_fresh.yml)
 
 
 

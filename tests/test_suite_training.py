@@ -13,7 +13,7 @@ from loco_env.suite import (FAMILY_NAMES, FAMILY_TRAIN_BLOCK, V1_TUNE_SEED, V2_T
 from loco_env.versions import version_kwargs
 from agents.training import PPO_HYPERPARAMS
 
-PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_teacher.yml)
+PPO = ["--hyperparams", str(PPO_HYPERPARAMS)]  # agents/ppo.yml, not train.py's default (agents/ppo_fresh.yml)
 
 
 def test_allocation_is_proportional_and_complete():
