@@ -70,6 +70,14 @@ def check_baselines(runs: list[Path], names: list[str]) -> list[str]:
     return list(names)
 
 
+def run_bases(runs: list[Path]) -> dict[str, str]:
+    """Each run's residual base (``ValueError`` if one is not a residual run)."""
+    bases = {str(r): (_config(r).get("residual") or {}).get("base") for r in runs}
+    if None in bases.values():
+        raise ValueError(f"a warm start needs residual runs, got bases {bases}")
+    return bases
+
+
 def warm_start_base(runs: list[Path]) -> str:
     """The residual base the runs share (``ValueError`` if one is not a residual run or they differ)."""
     bases = {str(r): (_config(r).get("residual") or {}).get("base") for r in runs}

@@ -27,6 +27,9 @@ def test_the_warm_start_needs_residual_runs_on_one_base(tmp_path):
     c = _run(tmp_path / "c", residual={"base": "wear_pi_retuned"})
     d = _run(tmp_path / "d", action_mode="lowpass")
     assert lc.warm_start_base([a, b]) == "student:distilled_v2"
+    assert lc.run_bases([a, c]) == {str(a): "student:distilled_v2", str(c): "wear_pi_retuned"}
+    with pytest.raises(ValueError, match="residual runs"):
+        lc.run_bases([a, d])
     for runs in ([a, c], [a, d]):
         with pytest.raises(ValueError, match="one base"):
             lc.warm_start_base(runs)

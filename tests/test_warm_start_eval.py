@@ -38,7 +38,8 @@ def test_a_run_without_a_residual_is_refused(tmp_path):
 
 def test_curves_draw_the_warm_start_per_step_on_the_runs_episodes(tmp_path, monkeypatch):
     """``--curves``: the line is the warm start's mean return over its mean episode length (the curves' measure),
-    named by the runs' shared base, and runs on different bases are refused."""
+    named by the runs' shared base; runs on different bases (each seed from its own student) get one line each,
+    and ``--teacher`` is refused for them."""
     import agents.learning_curves
     from tools import warm_start_eval
     runs = []
@@ -52,8 +53,10 @@ def test_curves_draw_the_warm_start_per_step_on_the_runs_episodes(tmp_path, monk
     monkeypatch.setattr(agents.learning_curves, "main", lambda argv, levels: seen.update(argv=argv, levels=levels))
     warm_start_eval.main([*runs[:2], "--curves", str(tmp_path / "c.png")])
     assert seen["levels"] == {"warm start (student:distilled_v2)": 0.5} and "--baselines" in seen["argv"]
-    with pytest.raises(ValueError, match="one base"):
-        warm_start_eval.main([runs[0], runs[2], "--curves", str(tmp_path / "c.png")])
+    warm_start_eval.main([runs[0], runs[2], "--curves", str(tmp_path / "c.png")])
+    assert seen["levels"] == {"warm start (student:distilled_v2)": 0.5, "warm start (wear_pi_retuned)": 0.5}
+    with pytest.raises(ValueError, match="different residual bases"):
+        warm_start_eval.main([runs[0], runs[2], "--teacher", "--curves", str(tmp_path / "c.png")])
 
 
 def test_the_teachers_residual_beats_the_student_where_the_oracle_does(tmp_path):

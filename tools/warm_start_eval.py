@@ -16,8 +16,9 @@ what the residual could reach if it knew the oracle's creep targets — the ceil
 ``--episodes`` of the family's tuning episodes (privileged env, teacher labels on): its deterministic action u_k
 (the mean, clipped to ±1) against r*_k of the same step, as the anchor pairs them (docs/training.md, row L).
 
-``--curves``: ``agents.learning_curves`` of the runs (which must share their residual base) with their warm
-start as a line on the same episodes (mean reward per step, the curves' measure).
+``--curves``: ``agents.learning_curves`` of the runs with their warm start as a line on the same episodes (mean
+reward per step, the curves' measure): one line when the runs share their residual base, else one per run (each
+seed from its own student; ``--teacher`` then refused).
 """
 from __future__ import annotations
 
@@ -181,7 +182,22 @@ def main(argv: list[str] | None = None) -> None:
         for run in args.runs:
             print(f"{run}:\n" + agreement_table([agreement(run, f, args.episodes) for f in args.agreement]))
         return
-    from agents.learning_curves import warm_start_base
+    from agents.learning_curves import run_bases, warm_start_base
+    bases = run_bases(args.runs)
+    if len(set(bases.values())) > 1 and args.teacher:
+        raise ValueError(f"--teacher: the runs have different residual bases {bases}; give the runs of one base")
+    if len(set(bases.values())) > 1:  # each seed from its own student (agents/ppo_fresh.yml): each run's warm start
+        levels = {}
+        for run in args.runs:
+            returns, lengths = warm_start_episodes(run, args.eval_envs)
+            print(f"{run}: warm start (residual 0, {bases[str(run)]}) mean return {returns.mean():.2f} over "
+                  f"{len(returns)} evaluation episodes")
+            levels[f"warm start ({bases[str(run)]})"] = float(returns.mean() / lengths.mean())
+        if args.curves is not None:
+            from agents import learning_curves
+            learning_curves.main([*map(str, args.runs), "--baselines", "--eval-envs", str(args.eval_envs), "-o",
+                                  str(args.curves)], levels=levels)
+        return
     base = warm_start_base(args.runs) if len(args.runs) > 1 or args.curves else None
     returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
     print(f"{args.runs[0]}: warm start (residual 0) mean return {returns.mean():.2f} over {len(returns)} "
