@@ -8,7 +8,7 @@ from agents.training import ROOT
 from tools import paired
 
 PUBLISHED = ROOT / "docs" / "benchmark_v2"
-PPO = ["ppo_teacher", *(f"ppo_teacher_seed{s}" for s in (1000, 2000, 3000, 4000))]  # the default's seeds
+PPO = ["ppo_fresh", *(f"ppo_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]  # the default's seeds
 
 
 def _published(aggregate: str, policy: str) -> tuple[float, float, float]:
@@ -22,7 +22,7 @@ def test_the_comparison_reads_back_the_published_aggregates():
     rows = {line.split(" | ")[0].lstrip("| "): line.split(" | ") for line in lines[2:]}
     assert {"headline", "sensor", "all scored", "thesis", "part_throttle"} <= set(rows)
     for agg in ("headline", "all scored"):
-        assert rows[agg][1] == paired._ci(_published(agg, "ppo_teacher (5 seeds)"))
+        assert rows[agg][1] == paired._ci(_published(agg, "ppo_fresh (5 seeds)"))
         assert rows[agg][2] == paired._ci(_published(agg, "wear_pi_retuned"))
 
 
@@ -47,7 +47,7 @@ def test_unknown_policies_are_named():
 
 def test_paired_seeds_keep_the_point_estimates_and_need_equal_groups():
     episodes = paired.read_episodes(PUBLISHED / "episodes.csv")
-    students = ["distilled_v2", *(f"distilled_v2_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    students = ["distilled_v2_fresh", *(f"distilled_v2_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]
     apart = paired.compare(episodes, PPO, students, reps=200)
     together = paired.compare(episodes, PPO, students, reps=200, pair_seeds=True)
     for a, b in zip(apart[2:], together[2:]):

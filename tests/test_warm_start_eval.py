@@ -68,6 +68,7 @@ def test_the_teachers_residual_beats_the_student_where_the_oracle_does(tmp_path)
     from agents.training import DEFAULT_HYPERPARAMS
     from tools import warm_start_eval
     cfg = yaml.safe_load(DEFAULT_HYPERPARAMS.read_text())
+    cfg.pop("student_per_seed", None)  # a run's config.yaml holds its seed's student resolved (seed 0's here)
     cfg["suite"] = {"version": "v2", "families": ["very_low_adhesion"]}
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
     student, s_len = warm_start_eval.teacher_episodes(tmp_path, 2, follow=False)
