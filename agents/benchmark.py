@@ -111,7 +111,8 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
 
 def seed_groups(specs: list[str]) -> dict[str, list[str]]:
     """Agents trained with the same resolved config except the seed: {group name: members}
-    (groups of two or more; the name is the first member's plus the seed count)."""
+    (groups of two or more; the name is the first member's plus the seed count).  A residual base naming the
+    seed's own student (``student:NAME_seed<seed>``, ``student_per_seed``) counts as the seed-0 student's."""
     import yaml
 
     import agents
@@ -121,8 +122,12 @@ def seed_groups(specs: list[str]) -> dict[str, list[str]]:
             cfg = yaml.safe_load((agents.load(spec).directory / "config.yaml").read_text())
         except (ValueError, OSError):
             continue
-        cfg.pop("seed", None)
+        seed = cfg.pop("seed", None)
         cfg.pop("hyperparams_file", None)
+        res = cfg.get("residual") or {}
+        own = f"_seed{seed}"
+        if seed and isinstance(res.get("base"), str) and res["base"].endswith(own):  # student_per_seed: its seed's student
+            cfg["residual"] = {**res, "base": res["base"][:-len(own)]}
         keys.setdefault(repr(sorted(cfg.items())), []).append(spec)
     return {f"{m[0]} ({len(m)} seeds)": m for m in keys.values() if len(m) > 1}
 

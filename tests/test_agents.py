@@ -468,3 +468,12 @@ def test_the_fast_deterministic_actor_is_predict_bit_for_bit():
         np.testing.assert_array_equal(fast(x), model.predict(x, deterministic=True)[0])
         checked += 1
     assert checked >= 3
+
+
+def test_seeds_from_their_own_students_group_as_one_config():
+    """``agents.benchmark.seed_groups``: the default's seeds (each from its own student, ``student_per_seed``)
+    form one group, as the seeds of one student do; configs that differ otherwise stay apart."""
+    from agents.benchmark import seed_groups
+    fresh = ["ppo_fresh", *(f"ppo_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    teacher = ["ppo_teacher", *(f"ppo_teacher_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    assert seed_groups([*fresh, *teacher]) == {"ppo_fresh (5 seeds)": fresh, "ppo_teacher (5 seeds)": teacher}
