@@ -1,10 +1,10 @@
-# train.py's default (issue 41, 2026-12-25): PPO (stable-baselines3) from the distilled student, anchored to the
+# train.py's default on 2026-12-25 until agents/ppo_fresh.yml (issue 41): PPO (stable-baselines3) from the distilled student, anchored to the
 # privileged oracle's residual instead of to the student (agents/anchored_ppo.py, anchor_target: oracle; kickstarting).
 # agents/ppo_anchored.yml's residual on the shipped student `distilled_v2` with its asymmetric critic, trained by
 # PPO's loss plus anchor_coef · mean (μ − r*)², r* = clip((ln s*_oracle − ln s_student) / scale, −1, 1) the residual
 # that would have set the oracle's creep target at the visited state (agents/residual.py, Residual.label_teacher;
 # read from the privileged env during training only: the actor sees measurements, as before).
-#   python train.py --seed S -o runs/ppo_teacher_sS
+#   python train.py --hyperparams agents/ppo_teacher.yml --seed S -o runs/ppo_teacher_sS
 # * anchor_target oracle: row K of docs/training.md (two pilots, 1.5 M steps: held-out return 1172.36 and 1172.21
 #   against the warm start's 1171.04, outside the ±0.6 band in which row I's anchored seeds wandered).
 # * n_timesteps 2 M (≈ 55 min with five runs at once on the 2-core machine); every other entry is ppo_anchored.yml's.

@@ -163,7 +163,8 @@ def paired(x: list[np.ndarray], y: list[np.ndarray], reps: int = BOOTSTRAP_REPS,
     IQM(X) − IQM(Y) and ``poi`` P(X > Y), each (point, CI low, CI high) from a paired two-level
     bootstrap: each resample draws one set of episodes for both, the seeds of each policy apart —
     or, ``pair_seeds``, one draw of seed rows for both (row i of X was trained from row i of Y, e.g. a
-    PPO seed warm-started from that seed's student: the students' spread then cancels as the episodes' does)."""
+    PPO seed warm-started from that seed's student: the students' spread then cancels as the episodes' does in the
+    IQM difference; ``poi`` still compares every resampled X seed with every Y seed)."""
     if [t.shape[1] for t in x] != [t.shape[1] for t in y]:
         raise ValueError("paired comparison needs the same episodes per family")
     if pair_seeds and x[0].shape[0] != y[0].shape[0]:

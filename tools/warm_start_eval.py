@@ -168,7 +168,7 @@ def agreement_table(rows: list[dict[str, float]]) -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("runs", type=Path, nargs="+", help="train.py output directories of residual runs (one base)")
+    ap.add_argument("runs", type=Path, nargs="+", help="train.py output directories of residual runs")
     ap.add_argument("--eval-envs", type=int, default=16, help="as train.py's --eval-envs")
     ap.add_argument("--curves", type=Path, default=None, help="also draw the runs' learning curves with it (.png)")
     ap.add_argument("--teacher", action="store_true", help="also the privileged teacher's residual (u = r* of the "
