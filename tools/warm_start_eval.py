@@ -182,7 +182,7 @@ def main(argv: list[str] | None = None) -> None:
         for run in args.runs:
             print(f"{run}:\n" + agreement_table([agreement(run, f, args.episodes) for f in args.agreement]))
         return
-    from agents.learning_curves import run_bases, warm_start_base
+    from agents.learning_curves import run_bases
     bases = run_bases(args.runs)
     if len(set(bases.values())) > 1 and args.teacher:
         raise ValueError(f"--teacher: the runs have different residual bases {bases}; give the runs of one base")
@@ -193,16 +193,12 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{run}: warm start (residual 0, {bases[str(run)]}) mean return {returns.mean():.2f} over "
                   f"{len(returns)} evaluation episodes")
             levels[f"warm start ({bases[str(run)]})"] = float(returns.mean() / lengths.mean())
-        if args.curves is not None:
-            from agents import learning_curves
-            learning_curves.main([*map(str, args.runs), "--baselines", "--eval-envs", str(args.eval_envs), "-o",
-                                  str(args.curves)], levels=levels)
-        return
-    base = warm_start_base(args.runs) if len(args.runs) > 1 or args.curves else None
-    returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
-    print(f"{args.runs[0]}: warm start (residual 0) mean return {returns.mean():.2f} over {len(returns)} "
-          f"evaluation episodes")
-    levels = {f"warm start ({base})": float(returns.mean() / lengths.mean())} if args.curves is not None else {}
+    else:
+        base = next(iter(bases.values()))
+        returns, lengths = warm_start_episodes(args.runs[0], args.eval_envs)
+        print(f"{args.runs[0]}: warm start (residual 0) mean return {returns.mean():.2f} over {len(returns)} "
+              f"evaluation episodes")
+        levels = {f"warm start ({base})": float(returns.mean() / lengths.mean())} if args.curves is not None else {}
     if args.teacher:
         t_ret, t_len = teacher_episodes(args.runs[0], args.eval_envs)
         print(f"{args.runs[0]}: the oracle's residual (u = r* of the step before) mean return {t_ret.mean():.2f} "
