@@ -59,10 +59,12 @@ their spread; ``--noise-floor PATH`` rounds them to an earlier run's ``noise.csv
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -109,27 +111,67 @@ def run_suite(policies: list[str], pairs: list[tuple[str, list[int]]], seconds: 
     return res
 
 
-def seed_groups(specs: list[str]) -> dict[str, list[str]]:
-    """Agents trained with the same resolved config except the seed: {group name: members}
-    (groups of two or more; the name is the first member's plus the seed count).  A residual base naming the
-    seed's own student (``student:NAME_seed<seed>``, ``student_per_seed``) counts as the seed-0 student's."""
+def _run_config(directory: Path) -> tuple[dict[str, Any], Any]:
+    """(a run's resolved config less its seed and machine path, its seed) from ``directory/config.yaml``."""
     import yaml
+    cfg = yaml.safe_load((directory / "config.yaml").read_text())
+    cfg.pop("hyperparams_file", None)
+    return cfg, cfg.pop("seed", None)
 
+
+def _key(cfg: dict[str, Any]) -> str:
+    """A config's grouping key: the same for equal configs whatever their keys' order, at every level."""
+    return json.dumps(cfg, sort_keys=True, default=repr)
+
+
+def _own_student_key(cfg: dict[str, Any], seed: Any) -> str | None:
+    """The grouping key of a residual on a student trained with the run's own seed (``student_per_seed``): the
+    base replaced by the student's own config less its seed, so seeds each from their own student of one config
+    group together; None for any other run (no student base, or a student of another seed)."""
     import agents
-    keys: dict[str, list[str]] = {}
+    from agents.residual import STUDENT, is_student
+    res = cfg.get("residual") or {}
+    if not is_student(res.get("base")):
+        return None
+    try:
+        student, student_seed = _run_config(agents.student_directory(res["base"][len(STUDENT):]))
+    except (ValueError, OSError):
+        return None
+    if student_seed != seed:
+        return None
+    return _key({**cfg, "residual": {**res, "base": ["own student", student]}})
+
+
+def seed_groups(specs: list[str]) -> dict[str, list[str]]:
+    """Agents trained with the same resolved config except the seed: {group name: members} (groups of two or more
+    distinct seeds; the name is the first member's plus the seed count).  A residual on a student
+    (``base: "student:<agent>"``) groups in both designs: one student for every seed (the same base), and each
+    seed from the student trained with that seed (``student_per_seed``: the students' configs equal but for the
+    seed, read from their config.yaml).  A run whose student has its own seed (seed 0 of either) can join both;
+    the second group's name then says "own students".  A group that would hold one seed twice (two runs of one
+    config and seed) is not formed, with a warning."""
+    import agents
+    same: dict[str, list[tuple[str, Any]]] = {}
+    own: dict[str, list[tuple[str, Any]]] = {}
     for spec in specs:
         try:
-            cfg = yaml.safe_load((agents.load(spec).directory / "config.yaml").read_text())
+            cfg, seed = _run_config(agents.load(spec).directory)
         except (ValueError, OSError):
             continue
-        seed = cfg.pop("seed", None)
-        cfg.pop("hyperparams_file", None)
-        res = cfg.get("residual") or {}
-        own = f"_seed{seed}"
-        if seed and isinstance(res.get("base"), str) and res["base"].endswith(own):  # student_per_seed: its seed's student
-            cfg["residual"] = {**res, "base": res["base"][:-len(own)]}
-        keys.setdefault(repr(sorted(cfg.items())), []).append(spec)
-    return {f"{m[0]} ({len(m)} seeds)": m for m in keys.values() if len(m) > 1}
+        same.setdefault(_key(cfg), []).append((spec, seed))
+        if (key := _own_student_key(cfg, seed)) is not None:
+            own.setdefault(key, []).append((spec, seed))
+    groups: dict[str, list[str]] = {}
+    for members in [*same.values(), *own.values()]:
+        names, seeds = [m for m, _ in members], [s for _, s in members]
+        if len(members) < 2 or names in groups.values():
+            continue
+        if len(set(seeds)) < len(seeds):
+            warnings.warn(f"seed groups: {names} share a config and repeat a seed ({seeds}); not grouped")
+            continue
+        name = f"{names[0]} ({len(names)} seeds)"
+        groups[name if name not in groups else f"{names[0]} ({len(names)} seeds, own students)"] = names
+    return groups
 
 
 def add_seed_rows(rows: list[dict[str, Any]], groups: dict[str, list[str]]) -> list[dict[str, Any]]:

@@ -19,6 +19,10 @@ Config (``agents/ppo.yml``)::
 ``version``: a suite of ``SUITE_VERSIONS`` (the env id follows it); ``families``: ``all`` or a list
 of that suite's names; ``weights``: relative share of the copies per family (default 1 each); the
 copies of a family are split over its scenarios as its episodes are (episode k runs scenario k mod m).
+``standstill`` (optional): ``{family: share}``, the share (0, 1] of that family's copies of each scenario (at
+least one) whose every episode starts from rest (reset option ``initial_speed: 0``, kept over autoresets by
+``LocoTractionVectorEnv(reset_options=)``); the rest start as the family does.  Absent, the config resolves as
+before the key existed.
 """
 from __future__ import annotations
 
@@ -39,9 +43,9 @@ def check_suite(cfg: dict[str, Any] | str | None) -> dict[str, Any] | None:
     if cfg is None:
         return None
     cfg = {"version": cfg} if isinstance(cfg, str) else dict(cfg)
-    unknown = set(cfg) - {"version", "families", "weights"}
+    unknown = set(cfg) - {"version", "families", "weights", "standstill"}
     if unknown:
-        raise ValueError(f"suite: unknown keys {sorted(unknown)}; valid: ['families', 'version', 'weights']")
+        raise ValueError(f"suite: unknown keys {sorted(unknown)}; valid: ['families', 'standstill', 'version', 'weights']")
     version = cfg.get("version", "v1")
     if version not in SUITE_VERSIONS:
         raise ValueError(f"suite version {version!r}: must be one of {list(SUITE_VERSIONS)}")
@@ -56,7 +60,19 @@ def check_suite(cfg: dict[str, Any] | str | None) -> dict[str, Any] | None:
         if not (np.isfinite(w) and w > 0):
             raise ValueError(f"suite weights[{name!r}] = {w!r}: must be > 0")
         weights[name] = float(w)
-    return {"version": version, "families": names, "weights": weights}
+    out = {"version": version, "families": names, "weights": weights}
+    if "standstill" in cfg:
+        out["standstill"] = {}
+        for name, share in (cfg["standstill"] or {}).items():
+            if name not in weights:
+                raise ValueError(f"suite standstill: {name!r} is not one of the families {names}")
+            if not (isinstance(share, (int, float)) and 0 < share <= 1):
+                raise ValueError(f"suite standstill[{name!r}] = {share!r}: must be a share in (0, 1]")
+            out["standstill"][name] = float(share)
+    return out
+
+
+STANDSTILL = {"initial_speed": 0.0}  # the reset option of a standstill start (as tools/heldout.py's cases)
 
 
 def allocate(n_envs: int, weights: dict[str, float]) -> dict[str, int]:
@@ -75,14 +91,18 @@ def allocate(n_envs: int, weights: dict[str, float]) -> dict[str, int]:
     return out
 
 
-def family_groups(suite: dict[str, Any], n_envs: int, split: str) -> list[tuple[Family, str, list[int]]]:
-    """(family, scenario, seeds relative to the run's offset) of every batched group: the family's
-    first episodes of ``split`` (its suite's seeds), grouped per scenario."""
+def family_groups(suite: dict[str, Any], n_envs: int, split: str) -> list[tuple[Family, str, list[int], dict]]:
+    """(family, scenario, seeds relative to the run's offset, reset options) of every batched group: the family's
+    first episodes of ``split`` (its suite's seeds), grouped per scenario; a ``standstill`` family's scenario
+    group split in two, its first seeds (the share, at least one) starting from rest (``STANDSTILL``)."""
     fams = {f.name: f for f in suite_spec(suite["version"]).families}
+    rest = suite.get("standstill") or {}
     groups = []
     for name, n in allocate(n_envs, suite["weights"]).items():
         for scenario, seeds in fams[name].by_scenario(split, n):
-            groups.append((fams[name], scenario, seeds))
+            k = min(len(seeds), max(1, round(rest[name] * len(seeds)))) if name in rest else 0
+            groups += [(fams[name], scenario, part, opts) for part, opts in ((seeds[:k], STANDSTILL), (seeds[k:], {}))
+                       if part]
     return groups
 
 
@@ -164,10 +184,10 @@ def suite_vec_env(suite: dict[str, Any], n_envs: int, split: str, env_kwargs: di
     (evaluation), else ``seed(s)`` offsets the training seeds by s."""
     from loco_env.sb3 import SB3VecEnv
     envs, raw, seeds = [], [], []
-    for fam, scenario, group_seeds in family_groups(suite, n_envs, split):
+    for fam, scenario, group_seeds, options in family_groups(suite, n_envs, split):
         kw = {**fam.env_kwargs(env_kwargs), "scenario": scenario}
         v = SB3VecEnv(len(group_seeds), info_keys=info_keys, fixed_seed=group_seeds if fixed else None,
-                      max_episode_steps=steps_for(fam.seconds, kw), **kw)
+                      max_episode_steps=steps_for(fam.seconds, kw), reset_options=options, **kw)
         raw.append(v)
         envs.append(action_map(v))
         seeds.append(group_seeds)

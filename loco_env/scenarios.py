@@ -170,14 +170,20 @@ def random_scenario(rng: np.random.Generator, duration: float, low_speed_mix: bo
 OPTION_KEYS = ("scenario", "friction", "initial_speed", "notch", "transition_length")
 
 
+def check_option_keys(options: dict, what: str = "reset options") -> dict:
+    """``options`` unchanged; ``ValueError`` naming any key not in ``OPTION_KEYS`` (the values are checked where a
+    reset reads them)."""
+    unknown = set(options) - set(OPTION_KEYS)
+    if unknown:
+        raise ValueError(f"unknown {what} {sorted(unknown)}; valid: {list(OPTION_KEYS)}")
+    return options
+
+
 def scenario_from_options(options: dict | None, rng: np.random.Generator, default: str, params: ModelParams,
                           duration: float) -> CoreScenario:
     """The scenario of a reset: ``options`` as the env docstring describes them, a random one
     drawn from ``rng`` when the name is ``random``, ``default`` when no name is given."""
-    options = dict(options or {})
-    unknown = set(options) - set(OPTION_KEYS)
-    if unknown:
-        raise ValueError(f"unknown reset options {sorted(unknown)}; valid: {list(OPTION_KEYS)}")
+    options = check_option_keys(dict(options or {}))
     name = options.get("scenario", default if "friction" not in options else "custom")
     if name == "custom":
         base = CoreScenario("custom", 0.0, 8, duration, FrictionMap.uniform("dry"))

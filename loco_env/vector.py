@@ -18,6 +18,7 @@ from gymnasium.vector.utils import batch_space
 
 from .env import reward_space
 from .config import DEFAULTS, resolve
+from .scenarios import check_option_keys
 from .task import TERM_COLUMNS, TractionTask
 
 
@@ -25,18 +26,21 @@ class LocoTractionVectorEnv(VectorEnv):
     """``num_envs`` copies of LocoTraction-v0 in one batched kernel (see ``LocoTractionEnv``
     for the task).  Episodes truncate after ``max_episode_steps``; ``autoreset_mode`` is
     NEXT_STEP (Gymnasium default) or SAME_STEP (final observation and info in
-    ``info["final_obs"]`` / ``info["final_info"]``).  Rendering is not supported."""
+    ``info["final_obs"]`` / ``info["final_info"]``).  ``reset_options``: reset options (as the single env's,
+    e.g. ``{"initial_speed": 0.0}`` for standstill starts) that every reset of every copy applies, autoresets
+    included; an explicit ``reset(options=)`` overrides them key by key.  Rendering is not supported."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, render_mode: str | None = None,
-                 **kwargs: Any) -> None:
+                 reset_options: dict | None = None, **kwargs: Any) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode={render_mode!r}: LocoTractionVectorEnv does not render; render a single LocoTractionEnv")
         self.config = resolve(**kwargs)
+        self.reset_options = check_option_keys(dict(reset_options or {}), "reset_options")
         # default: the registered TimeLimit of the single env (DEFAULTS' episode, whatever the period)
         max_episode_steps = DEFAULTS.episode_steps if max_episode_steps is None else max_episode_steps
         if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
@@ -74,7 +78,7 @@ class LocoTractionVectorEnv(VectorEnv):
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None):
         """Reset all copies (or those in ``options["reset_mask"]``).  ``seed``: an int s seeds
         copy i with s + i; a sequence gives one seed per copy.  Other options as the single env."""
-        options = dict(options or {})
+        options = {**self.reset_options, **(options or {})}
         mask = np.asarray(options.pop("reset_mask", np.ones(self.num_envs, bool)), dtype=bool)
         if mask.shape != (self.num_envs,):
             raise ValueError(f"reset_mask must have shape ({self.num_envs},), got {mask.shape}")
@@ -109,7 +113,7 @@ class LocoTractionVectorEnv(VectorEnv):
             a = a.copy()
             a[redo] = 0.0
             task.step(a, self.rngs, active=~self._autoreset)
-            task.reset(redo, self.rngs, [None] * redo.size)
+            task.reset(redo, self.rngs, [self.reset_options or None] * redo.size)
         else:
             task.step(a, self.rngs)
         rewards = task.rewards().copy()
@@ -130,7 +134,7 @@ class LocoTractionVectorEnv(VectorEnv):
             infos["final_obs"] = final_obs
             infos["_final_obs"] = infos["_final_info"] = mask
             step_block = task.block
-            task.reset(done, self.rngs, [None] * done.size)
+            task.reset(done, self.rngs, [self.reset_options or None] * done.size)
             # reset copies report their new state; the reward terms stay those of the final step
             block = task.block
             cols = [c for _, c in TERM_COLUMNS]

@@ -477,3 +477,33 @@ def test_seeds_from_their_own_students_group_as_one_config():
     fresh = ["ppo_fresh", *(f"ppo_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]
     teacher = ["ppo_teacher", *(f"ppo_teacher_seed{s}" for s in (1000, 2000, 3000, 4000))]
     assert seed_groups([*fresh, *teacher]) == {"ppo_fresh (5 seeds)": fresh, "ppo_teacher (5 seeds)": teacher}
+
+
+def _copied_run(tmp_path, name: str, **changes) -> str:
+    """A copy of shipped run ``name`` under ``tmp_path`` with ``changes`` to its config.yaml (its files otherwise
+    unchanged, so ``agents.load`` takes it)."""
+    import shutil
+    d = tmp_path / f"{name}_{len(list(tmp_path.iterdir()))}"
+    shutil.copytree(agents.ZOO / name, d)
+    cfg = yaml.safe_load((d / "config.yaml").read_text())
+    for key, value in changes.items():
+        cfg[key] = {**cfg[key], **value} if isinstance(value, dict) else value
+    (d / "config.yaml").write_text(yaml.safe_dump(cfg))
+    return str(d)
+
+
+def test_seed_groups_read_each_students_seed_and_never_repeat_a_seed(tmp_path):
+    """A seed-S run from the seed-0 student is not one of the own-student seeds; a seed-0 run from the seed-0
+    student is one of both designs (the second group named "own students"); two runs of one config and seed
+    form no group, with a warning."""
+    from agents.benchmark import seed_groups
+    fresh = ["ppo_fresh", *(f"ppo_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    from_seed0 = _copied_run(tmp_path, "ppo_fresh_seed1000", residual={"base": "student:distilled_v2_fresh"})
+    assert seed_groups([*fresh, from_seed0]) == {"ppo_fresh (5 seeds)": fresh,
+                                                 "ppo_fresh (2 seeds)": ["ppo_fresh", from_seed0]}
+    own1000 = _copied_run(tmp_path, "ppo_teacher_seed1000", residual={"base": "student:distilled_v2_seed1000"})
+    assert seed_groups(["ppo_teacher", "ppo_teacher_seed1000", own1000]) == {
+        "ppo_teacher (2 seeds)": ["ppo_teacher", "ppo_teacher_seed1000"],
+        "ppo_teacher (2 seeds, own students)": ["ppo_teacher", own1000]}
+    with pytest.warns(UserWarning, match="repeat a seed"):
+        assert seed_groups(["ppo_fresh", _copied_run(tmp_path, "ppo_fresh")]) == {}
