@@ -119,6 +119,19 @@ def test_the_wide_config_is_the_default_with_the_residual_scale_doubled():
     assert (teach["residual"]["scale"], wide["residual"]["scale"]) == (0.5, 1.0)
 
 
+def test_the_standstill_config_is_the_default_with_standstill_starts():
+    """agents/ppo_standstill.yml (docs/training.md row P) adds ``suite.standstill`` to agents/ppo_fresh.yml and
+    changes nothing else; its suite resolves, the standstill families among the low-adhesion ones."""
+    import yaml
+
+    from agents.suite_env import check_suite
+    fresh, stand = (yaml.safe_load((ROOT / "agents" / f).read_text()) for f in ("ppo_fresh.yml", "ppo_standstill.yml"))
+    assert {k for k in {*fresh, *stand} if fresh.get(k) != stand.get(k)} == {"suite"}
+    assert {k: v for k, v in stand["suite"].items() if k != "standstill"} == fresh["suite"]
+    assert set(check_suite(stand["suite"])["standstill"]) == {"very_low_adhesion", "low_adhesion_mixed", "crawling",
+                                                             "frequent_changes", "mu0_field"}
+
+
 def test_train_py_default_is_anchored_ppo_from_the_student_with_an_asymmetric_critic(tmp_path):
     """Issue 41 item 1: ``python train.py`` trains PPO (anchored) on suite v2 from the shipped student, the
     critic reading the privileged columns and the trained actor only measurements; the distillation that made
