@@ -55,3 +55,14 @@ def test_paired_seeds_keep_the_point_estimates_and_need_equal_groups():
         assert a[:3] == b[:3] and a[3].split(" [")[0] == b[3].split(" [")[0] and a[5] == b[5]
     with pytest.raises(ValueError, match="as many X policies"):
         paired.compare(episodes, PPO, students[:4], pair_seeds=True)
+
+
+def test_pair_seeds_names_pairs_that_start_from_different_students():
+    """``--pair-seeds`` pairs by order: each shipped ``ppo_fresh`` seed with its own student gives no note, the
+    students' list reordered names the pairs that now cross seeds; a baseline has no student and is not checked."""
+    students = ["distilled_v2_fresh", *(f"distilled_v2_fresh_seed{s}" for s in (1000, 2000, 3000, 4000))]
+    assert paired.pairing_mismatches(PPO, students) == []
+    assert paired.pairing_mismatches(PPO, ["wear_pi_retuned"] * len(PPO)) == []
+    swapped = [students[1], students[0], *students[2:]]
+    notes = paired.pairing_mismatches(PPO, swapped)
+    assert len(notes) == 2 and "ppo_fresh (from the student distilled_v2_fresh)" in notes[0]

@@ -6,6 +6,7 @@ below Y by more than its CI").
     python -m tools.paired runs/bench/episodes.csv --x ppo_anchored_s0 ... --y distilled_v2 ...
     python -m tools.paired runs/a/episodes.csv runs/b/episodes.csv --x ... --y ...   # runs joined
     python -m tools.paired ... --x ppo_s0 ppo_s1000 --y student_s0 student_s1000 --pair-seeds  # X[i] from Y[i]
+                                                  # (a warning names a pair whose two start from different students)
     python -m tools.paired docs/benchmark_v2/episodes.csv --x distilled_v2 distilled_v2_seed1000 --y wear_pi_retuned
 
 A group is a list of the CSV's ``policy`` names (training seeds of one config); the statistics are
@@ -18,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -95,6 +97,37 @@ def compare(episodes: list[dict], x: list[str], y: list[str], reps: int = sv.BOO
     return lines
 
 
+def student_of(name: str) -> Path | None:
+    """The directory of the distilled student that policy ``name`` starts from (its residual's base
+    ``student:<agent>``), or its own if it is a student; None for a policy that is neither or does not load
+    (a baseline, a name only the CSV holds)."""
+    import yaml
+
+    import agents
+    from agents.residual import STUDENT, is_student
+    try:
+        return agents.student_directory(name).resolve()
+    except ValueError:
+        pass
+    try:
+        cfg = yaml.safe_load((agents.load(name).directory / "config.yaml").read_text()) or {}
+        base = (cfg.get("residual") or {}).get("base")
+        return agents.student_directory(base[len(STUDENT):]).resolve() if is_student(base) else None
+    except (ValueError, OSError):
+        return None
+
+
+def pairing_mismatches(x: list[str], y: list[str]) -> list[str]:
+    """``--pair-seeds``' pairs whose two policies start from different students (both known), one line each: the
+    pairing is by the order given, so a reordered list pairs a seed with another seed's student."""
+    out = []
+    for a, b in zip(x, y):
+        sa, sb = student_of(a), student_of(b)
+        if sa is not None and sb is not None and sa != sb:
+            out.append(f"--pair-seeds pairs {a} (from the student {sa.name}) with {b} (from {sb.name})")
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("episodes", type=Path, nargs="+", help="suite v2 benchmark episodes.csv files (joined)")
@@ -110,6 +143,8 @@ def main(argv: list[str] | None = None) -> None:
     families = args.families
     if families is not None and not families:
         families = list(dict.fromkeys(r["family"] for r in episodes))
+    for line in pairing_mismatches(args.x, args.y) if args.pair_seeds else []:
+        print(f"warning: {line}", file=sys.stderr)
     print(f"X = {', '.join(args.x)}; Y = {', '.join(args.y)}; {' '.join(map(str, args.episodes))}\n")
     print("\n".join(compare(episodes, args.x, args.y, args.reps, families, args.pair_seeds)))
 
