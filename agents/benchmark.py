@@ -128,18 +128,17 @@ def _own_student_key(cfg: dict[str, Any], seed: Any) -> str | None:
     """The grouping key of a residual on a student trained with the run's own seed (``student_per_seed``): the
     base replaced by the student's own config less its seed, so seeds each from their own student of one config
     group together; None for any other run (no student base, or a student of another seed)."""
-    import agents
-    from agents.residual import STUDENT, is_student
-    res = cfg.get("residual") or {}
-    if not is_student(res.get("base")):
-        return None
+    from agents.residual import run_student
     try:
-        student, student_seed = _run_config(agents.student_directory(res["base"][len(STUDENT):]))
+        directory = run_student(cfg)
+        if directory is None:
+            return None
+        student, student_seed = _run_config(directory)
     except (ValueError, OSError):
         return None
     if student_seed != seed:
         return None
-    return _key({**cfg, "residual": {**res, "base": ["own student", student]}})
+    return _key({**cfg, "residual": {**cfg["residual"], "base": ["own student", student]}})
 
 
 def seed_groups(specs: list[str]) -> dict[str, list[str]]:

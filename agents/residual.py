@@ -111,6 +111,13 @@ def student_directory(base: str) -> Path:
         raise ValueError(f"residual base {base!r}: {exc}") from None
 
 
+def run_student(cfg: dict) -> Path | None:
+    """The directory of the student a run's resolved config starts from (its residual base
+    ``"student:<agent>"``), None for any other base; ``ValueError`` when the named student is not found."""
+    base = (cfg.get("residual") or {}).get("base")
+    return student_directory(base) if is_student(base) else None
+
+
 def _check_base(base, target: str, tuning) -> None:
     """``ValueError`` unless ``base`` is a non-privileged baseline (with creep thresholds for the thresholds
     targets) or a distilled student (target ``log_thresholds``, no ``tuning`` of its own)."""

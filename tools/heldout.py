@@ -29,6 +29,7 @@ import numpy as np
 from agents.benchmark_core import ENGINEER_METRICS, METRICS, run_scenario
 from agents.scores import LOW_POLICY
 from agents.scores_v2 import add_scores
+from agents.suite_env import STANDSTILL
 from loco_env.suite import family
 from loco_env.versions import version_kwargs
 
@@ -48,9 +49,9 @@ class Case:
 
 
 CASES: tuple[Case, ...] = (  # order fixes each case's seed block: append, never reorder
-    Case("standstill_very_low_adhesion", "very_low_adhesion", {"initial_speed": 0.0},
+    Case("standstill_very_low_adhesion", "very_low_adhesion", STANDSTILL,
          "very_low_adhesion's wet and leaf-like rail (μ0 0.02–0.05), starting from standstill"),
-    Case("standstill_low_adhesion_mixed", "low_adhesion_mixed", {"initial_speed": 0.0},
+    Case("standstill_low_adhesion_mixed", "low_adhesion_mixed", STANDSTILL,
          "low_adhesion_mixed's rail, starting from standstill"),
 )
 

@@ -104,17 +104,16 @@ def student_of(name: str) -> Path | None:
     import yaml
 
     import agents
-    from agents.residual import STUDENT, is_student
+    from agents.residual import run_student
     try:
         return agents.student_directory(name).resolve()
     except ValueError:
         pass
     try:
-        cfg = yaml.safe_load((agents.load(name).directory / "config.yaml").read_text()) or {}
-        base = (cfg.get("residual") or {}).get("base")
-        return agents.student_directory(base[len(STUDENT):]).resolve() if is_student(base) else None
+        directory = run_student(yaml.safe_load((agents.load(name).directory / "config.yaml").read_text()) or {})
     except (ValueError, OSError):
         return None
+    return None if directory is None else directory.resolve()
 
 
 def pairing_mismatches(x: list[str], y: list[str]) -> list[str]:
