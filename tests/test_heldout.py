@@ -38,3 +38,20 @@ def test_standstill_episodes_start_at_rest_and_score_between_the_anchors(tmp_pat
     assert [line.split(" | ")[0].lstrip("| ") for line in lines[2:]] == ["all", c.name]
     with pytest.raises(ValueError, match="families \\['thesis'\\] are not in the episodes"):
         paired.compare(back, ["pi_creep"], ["pi_creep_thesis"], reps=200, families=["thesis"])
+
+
+def test_summary_means_pool_a_groups_episodes_per_case(tmp_path, capsys):
+    rows = [{"policy": p, "family": f, "spin_time_s": str(v), "mass_loss_g": "0", "mean_reward": str(v / 10)}
+            for p, f, v in (("a", "c1", 1.0), ("b", "c1", 3.0), ("a", "c2", 5.0), ("z", "c2", 100.0))]
+    lines = heldout.column_means(rows, ["a", "b"])
+    assert lines[2] == "| c1 | 2 | 0 | 0.2 |" and lines[3] == "| c2 | 5 | 0 | 0.5 |" and len(lines) == 4
+    with pytest.raises(ValueError, match="'nope'"):
+        heldout.column_means(rows, ["nope"])
+    path = tmp_path / "e.csv"
+    import csv
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    heldout.main(["--summary", str(path), "--x", "a"])
+    assert "| c1 | 1 | 0 | 0.1 |" in capsys.readouterr().out

@@ -9,6 +9,7 @@ policy groups (two-level bootstrap, paired on the same episodes, the seeds whose
     python -m tools.heldout --agents ppo_teacher ppo_teacher_seed1000 ... --x ppo_teacher ... \\
         --y wear_pi_retuned --episodes 32 -o runs/heldout          # writes runs/heldout/episodes.csv
     python -m tools.paired runs/heldout/episodes.csv --families --x ... --y distilled_v2 ...
+    python -m tools.heldout --summary runs/heldout/episodes.csv --x ppo_fresh ...   # mean spin, wear, reward
 
 A case is a suite v2 family's rail, train and sensors with reset options changed (``CASES``); its episodes'
 seeds come from a block no suite split uses (``HELDOUT_SEED`` + 1000 × the case's place + k), so nothing was
@@ -108,6 +109,23 @@ def write(rows: list[dict], path: Path) -> None:
         w.writerows(rows)
 
 
+SUMMARY_COLUMNS = ("spin_time_s", "mass_loss_g", "mean_reward")  # --summary: the engineer's view of a start
+
+
+def column_means(rows: list[dict], policies: list[str], columns: tuple[str, ...] = SUMMARY_COLUMNS) -> list[str]:
+    """Markdown: per case, each column's mean over the episodes of ``policies`` (a group's seeds pooled; every
+    seed runs the same episodes); ``ValueError`` naming a policy the rows lack."""
+    missing = [p for p in policies if p not in {r["policy"] for r in rows}]
+    if missing:
+        raise ValueError(f"policies {missing} are not in the episodes")
+    lines = ["| case | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+    for fam in dict.fromkeys(r["family"] for r in rows):
+        sel = [r for r in rows if r["family"] == fam and r["policy"] in policies]
+        if sel:
+            lines.append(f"| {fam} | " + " | ".join(f"{np.mean([float(r[c]) for r in sel]):.4g}" for c in columns) + " |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> Path:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--agents", nargs="*", default=[], help="shipped agent names or train.py run directories")
@@ -117,7 +135,13 @@ def main(argv: list[str] | None = None) -> Path:
     ap.add_argument("--x", nargs="*", default=None, help="print tools.paired's table for this group ...")
     ap.add_argument("--y", nargs="*", default=None, help="... against this group")
     ap.add_argument("-o", "--output", type=Path, default=Path("runs/heldout"))
+    ap.add_argument("--summary", nargs="+", type=Path, default=None, help="print the means of SUMMARY_COLUMNS over "
+                    "--x's episodes per case from these episodes.csv files (no run)")
     args = ap.parse_args(argv)
+    if args.summary:
+        rows = [r for path in args.summary for r in csv.DictReader(open(path, newline=""))]
+        print("\n".join(column_means(rows, args.x or [])))
+        return args.summary[0]
     cases = [case(n) for n in args.cases]
     t0 = time.perf_counter()
     rows = run([*args.agents, *args.baselines], cases, args.episodes)
